@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+# Every bench/<name>_bench.cpp becomes bin/bench_<name>.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(source ${bench_sources})
+    get_filename_component(name ${source} NAME_WE)
+    string(REGEX REPLACE "_bench$" "" name ${name})
+    add_executable(bench_${name} ${source})
+    target_compile_options(bench_${name} PRIVATE ${FACEDRIVE_WARNINGS})
+    target_link_libraries(bench_${name} PRIVATE libfacedrive benchmark::benchmark)
+endforeach()

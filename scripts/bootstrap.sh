@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Shared by ./test.sh and ./facedrive: install missing Debian packages, then configure and build.
+# Sourced, not executed; expects FACEDRIVE_ROOT to be set to the repository root.
+set -euo pipefail
+
+facedrive_install_deps()
+{
+    local missing=()
+    local pkg
+    while read -r pkg; do
+        [[ -z "$pkg" || "$pkg" == \#* ]] && continue
+        dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed' || missing+=("$pkg")
+    done < "$FACEDRIVE_ROOT/scripts/deps.txt"
+    if ((${#missing[@]} > 0)); then
+        echo "facedrive: installing missing Debian packages: ${missing[*]}" >&2
+        local sudo=""
+        [[ $(id -u) -ne 0 ]] && sudo="sudo"
+        $sudo apt-get update -q >&2
+        DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}" >&2
+    fi
+}
+
+facedrive_install_node_tools()
+{
+    # The Khronos glTF-Validator (npm) checks every glTF file facedrive writes.
+    if [[ ! -f "$FACEDRIVE_ROOT/tools/node_modules/gltf-validator/package.json" ]]; then
+        if ! command -v npm > /dev/null; then
+            echo "facedrive: installing Node.js and npm (Debian)" >&2
+            DEBIAN_FRONTEND=noninteractive apt-get install -y -q nodejs npm >&2 || true
+        fi
+        echo "facedrive: installing node tools (gltf-validator)" >&2
+        (cd "$FACEDRIVE_ROOT/tools" && npm ci --no-audit --no-fund --loglevel=error >&2) ||
+            echo "facedrive: warning: could not install gltf-validator; glTF validation tests will be skipped" >&2
+    fi
+}
+
+facedrive_build()
+{
+    local build_dir="${FACEDRIVE_BUILD_DIR:-$FACEDRIVE_ROOT/build}"
+    if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+        cmake -S "$FACEDRIVE_ROOT" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >&2
+    fi
+    cmake --build "$build_dir" --parallel "$(nproc)" "$@" >&2
+}

@@ -1,0 +1,1 @@
+facedrive_module(aam DEPS candide detect LIBS ${OpenCV_LIBS})

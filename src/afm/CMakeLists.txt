@@ -1,0 +1,1 @@
+facedrive_module(afm DEPS head)

@@ -1,0 +1,8 @@
+find_package(CLI11 CONFIG QUIET)
+file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(facedrive ${app_sources})
+target_compile_options(facedrive PRIVATE ${FACEDRIVE_WARNINGS})
+target_link_libraries(facedrive PRIVATE libfacedrive)
+if(TARGET CLI11::CLI11)
+    target_link_libraries(facedrive PRIVATE CLI11::CLI11)
+endif()

@@ -1,0 +1,1 @@
+facedrive_module(candide DEPS mpeg4)

@@ -1,0 +1,2 @@
+facedrive_module(core LIBS Eigen3::Eigen)
+target_compile_definitions(facedrive_core PRIVATE FACEDRIVE_DEFAULT_ASSETS="${FACEDRIVE_DEFAULT_ASSETS}")

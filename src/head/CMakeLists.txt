@@ -1,0 +1,1 @@
+facedrive_module(head DEPS mpeg4)

@@ -1,0 +1,1 @@
+facedrive_module(mpeg4 DEPS core)

@@ -1,0 +1,1 @@
+facedrive_module(render DEPS afm detect LIBS ${OpenCV_LIBS})

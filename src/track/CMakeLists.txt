@@ -1,0 +1,1 @@
+facedrive_module(track DEPS aam mpeg4 detect LIBS ${OpenCV_LIBS})

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest binary per module: tests/<module>/*_test.cpp -> facedrive_<module>_tests.
+# Tests that read the real shared assets are named *Integration* (ctest -L integration selects them).
+get_property(all_modules GLOBAL PROPERTY FACEDRIVE_MODULES)
+foreach(module ${all_modules} app)
+    file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+    if(NOT test_sources)
+        continue()
+    endif()
+    set(target facedrive_${module}_tests)
+    add_executable(${target} ${test_sources})
+    target_compile_options(${target} PRIVATE ${FACEDRIVE_WARNINGS})
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    if(module STREQUAL "app")
+        target_link_libraries(${target} PRIVATE libfacedrive GTest::gtest_main)
+        target_compile_definitions(${target} PRIVATE FACEDRIVE_CLI="$<TARGET_FILE:facedrive>")
+        add_dependencies(${target} facedrive)
+    else()
+        target_link_libraries(${target} PRIVATE facedrive_${module} GTest::gtest_main)
+    endif()
+    target_compile_definitions(${target} PRIVATE
+        FACEDRIVE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+        FACEDRIVE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+endforeach()
