@@ -9,3 +9,4 @@
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
+#include "core/stage_runner.hpp"

@@ -91,3 +91,53 @@ TEST(AtomicOutput, TempKeepsExtension)
     EXPECT_EQ(out.temp_path().parent_path(), dir);
     EXPECT_THROW(out.commit(), Error);
 }
+
+#include "core/stage_runner.hpp"
+
+TEST(StageRunner, RunsOnceThenReusesUntilAnInputChanges)
+{
+    const auto dir = fresh_dir("stages");
+    const auto input = dir / "in.txt";
+    const auto output = dir / "out.txt";
+    std::ofstream(input) << "one";
+    const Stage stage{"copy", {"/bin/cp", input.string(), output.string()}, {input}, {output}};
+    StageRunner runner(dir / "stamps", "v1");
+
+    EXPECT_FALSE(runner.run(stage).reused);
+    EXPECT_TRUE(fs::exists(output));
+    EXPECT_TRUE(runner.run(stage).reused);
+
+    std::ofstream(input) << "two";
+    EXPECT_FALSE(runner.run(stage).reused) << "changed input must rerun";
+    EXPECT_TRUE(runner.run(stage).reused);
+
+    fs::remove(output);
+    EXPECT_FALSE(runner.run(stage).reused) << "missing output must rerun";
+
+    StageRunner rebuilt(dir / "stamps", "v2");
+    EXPECT_FALSE(rebuilt.run(stage).reused) << "a different program identity must rerun";
+}
+
+TEST(StageRunner, FailingStageThrowsAndLeavesNoStamp)
+{
+    const auto dir = fresh_dir("stages_fail");
+    StageRunner runner(dir / "stamps", "v1");
+    const Stage failing{"fail", {"/bin/false"}, {}, {}};
+    EXPECT_THROW((void)runner.run(failing), Error);
+    EXPECT_FALSE(fs::exists(dir / "stamps" / "fail.stamp"));
+    const Stage silent{"silent", {"/bin/true"}, {}, {dir / "never.txt"}};
+    EXPECT_THROW((void)runner.run(silent), Error);
+}
+
+TEST(ContentHash, DependsOnBytesAndNames)
+{
+    const auto dir = fresh_dir("hash");
+    std::ofstream(dir / "a") << "x";
+    const auto first = content_hash(dir / "a");
+    std::ofstream(dir / "a") << "y";
+    EXPECT_NE(first, content_hash(dir / "a"));
+    const auto folder = content_hash(dir);
+    std::ofstream(dir / "b") << "";
+    EXPECT_NE(folder, content_hash(dir));
+    EXPECT_THROW((void)content_hash(dir / "missing"), Error);
+}

@@ -1,0 +1,168 @@
+#include "core/stage_runner.hpp"
+
+#include "core/atomic_output.hpp"
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <spawn.h>
+#include <sys/wait.h>
+
+extern char** environ;
+
+namespace facedrive
+{
+namespace fs = std::filesystem;
+
+namespace
+{
+constexpr std::uint64_t fnv_offset = 1469598103934665603ull;
+constexpr std::uint64_t fnv_prime = 1099511628211ull;
+
+void fnv_mix(std::uint64_t& hash, const char* data, std::size_t size)
+{
+    for (std::size_t i = 0; i < size; ++i)
+    {
+        hash = (hash ^ static_cast<unsigned char>(data[i])) * fnv_prime;
+    }
+}
+
+void hash_file_into(std::uint64_t& hash, const fs::path& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+    {
+        throw Error("cannot read " + file.string());
+    }
+    std::vector<char> buffer(1 << 16);
+    while (in)
+    {
+        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+        fnv_mix(hash, buffer.data(), static_cast<std::size_t>(in.gcount()));
+    }
+}
+
+int run_child(const std::vector<std::string>& command)
+{
+    std::vector<char*> argv;
+    for (const auto& arg : command)
+    {
+        argv.push_back(const_cast<char*>(arg.c_str()));
+    }
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    if (const int rc = ::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ); rc != 0)
+    {
+        throw Error("cannot start " + command[0] + ": " + std::strerror(rc));
+    }
+    int status = 0;
+    if (::waitpid(pid, &status, 0) < 0)
+    {
+        throw Error("lost track of child process " + command[0]);
+    }
+    if (WIFEXITED(status))
+    {
+        return WEXITSTATUS(status);
+    }
+    return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+std::string hex(std::uint64_t value)
+{
+    std::ostringstream out;
+    out << std::hex << value;
+    return out.str();
+}
+} // namespace
+
+std::uint64_t content_hash(const fs::path& path)
+{
+    std::uint64_t hash = fnv_offset;
+    if (fs::is_directory(path))
+    {
+        std::vector<fs::path> files;
+        for (const auto& entry : fs::recursive_directory_iterator(path))
+        {
+            if (entry.is_regular_file())
+            {
+                files.push_back(entry.path());
+            }
+        }
+        std::sort(files.begin(), files.end());
+        for (const auto& file : files)
+        {
+            const auto relative = fs::relative(file, path).string();
+            fnv_mix(hash, relative.data(), relative.size());
+            hash_file_into(hash, file);
+        }
+        return hash;
+    }
+    if (!fs::exists(path))
+    {
+        throw Error("input not found: " + path.string());
+    }
+    hash_file_into(hash, path);
+    return hash;
+}
+
+StageRunner::StageRunner(fs::path stamp_dir, std::string extra_key)
+    : stamp_dir_(std::move(stamp_dir)), extra_key_(std::move(extra_key))
+{
+    fs::create_directories(stamp_dir_);
+}
+
+std::string StageRunner::stage_key(const Stage& stage) const
+{
+    std::uint64_t hash = fnv_offset;
+    fnv_mix(hash, extra_key_.data(), extra_key_.size());
+    for (const auto& arg : stage.command)
+    {
+        fnv_mix(hash, arg.data(), arg.size() + 1); // include the terminator so "a b" != "ab"
+    }
+    for (const auto& input : stage.inputs)
+    {
+        const auto input_hash = content_hash(input);
+        fnv_mix(hash, reinterpret_cast<const char*>(&input_hash), sizeof input_hash);
+    }
+    return hex(hash);
+}
+
+StageOutcome StageRunner::run(const Stage& stage)
+{
+    const auto stamp_path = stamp_dir_ / (stage.name + ".stamp");
+    const auto key = stage_key(stage);
+    const bool outputs_present =
+        std::all_of(stage.outputs.begin(), stage.outputs.end(), [](const fs::path& p) { return fs::exists(p); });
+    if (outputs_present)
+    {
+        std::ifstream stamp(stamp_path);
+        std::string recorded_key;
+        double recorded_seconds = 0;
+        if (stamp >> recorded_key >> recorded_seconds && recorded_key == key)
+        {
+            return {stage.name, true, recorded_seconds};
+        }
+    }
+    fs::remove(stamp_path);
+    const auto start = std::chrono::steady_clock::now();
+    const int status = run_child(stage.command);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (status != 0)
+    {
+        throw Error("stage '" + stage.name + "' failed (exit status " + std::to_string(status) + ")");
+    }
+    for (const auto& output : stage.outputs)
+    {
+        if (!fs::exists(output))
+        {
+            throw Error("stage '" + stage.name + "' did not write " + output.string());
+        }
+    }
+    write_file_atomically(stamp_path, [&](std::ostream& out) { out << key << ' ' << seconds << '\n'; });
+    return {stage.name, false, seconds};
+}
+
+} // namespace facedrive
