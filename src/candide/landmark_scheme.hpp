@@ -1,0 +1,45 @@
+// Landmark schemes (iBUG-300W 68 points as dlib produces them; the 58-point IMM-style markup of Cootes'
+// sample set) mapped onto the Candide-3 surface, loaded from data/landmarks/<name>_to_candide.json; and
+// the PTS landmark file format ("version: 1", "n_points: N", "{", N lines "x y", "}").
+#pragma once
+
+#include "candide/surface_point.hpp"
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace facedrive::candide
+{
+
+struct LandmarkScheme
+{
+    std::string name;       // "ibug68"
+    int landmark_count = 0; // points in the scheme's files (mapped or not)
+    // Per landmark (0-based): where it sits on Candide-3, or nullopt when it has no stable counterpart
+    // (e.g. a silhouette point); unmapped landmarks are ignored by the fit.
+    std::vector<std::optional<SurfacePoint>> points;
+    std::vector<std::string> notes; // per landmark, what it is ("outer corner of the face's left eye")
+    // Relative weight of each landmark in the fit (1 by default; lower for less reliable contours).
+    std::vector<float> weights;
+};
+
+// Loads data/landmarks/<name>_to_candide.json for name "ibug68" or "cootes58"; throws Error for an
+// unknown name or a malformed file.
+[[nodiscard]] LandmarkScheme load_scheme(std::string_view name);
+
+// Loads a scheme file and validates it against a model with `vertex_count` vertices (ids in range,
+// weights summing to 1, landmark indices unique and < landmark_count). Throws Error "FILE: entry K: ...".
+[[nodiscard]] LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count = 113);
+
+// The repository's data directory (FACEDRIVE_DATA_DIR at build time, overridable by $FACEDRIVE_DATA).
+[[nodiscard]] std::filesystem::path data_path(std::string_view relative);
+
+// Reads a PTS file into 2 x N image points (pixels, origin top-left). Throws Error "FILE:LINE: ..." when
+// the header, the point count or a coordinate is malformed.
+[[nodiscard]] Eigen::Matrix2Xf read_pts(const std::filesystem::path& path);
+
+} // namespace facedrive::candide
