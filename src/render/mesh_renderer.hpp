@@ -1,0 +1,70 @@
+// Offscreen OpenGL rendering of a head::Mesh through OSMesa (Mesa's off-screen GL, software llvmpipe; no
+// window or GPU needed). Topology, UVs, per-part colours and the diffuse texture are uploaded once by
+// set_mesh; positions (and normals) can change every frame. Shading: two directional lights (key and fill,
+// Lambert + a little Blinn-Phong), the diffuse texture modulating when present, else the part colour.
+// Anti-aliasing by supersampling (render at `supersample` x size, area-downsample).
+#pragma once
+
+#include "head/mesh.hpp"
+#include "render/camera.hpp"
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <opencv2/core.hpp>
+
+namespace facedrive::render
+{
+
+struct RenderOptions
+{
+    int width = 640;
+    int height = 480;
+    int supersample = 2;                                               // 1: no anti-aliasing
+    cv::Scalar background_bgr = {40, 40, 40};                          // 0..255
+    bool use_texture = true;                                           // when the mesh has a diffuse texture
+    Eigen::Vector3f key_light_dir = Eigen::Vector3f(0.4f, 0.5f, 1.0f); // toward the light, camera space
+    Eigen::Vector3f fill_light_dir = Eigen::Vector3f(-0.6f, 0.1f, 0.6f); // toward the light, camera space
+    float key_intensity = 0.8f, fill_intensity = 0.35f, ambient = 0.12f, specular = 0.08f;
+};
+
+// Colour plus the buffers needed to map pixels back onto the mesh (all at width x height, no AA).
+struct RenderBuffers
+{
+    cv::Mat color;       // CV_8UC3 BGR (anti-aliased)
+    cv::Mat depth;       // CV_32FC1 camera-space depth along the view axis (model units); NaN: background
+    cv::Mat triangle_id; // CV_32SC1 triangle index (Mesh::triangles column); -1: background
+};
+
+// Not thread-safe; one renderer per thread (the GL context is made current on each call).
+class MeshRenderer
+{
+public:
+    // Creates the OSMesa context and framebuffers; throws Error when OSMesa or GL 3.3 is unavailable.
+    explicit MeshRenderer(const RenderOptions& options = {});
+    ~MeshRenderer();
+    MeshRenderer(MeshRenderer&&) noexcept;
+    MeshRenderer& operator=(MeshRenderer&&) noexcept;
+
+    // Uploads topology, UVs, part colours and the texture (read from mesh.diffuse_texture; Error if
+    // unreadable) and the initial positions/normals (normals computed when empty).
+    void set_mesh(const head::Mesh& mesh);
+    // Per-frame update (3 x V, same V as set_mesh). Normals recomputed when `normals` is null.
+    void update_positions(const Eigen::Matrix3Xf& positions, const Eigen::Matrix3Xf* normals = nullptr);
+
+    void set_camera(const Camera& camera);
+    [[nodiscard]] const Camera& camera() const;
+    [[nodiscard]] const RenderOptions& options() const;
+
+    [[nodiscard]] cv::Mat render();               // CV_8UC3 BGR, width x height
+    [[nodiscard]] RenderBuffers render_buffers(); // colour + depth + triangle ids
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+// PNG (or any OpenCV-writable extension) written atomically; throws Error naming the file.
+void write_image(const std::filesystem::path& path, const cv::Mat& image);
+
+} // namespace facedrive::render
