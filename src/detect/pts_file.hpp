@@ -1,0 +1,21 @@
+// Landmark point files in the .pts format of the iBUG-300W / IMM / Cootes markups:
+//   version: 1
+//   n_points: N
+//   {
+//   x y        (N lines, image pixels, origin top-left)
+//   }
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+
+namespace facedrive::detect
+{
+
+// Reads the points as a 2xN matrix; throws Error naming file and line on any format problem.
+[[nodiscard]] Eigen::Matrix2Xf read_pts(const std::filesystem::path& file);
+
+// Writes a .pts file atomically.
+void write_pts(const std::filesystem::path& file, const Eigen::Matrix2Xf& points);
+
+} // namespace facedrive::detect
