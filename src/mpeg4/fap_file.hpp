@@ -29,7 +29,8 @@ struct FapReadResult
 };
 
 // Throws Error "FILE:LINE: what was expected" for malformed input.
-[[nodiscard]] FapReadResult read_fap_file(const std::filesystem::path& path, const FapReadOptions& options = {});
+[[nodiscard]] FapReadResult read_fap_file(const std::filesystem::path& path,
+                                          const FapReadOptions& options = {});
 [[nodiscard]] FapReadResult read_fap_stream(std::istream& in, const std::string& source_name,
                                             const FapReadOptions& options = {});
 

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <array>
 #include <optional>
 #include <span>
@@ -51,7 +50,7 @@ enum class FapGroup
 struct FapInfo
 {
     FapId id;
-    std::string_view name;        // e.g. "open_jaw"
+    std::string_view name; // e.g. "open_jaw"
     std::string_view description;
     FapuKind unit = FapuKind::None;
     bool bidirectional = false;
@@ -62,6 +61,9 @@ struct FapInfo
     std::string_view feature_point; // FDP "group.index" the FAP moves, e.g. "2.1"; empty for FAP 1, 2
     int quantiser_step = 1;
     FapGroup group = FapGroup::VisemeExpression;
+    std::string_view positive_motion;      // the standard's word: "down", "left", "growing", ...
+    std::string_view second_feature_point; // FAP 47 (tongue_roll) moves 6.3 and 6.4; empty otherwise
+    bool is_dilation = false;              // FAP 29, 30: radial pupil growth, direction zero
 };
 
 // All 68 FAPs in order (entry i is FAP i+1).
@@ -75,6 +77,11 @@ struct FapInfo
 [[nodiscard]] std::optional<FapId> find_fap(std::string_view name);
 
 [[nodiscard]] std::string_view fapu_name(FapuKind unit); // "MNS", ...
+
+// The FAP of the same motion on the other side of the face (stretch_l_cornerlip <-> stretch_r_cornerlip,
+// found by swapping the l/r name parts); nullopt for midline FAPs. Note that mirrored FAPs need not have
+// mirrored directions: yaw_l_eyeball and yaw_r_eyeball both turn the gaze toward +X.
+[[nodiscard]] std::optional<FapId> fap_mirror(FapId id);
 
 // Visemes (FAP 1, 0..14) and expressions (FAP 2, 0..6) of section 1.3/1.4.
 struct VisemeInfo

@@ -6,7 +6,6 @@
 #include "mpeg4/fap_table.hpp"
 
 #include <Eigen/Core>
-
 #include <map>
 #include <string>
 
@@ -26,7 +25,8 @@ struct FapuSet
 using FdpPositions = std::map<std::string, Eigen::Vector3d>;
 
 // Measures the FAPUs. Distances are taken along the axis the standard uses (x for ES0/MW0, y for the
-// others), averaging the two eyes for IRISD0 when both are present. Throws Error naming the missing
+// others), averaging the two eyes for IRISD0 when both are present; ENS0 starts at the pupil line (the mean
+// height of 3.5 and 3.6). Throws Error naming the missing
 // point(s) or the degenerate (non-positive) distance.
 [[nodiscard]] FapuSet measure_fapu(const FdpPositions& neutral);
 

@@ -25,7 +25,7 @@ struct FdpInfo
     std::string_view mirror; // partner "group.index", empty for midline points
 };
 
-[[nodiscard]] std::span<const FdpInfo> fdp_table(); // all 84, in group/index order
+[[nodiscard]] std::span<const FdpInfo> fdp_table();           // all 84, in group/index order
 [[nodiscard]] const FdpInfo* find_fdp(std::string_view name); // nullptr when not a feature point
 
 } // namespace facedrive::mpeg4

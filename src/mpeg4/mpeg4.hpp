@@ -7,6 +7,7 @@
 
 #include "mpeg4/fap_file.hpp"
 #include "mpeg4/fap_frame.hpp"
+#include "mpeg4/fap_summary.hpp"
 #include "mpeg4/fap_table.hpp"
 #include "mpeg4/fapu.hpp"
 #include "mpeg4/fdp_table.hpp"
