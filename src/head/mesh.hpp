@@ -32,6 +32,8 @@ struct Mesh
     Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic> triangles; // 3 x T, counter-clockwise seen from outside
     std::vector<MeshPart> parts;
     std::filesystem::path diffuse_texture; // empty: none
+    // Encoded image bytes (PNG/JPEG) of a texture embedded in a GLB; used when diffuse_texture is empty.
+    std::vector<std::uint8_t> embedded_texture;
 
     [[nodiscard]] std::size_t vertex_count() const noexcept
     {

@@ -1,0 +1,372 @@
+// glTF 2.0 reader (mesh_io.hpp) on tinygltf: the triangle primitives of the default scene, with node
+// transforms applied, one MeshPart per primitive, base colour factor and texture.
+#include "core/error.hpp"
+#include "head/detail/mesh_builder.hpp"
+#include "head/mesh_io.hpp"
+
+#include <Eigen/Geometry>
+#include <cstring>
+#include <tiny_gltf.h>
+
+namespace facedrive::head
+{
+namespace
+{
+
+struct GltfContext
+{
+    const tinygltf::Model& model;
+    const std::filesystem::path& file;
+    [[noreturn]] void fail(const std::string& message) const { throw Error(file.string() + ": " + message); }
+};
+
+// Reads accessor `index` as `components` floats per element (float, or normalised unsigned bytes/shorts).
+std::vector<float> read_floats(const GltfContext& ctx, int index, int components)
+{
+    const auto& model = ctx.model;
+    if (index < 0 || index >= static_cast<int>(model.accessors.size()))
+    {
+        ctx.fail("accessor " + std::to_string(index) + " does not exist");
+    }
+    const auto& accessor = model.accessors[static_cast<std::size_t>(index)];
+    if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(accessor.type)) != components)
+    {
+        ctx.fail("accessor " + std::to_string(index) + " has the wrong element type");
+    }
+    std::vector<float> out(accessor.count * static_cast<std::size_t>(components), 0.f);
+    if (accessor.bufferView < 0)
+    {
+        return out; // all zeros by the specification
+    }
+    const auto& view = model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
+    const auto& buffer = model.buffers[static_cast<std::size_t>(view.buffer)];
+    const int component_size =
+        tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(accessor.componentType));
+    const std::size_t stride =
+        view.byteStride > 0 ? view.byteStride : static_cast<std::size_t>(component_size * components);
+    const std::size_t start = view.byteOffset + accessor.byteOffset;
+    if (accessor.count > 0 &&
+        start + stride * (accessor.count - 1) + static_cast<std::size_t>(component_size * components) >
+            buffer.data.size())
+    {
+        ctx.fail("accessor " + std::to_string(index) + " reads past the end of its buffer");
+    }
+    for (std::size_t i = 0; i < accessor.count; ++i)
+    {
+        const unsigned char* element = buffer.data.data() + start + i * stride;
+        for (int c = 0; c < components; ++c)
+        {
+            float value = 0;
+            switch (accessor.componentType)
+            {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT:
+                std::memcpy(&value, element + c * 4, 4);
+                break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                value = element[c] / 255.f;
+                break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+            {
+                std::uint16_t s = 0;
+                std::memcpy(&s, element + c * 2, 2);
+                value = s / 65535.f;
+                break;
+            }
+            default:
+                ctx.fail("accessor " + std::to_string(index) + ": unsupported component type " +
+                         std::to_string(accessor.componentType));
+            }
+            out[i * static_cast<std::size_t>(components) + static_cast<std::size_t>(c)] = value;
+        }
+    }
+    return out;
+}
+
+std::vector<std::uint32_t> read_indices(const GltfContext& ctx, int index)
+{
+    const auto& accessor = ctx.model.accessors.at(static_cast<std::size_t>(index));
+    const auto& view = ctx.model.bufferViews.at(static_cast<std::size_t>(accessor.bufferView));
+    const auto& buffer = ctx.model.buffers.at(static_cast<std::size_t>(view.buffer));
+    const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(accessor.componentType));
+    const std::size_t stride = view.byteStride > 0 ? view.byteStride : static_cast<std::size_t>(size);
+    const std::size_t start = view.byteOffset + accessor.byteOffset;
+    if (size <= 0 ||
+        (accessor.count > 0 &&
+         start + stride * (accessor.count - 1) + static_cast<std::size_t>(size) > buffer.data.size()))
+    {
+        ctx.fail("index accessor " + std::to_string(index) + " is malformed");
+    }
+    std::vector<std::uint32_t> out(accessor.count);
+    for (std::size_t i = 0; i < accessor.count; ++i)
+    {
+        const unsigned char* p = buffer.data.data() + start + i * stride;
+        if (size == 1)
+        {
+            out[i] = p[0];
+        }
+        else if (size == 2)
+        {
+            std::uint16_t s = 0;
+            std::memcpy(&s, p, 2);
+            out[i] = s;
+        }
+        else
+        {
+            std::memcpy(&out[i], p, 4);
+        }
+    }
+    return out;
+}
+
+Eigen::Matrix4f node_matrix(const tinygltf::Node& node)
+{
+    Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+    if (node.matrix.size() == 16)
+    {
+        for (int i = 0; i < 16; ++i)
+        {
+            m(i % 4, i / 4) = static_cast<float>(node.matrix[static_cast<std::size_t>(i)]); // column-major
+        }
+        return m;
+    }
+    Eigen::Affine3f t = Eigen::Affine3f::Identity();
+    if (node.translation.size() == 3)
+    {
+        t.translate(Eigen::Vector3f(static_cast<float>(node.translation[0]),
+                                    static_cast<float>(node.translation[1]),
+                                    static_cast<float>(node.translation[2])));
+    }
+    if (node.rotation.size() == 4)
+    {
+        t.rotate(
+            Eigen::Quaternionf(static_cast<float>(node.rotation[3]), static_cast<float>(node.rotation[0]),
+                               static_cast<float>(node.rotation[1]), static_cast<float>(node.rotation[2])));
+    }
+    if (node.scale.size() == 3)
+    {
+        t.scale(Eigen::Vector3f(static_cast<float>(node.scale[0]), static_cast<float>(node.scale[1]),
+                                static_cast<float>(node.scale[2])));
+    }
+    return t.matrix();
+}
+
+struct SceneReader
+{
+    const GltfContext& ctx;
+    detail::MeshBuilder builder;
+    std::vector<Eigen::Vector2f> uvs;     // per builder vertex
+    std::vector<Eigen::Vector3f> normals; // per builder vertex
+    bool all_uvs = true, all_normals = true;
+    std::vector<std::pair<std::string, int>> part_materials; // part name -> material index
+    std::vector<std::uint32_t> corners;
+
+    void add_primitive(const tinygltf::Mesh& gmesh, std::size_t primitive_index, const Eigen::Matrix4f& world)
+    {
+        const auto& prim = gmesh.primitives[primitive_index];
+        if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES)
+        {
+            return; // points/lines/strips carry no surface we use
+        }
+        const auto pos_it = prim.attributes.find("POSITION");
+        if (pos_it == prim.attributes.end())
+        {
+            ctx.fail("mesh '" + gmesh.name + "' primitive " + std::to_string(primitive_index) +
+                     " has no POSITION");
+        }
+        const auto positions = read_floats(ctx, pos_it->second, 3);
+        const std::size_t count = positions.size() / 3;
+        std::vector<float> prim_normals, prim_uvs;
+        if (const auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end())
+        {
+            prim_normals = read_floats(ctx, it->second, 3);
+        }
+        if (const auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end())
+        {
+            prim_uvs = read_floats(ctx, it->second, 2);
+        }
+        all_normals = all_normals && prim_normals.size() == positions.size();
+        all_uvs = all_uvs && prim_uvs.size() == count * 2;
+        const Eigen::Matrix3f normal_matrix = world.topLeftCorner<3, 3>().inverse().transpose();
+        const auto base = static_cast<std::uint32_t>(builder.vertex_count());
+        for (std::size_t i = 0; i < count; ++i)
+        {
+            const Eigen::Vector3f p(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+            builder.add_vertex((world * p.homogeneous()).head<3>());
+            normals.push_back(
+                prim_normals.size() == positions.size()
+                    ? (normal_matrix *
+                       Eigen::Vector3f(prim_normals[3 * i], prim_normals[3 * i + 1], prim_normals[3 * i + 2]))
+                          .normalized()
+                    : Eigen::Vector3f::Zero());
+            // glTF puts v = 0 at the top of the image; head::Mesh at the bottom.
+            uvs.push_back(prim_uvs.size() == count * 2
+                              ? Eigen::Vector2f(prim_uvs[2 * i], 1.f - prim_uvs[2 * i + 1])
+                              : Eigen::Vector2f::Zero());
+        }
+        std::vector<std::uint32_t> indices;
+        if (prim.indices >= 0)
+        {
+            indices = read_indices(ctx, prim.indices);
+        }
+        else
+        {
+            indices.resize(count);
+            for (std::size_t i = 0; i < count; ++i)
+            {
+                indices[i] = static_cast<std::uint32_t>(i);
+            }
+        }
+        if (indices.size() % 3 != 0)
+        {
+            ctx.fail("mesh '" + gmesh.name + "': index count " + std::to_string(indices.size()) +
+                     " is not a multiple of 3");
+        }
+        std::string part = gmesh.name.empty() ? "mesh" : gmesh.name;
+        if (gmesh.primitives.size() > 1)
+        {
+            part += "#" + std::to_string(primitive_index);
+        }
+        std::string material;
+        if (prim.material >= 0 && prim.material < static_cast<int>(ctx.model.materials.size()))
+        {
+            material = ctx.model.materials[static_cast<std::size_t>(prim.material)].name;
+        }
+        part_materials.emplace_back(part, prim.material);
+        for (std::size_t t = 0; t < indices.size(); t += 3)
+        {
+            corners.clear();
+            for (std::size_t k = 0; k < 3; ++k)
+            {
+                if (indices[t + k] >= count)
+                {
+                    ctx.fail("mesh '" + gmesh.name + "': triangle " + std::to_string(t / 3) +
+                             " uses vertex " + std::to_string(indices[t + k]) + " of " +
+                             std::to_string(count));
+                }
+                corners.push_back(base + indices[t + k]);
+            }
+            builder.add_polygon(corners, part, material);
+        }
+    }
+
+    void add_node(int index, const Eigen::Matrix4f& parent, int depth)
+    {
+        if (index < 0 || index >= static_cast<int>(ctx.model.nodes.size()) || depth > 64)
+        {
+            ctx.fail("node " + std::to_string(index) + " does not exist (or the node graph has a cycle)");
+        }
+        const auto& node = ctx.model.nodes[static_cast<std::size_t>(index)];
+        const Eigen::Matrix4f world = parent * node_matrix(node);
+        if (node.mesh >= 0)
+        {
+            const auto& gmesh = ctx.model.meshes.at(static_cast<std::size_t>(node.mesh));
+            for (std::size_t p = 0; p < gmesh.primitives.size(); ++p)
+            {
+                add_primitive(gmesh, p, world);
+            }
+        }
+        for (const int child : node.children)
+        {
+            add_node(child, world, depth + 1);
+        }
+    }
+};
+
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*)
+{
+    image->image.assign(bytes, bytes + size); // keep the encoded bytes; the renderer decodes them
+    image->width = image->height = -1;
+    return true;
+}
+
+} // namespace
+
+Mesh load_gltf(const std::filesystem::path& path, const MeshLoadOptions& options)
+{
+    if (!std::filesystem::exists(path))
+    {
+        throw Error("cannot open mesh file " + path.string() + " (no such file)");
+    }
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(&keep_encoded_image, nullptr);
+    tinygltf::Model model;
+    std::string error, warning;
+    std::string ext = path.extension().string();
+    for (auto& c : ext)
+    {
+        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    }
+    const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &error, &warning, path.string())
+                                  : loader.LoadASCIIFromFile(&model, &error, &warning, path.string());
+    if (!ok)
+    {
+        throw Error(path.string() + ": not a valid glTF 2.0 file: " + (error.empty() ? warning : error));
+    }
+    const GltfContext ctx{model, path};
+    SceneReader reader{ctx, {}, {}, {}, true, true, {}, {}};
+    const int scene = model.defaultScene >= 0 ? model.defaultScene : (model.scenes.empty() ? -1 : 0);
+    if (scene >= 0)
+    {
+        for (const int node : model.scenes.at(static_cast<std::size_t>(scene)).nodes)
+        {
+            reader.add_node(node, Eigen::Matrix4f::Identity(), 0);
+        }
+    }
+    else
+    {
+        for (std::size_t m = 0; m < model.meshes.size(); ++m)
+        {
+            for (std::size_t p = 0; p < model.meshes[m].primitives.size(); ++p)
+            {
+                reader.add_primitive(model.meshes[m], p, Eigen::Matrix4f::Identity());
+            }
+        }
+    }
+    for (std::size_t i = 0; i < reader.uvs.size(); ++i)
+    {
+        reader.builder.set_uv_once(static_cast<std::uint32_t>(i), reader.uvs[i]);
+        reader.builder.set_normal_once(static_cast<std::uint32_t>(i), reader.normals[i]);
+    }
+    Mesh mesh = reader.builder.finish(reader.all_uvs && !reader.uvs.empty(), reader.all_normals);
+    for (auto& part : mesh.parts)
+    {
+        for (const auto& [name, material_index] : reader.part_materials)
+        {
+            if (name != part.name || material_index < 0 ||
+                material_index >= static_cast<int>(model.materials.size()))
+            {
+                continue;
+            }
+            const auto& pbr = model.materials[static_cast<std::size_t>(material_index)].pbrMetallicRoughness;
+            if (pbr.baseColorFactor.size() >= 3)
+            {
+                part.diffuse_color = {static_cast<float>(pbr.baseColorFactor[0]),
+                                      static_cast<float>(pbr.baseColorFactor[1]),
+                                      static_cast<float>(pbr.baseColorFactor[2])};
+            }
+            const int texture = pbr.baseColorTexture.index;
+            if (texture >= 0 && texture < static_cast<int>(model.textures.size()) &&
+                mesh.diffuse_texture.empty() && mesh.embedded_texture.empty())
+            {
+                const int source = model.textures[static_cast<std::size_t>(texture)].source;
+                if (source >= 0 && source < static_cast<int>(model.images.size()))
+                {
+                    const auto& image = model.images[static_cast<std::size_t>(source)];
+                    if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0)
+                    {
+                        mesh.diffuse_texture = path.parent_path() / image.uri;
+                    }
+                    else
+                    {
+                        mesh.embedded_texture = image.image;
+                    }
+                }
+            }
+        }
+    }
+    detail::finish_mesh(mesh, path, options);
+    return mesh;
+}
+
+} // namespace facedrive::head
