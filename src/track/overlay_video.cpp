@@ -1,0 +1,76 @@
+#include "track/overlay_video.hpp"
+
+#include "candide/overlay.hpp"
+#include "core/error.hpp"
+
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+namespace facedrive::track
+{
+
+void draw_tracking_overlay(cv::Mat& image, const candide::Model& model, const Frame& frame,
+                           const TrackedFrame& tracked)
+{
+    const bool lost = tracked.status == FrameStatus::Lost || tracked.shape.cols() == 0;
+    const cv::Scalar colour = lost                                        ? cv::Scalar(0, 0, 255)
+                              : tracked.status == FrameStatus::Redetected ? cv::Scalar(0, 200, 255)
+                                                                          : cv::Scalar(80, 255, 80);
+    if (!lost && tracked.shape.cols() == model.vertex_count())
+    {
+        candide::draw_wireframe(image, model, tracked.shape, colour, 1);
+    }
+    char text[96];
+    std::snprintf(text, sizeof text, "%d %s q=%.2f", frame.index,
+                  std::string(to_string(tracked.status)).c_str(), tracked.quality);
+    const double font_scale = std::max(0.35, image.cols / 900.0);
+    const cv::Point origin(4, static_cast<int>(4 + 22 * font_scale));
+    cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(0, 0, 0), 3,
+                cv::LINE_AA);
+    cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, font_scale, colour, 1, cv::LINE_AA);
+}
+
+OverlayVideoWriter::OverlayVideoWriter(const std::filesystem::path& target, double frame_rate,
+                                       const candide::Model& model)
+    : output_(target), frame_rate_(frame_rate > 0 ? frame_rate : 2.0), model_(model)
+{
+}
+
+void OverlayVideoWriter::write(const Frame& frame, const TrackedFrame& tracked)
+{
+    if (!writer_.isOpened())
+    {
+        size_ = frame.bgr.size();
+        // H.264 wants even sizes.
+        size_.width -= size_.width % 2;
+        size_.height -= size_.height % 2;
+        if (!writer_.open(output_.temp_path().string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
+                          frame_rate_, size_, true))
+        {
+            throw Error("cannot open an H.264 (avc1) video writer for " + output_.target_path().string());
+        }
+    }
+    frame.bgr.copyTo(canvas_);
+    draw_tracking_overlay(canvas_, model_, frame, tracked);
+    if (canvas_.size() != size_)
+    {
+        cv::resize(canvas_, scaled_, size_, 0, 0, cv::INTER_AREA);
+        writer_.write(scaled_);
+    }
+    else
+    {
+        writer_.write(canvas_);
+    }
+}
+
+void OverlayVideoWriter::commit()
+{
+    if (!writer_.isOpened())
+    {
+        throw Error("no frames were written to " + output_.target_path().string());
+    }
+    writer_.release();
+    output_.commit();
+}
+
+} // namespace facedrive::track

@@ -1,0 +1,45 @@
+// The tracking overlay: each frame with the tracked Candide-3 wireframe drawn on it and the frame's status
+// (tracked / redetected / lost, quality) written in a corner, encoded as H.264 MP4 (OpenCV VideoWriter,
+// fourcc 'avc1', which browsers play) to a temporary file that is renamed onto the target at the end.
+#pragma once
+
+#include "candide/model.hpp"
+#include "core/atomic_output.hpp"
+#include "track/frame_source.hpp"
+#include "track/tracker.hpp"
+
+#include <filesystem>
+#include <opencv2/videoio.hpp>
+
+namespace facedrive::track
+{
+
+// Draws the wireframe (when the frame has a shape) and the status line onto `image` (8-bit BGR).
+void draw_tracking_overlay(cv::Mat& image, const candide::Model& model, const Frame& frame,
+                           const TrackedFrame& tracked);
+
+class OverlayVideoWriter
+{
+public:
+    // `frame_rate` of the output (stills: pass e.g. 2 to show each image for half a second).
+    OverlayVideoWriter(const std::filesystem::path& target, double frame_rate, const candide::Model& model);
+
+    // Draws onto a copy of frame.bgr and appends it. Frames of another size than the first are scaled.
+    // Throws Error when the encoder cannot be opened.
+    void write(const Frame& frame, const TrackedFrame& tracked);
+    void commit();
+
+    // The last image written (for tests and thumbnails).
+    [[nodiscard]] const cv::Mat& last_image() const noexcept { return canvas_; }
+
+private:
+    AtomicOutput output_;
+    double frame_rate_;
+    const candide::Model& model_;
+    cv::VideoWriter writer_;
+    cv::Size size_;
+    cv::Mat canvas_;
+    cv::Mat scaled_;
+};
+
+} // namespace facedrive::track
