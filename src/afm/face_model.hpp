@@ -7,9 +7,10 @@
 #include "head/mesh.hpp"
 
 #include <Eigen/Core>
-
+#include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace facedrive::afm
@@ -25,13 +26,47 @@ struct MorphTarget
     Eigen::Matrix3Xf normal_deltas;   // 3 x V (may be empty)
 };
 
+// A viseme (FAP 1) or expression (FAP 2) defined as a vector of low-level FAP values (MPEG4_FBA.md 1.3,
+// 1.4): at full intensity it shows as if each listed FAP had the given value. Rotation FAPs are allowed.
+struct FapCombination
+{
+    int index = 0;                                  // viseme 0..14 or expression 0..6
+    std::string name;                               // "aa", "joy", ...
+    std::vector<std::pair<int, double>> fap_values; // (FAP number 3..68, value in FAP units)
+};
+
+// An eyeball that FAPs 23-26 rotate rigidly about its centre (empty vertices: the head has none).
+struct EyeRig
+{
+    std::vector<std::uint32_t> vertices; // sorted, unique vertex indices of the eyeball (and iris, pupil)
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+};
+
 struct FaceModel
 {
     head::Mesh neutral;
     std::vector<MorphTarget> targets;
-    std::map<std::string, double> fapu;                   // "ES0", "IRISD0", "ENS0", "MNS0", "MW0" (model units)
+    std::map<std::string, double> fapu; // "ES0", "IRISD0", "ENS0", "MNS0", "MW0" (model units)
     std::map<std::string, Eigen::Vector3f> fdp_positions; // "2.1" -> neutral position
     Eigen::Vector3f head_pivot = Eigen::Vector3f::Zero(); // rigid head rotation centre (FDP 7.1)
+
+    std::vector<FapCombination> visemes;     // FAP 1 shapes, by index (missing index: neutral)
+    std::vector<FapCombination> expressions; // FAP 2 shapes, by index (missing index: neutral)
+    EyeRig left_eye;                         // the face's own left (+X)
+    EyeRig right_eye;
+
+    // The target index for a FAP number, or -1.
+    [[nodiscard]] int find_target(int fap) const noexcept
+    {
+        for (std::size_t i = 0; i < targets.size(); ++i)
+        {
+            if (targets[i].fap == fap)
+            {
+                return static_cast<int>(i);
+            }
+        }
+        return -1;
+    }
 };
 
 } // namespace facedrive::afm
