@@ -1,0 +1,105 @@
+#include "track/track_outputs.hpp"
+
+#include <chrono>
+
+namespace facedrive::track
+{
+
+TrackOutputs::TrackOutputs(const TrackOutputOptions& options, const candide::Model& model,
+                           const candide::FdpMap* fdp, ShapeSequenceSink sequence_sink)
+    : options_(options), points_(options.points, fdp), sink_(std::move(sequence_sink)),
+      filter_(options.smoothing)
+{
+    if (options_.overlay)
+    {
+        overlay_ = std::make_unique<OverlayVideoWriter>(*options_.overlay, options_.frame_rate, model);
+    }
+}
+
+void TrackOutputs::write(const Frame& frame, const TrackedFrame& tracked)
+{
+    const TrackedFrame* out = &tracked;
+    if (options_.smooth)
+    {
+        if (tracked.status == FrameStatus::Lost || tracked.status == FrameStatus::Redetected)
+        {
+            filter_.reset(); // never blend across a loss or a jump to a new detection
+        }
+        smoothed_ = tracked;
+        if (smoothed_.shape.size() > 0)
+        {
+            const double t = frame.time_s.value_or(frame.index / options_.frame_rate);
+            filter_.filter(Eigen::Map<Eigen::ArrayXf>(smoothed_.shape.data(), smoothed_.shape.size()), t);
+        }
+        out = &smoothed_;
+    }
+    points_.write(frame, *out);
+    if (overlay_)
+    {
+        overlay_->write(frame, *out);
+    }
+    if (sink_)
+    {
+        recorded_.push_back({frame.index, out->status, out->quality, out->shape});
+    }
+}
+
+void TrackOutputs::commit()
+{
+    if (sink_)
+    {
+        sink_(recorded_, options_.frame_rate);
+    }
+    if (overlay_)
+    {
+        overlay_->commit();
+    }
+    points_.commit();
+}
+
+TrackRunSummary track_frames(FrameSource& source, const TrackStep& step, TrackOutputs& outputs,
+                             std::size_t max_frames, const ProgressCallback& progress)
+{
+    using clock = std::chrono::steady_clock;
+    TrackRunSummary summary;
+    const auto start = clock::now();
+    std::size_t total = source.frame_count_hint();
+    if (max_frames > 0 && (total == 0 || total > max_frames))
+    {
+        total = max_frames;
+    }
+    Frame frame;
+    bool previous_lost = false;
+    std::size_t iterations = 0;
+    while ((max_frames == 0 || summary.frames < max_frames) && source.next(frame))
+    {
+        const auto t0 = clock::now();
+        const TrackedFrame& tracked = step(frame);
+        summary.tracker_seconds += std::chrono::duration<double>(clock::now() - t0).count();
+        iterations += static_cast<std::size_t>(tracked.iterations);
+        switch (tracked.status)
+        {
+        case FrameStatus::Tracked:
+            ++summary.tracked;
+            break;
+        case FrameStatus::Redetected:
+            ++summary.redetected;
+            break;
+        case FrameStatus::Lost:
+            ++summary.lost;
+            break;
+        }
+        const bool lost = tracked.status == FrameStatus::Lost;
+        summary.lost_episodes += lost && !previous_lost ? 1 : 0;
+        previous_lost = lost;
+        outputs.write(frame, tracked);
+        ++summary.frames;
+        report_progress(progress, "track", summary.frames, std::max(total, summary.frames));
+    }
+    outputs.commit();
+    summary.seconds = std::chrono::duration<double>(clock::now() - start).count();
+    summary.mean_iterations = summary.frames > 0 ? static_cast<double>(iterations) / summary.frames : 0;
+    return summary;
+}
+
+} // namespace facedrive::track

@@ -1,0 +1,48 @@
+// One `facedrive track` run: frames from a source (frame_source.hpp) through the tracker (tracker.hpp,
+// driving the AAM POIC fitter) into the outputs: the JSONL point file (docs/track-jsonl.md), an optional
+// overlay video and an optional MPEG-4 .fap stream (fap_encoder.hpp). All outputs are atomic.
+#pragma once
+
+#include "core/progress.hpp"
+#include "track/tracker.hpp"
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace facedrive::track
+{
+
+struct TrackRunOptions
+{
+    std::filesystem::path model;                  // .aam file
+    std::string input;                            // video, image, folder of images or camera:N
+    std::filesystem::path points;                 // OUT.jsonl
+    std::optional<std::filesystem::path> overlay; // OUT.mp4
+    std::optional<std::filesystem::path> fap;     // OUT.fap
+    std::string neutral;        // for the FAPs: "" (model mean shape), "auto" or a frame number
+    bool smooth = false;        // One Euro filter on the tracked vertices
+    std::size_t max_frames = 0; // stop after this many frames (0: all)
+    TrackerOptions tracker;
+    ProgressCallback progress;
+};
+
+struct TrackRunSummary
+{
+    std::size_t frames = 0;
+    std::size_t tracked = 0;
+    std::size_t redetected = 0;
+    std::size_t lost = 0;
+    std::size_t lost_episodes = 0; // runs of consecutive lost frames
+    double seconds = 0;            // wall time of the whole loop (decode + fit + outputs)
+    double tracker_seconds = 0;    // of which in the tracker (fitting and detection)
+    double mean_iterations = 0;    // fitter iterations per frame
+
+    [[nodiscard]] double frames_per_second() const { return seconds > 0 ? frames / seconds : 0; }
+};
+
+// Runs the whole thing; throws Error for a bad model, input or output path.
+TrackRunSummary run_track(const TrackRunOptions& options);
+
+} // namespace facedrive::track
