@@ -298,6 +298,17 @@ HeadDescription load_head_description(const std::filesystem::path& path)
             d.parts[name] = std::move(spec);
         }
     }
+    if (root.contains("hidden_mesh_parts"))
+    {
+        for (const auto& p : root.at("hidden_mesh_parts"))
+        {
+            if (!p.is_string())
+            {
+                r.fail("hidden_mesh_parts", "expected mesh part names");
+            }
+            d.hidden_mesh_parts.push_back(p.get<std::string>());
+        }
+    }
     return d;
 }
 
@@ -361,6 +372,10 @@ void save_head_description(const std::filesystem::path& path, const HeadDescript
         parts[name] = item;
     }
     root["parts"] = parts;
+    if (!d.hidden_mesh_parts.empty())
+    {
+        root["hidden_mesh_parts"] = d.hidden_mesh_parts;
+    }
     write_file_atomically(path, [&](std::ostream& out) { out << root.dump(2) << '\n'; });
 }
 

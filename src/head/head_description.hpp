@@ -64,6 +64,8 @@ struct HeadDescription
     FaceFrame frame;
     std::map<std::string, FdpLocation> fdps; // "3.5" -> location (names validated against mpeg4::fdp_table)
     std::map<std::string, PartSpec> parts;
+    std::vector<std::string>
+        hidden_mesh_parts; // drawn by no renderer (e.g. transparent eye-occlusion shells)
     std::string note;
     std::filesystem::path source_file; // the JSON it was read from (not written); base for relative paths
 };

@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 namespace facedrive::render
 {
@@ -20,10 +22,13 @@ struct RenderOptions
 {
     int width = 640;
     int height = 480;
-    int supersample = 2;                                               // 1: no anti-aliasing
-    cv::Scalar background_bgr = {40, 40, 40};                          // 0..255
-    bool use_texture = true;                                           // when the mesh has a diffuse texture
-    Eigen::Vector3f key_light_dir = Eigen::Vector3f(0.4f, 0.5f, 1.0f); // toward the light, camera space
+    int supersample = 2;                      // 1: no anti-aliasing
+    cv::Scalar background_bgr = {40, 40, 40}; // 0..255
+    bool use_texture = true;                  // when the mesh has a diffuse texture
+    // Mesh parts not drawn (e.g. transparent eye-occlusion shells); the triangle-id buffer still reports
+    // indices into the full Mesh::triangles.
+    std::vector<std::string> hidden_parts;
+    Eigen::Vector3f key_light_dir = Eigen::Vector3f(0.4f, 0.5f, 1.0f);   // toward the light, camera space
     Eigen::Vector3f fill_light_dir = Eigen::Vector3f(-0.6f, 0.1f, 0.6f); // toward the light, camera space
     float key_intensity = 0.8f, fill_intensity = 0.35f, ambient = 0.12f, specular = 0.08f;
 };
