@@ -1,0 +1,155 @@
+#include "afm/blend.hpp"
+#include "afm/synthetic.hpp"
+
+#include <gtest/gtest.h>
+#include <numbers>
+
+namespace facedrive::afm
+{
+namespace
+{
+
+mpeg4::FapFrame frame_with(std::initializer_list<std::pair<int, double>> values)
+{
+    mpeg4::FapFrame frame;
+    for (const auto& [fap, value] : values)
+    {
+        frame.set(mpeg4::FapId{fap}, value);
+    }
+    return frame;
+}
+
+TEST(AfmBlend, ZeroFrameIsNeutral)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    Eigen::Matrix3Xf positions;
+    Eigen::Matrix3Xf normals;
+    blender.apply(blender.pose(mpeg4::FapFrame{}), positions, &normals);
+    EXPECT_EQ((positions - model.neutral.positions).cwiseAbs().maxCoeff(), 0.0f);
+    EXPECT_LE((normals - model.neutral.normals).cwiseAbs().maxCoeff(), 1e-6f);
+    EXPECT_TRUE(blender.missing_faps().empty());
+}
+
+TEST(AfmBlend, SingleFapAtReferenceValueReproducesTheTarget)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model, BlendOptions{.fill_lip_pairs = false}); // one FAP, one target
+    Eigen::Matrix3Xf positions;
+    for (const auto& target : model.targets)
+    {
+        blender.apply(blender.pose(frame_with({{target.fap, target.reference_value}})), positions);
+        // Exactly: neutral + 1.0f * delta is what a one-target blend computes, float for float.
+        const Eigen::Matrix3Xf expected = model.neutral.positions + target.position_deltas;
+        EXPECT_EQ((positions - expected).cwiseAbs().maxCoeff(), 0.0f) << "FAP " << target.fap;
+    }
+}
+
+TEST(AfmBlend, IsLinearAndMatchesTheAllTargetsLoop)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    const auto frame = frame_with({{3, 256.0}, {4, -100.0}, {53, 700.0}, {60, 30.0}});
+    const FramePose pose = blender.pose(frame);
+    EXPECT_FLOAT_EQ(pose.weights[static_cast<std::size_t>(model.find_target(3))], 0.5f);
+    Eigen::Matrix3Xf fast;
+    Eigen::Matrix3Xf reference;
+    blender.apply(pose, fast);
+    blend_all_targets(model, pose, reference);
+    EXPECT_LE((fast - reference).cwiseAbs().maxCoeff(), 1e-6f);
+}
+
+TEST(AfmBlend, VisemeAndExpressionUseTheirDefinitions)
+{
+    const FaceModel model = make_synthetic_face_model(); // viseme 10 = {3: 400}, expression 1 = {60: 300}
+    FapBlender blender(model);
+    mpeg4::FapFrame frame;
+    frame.mask.set(0);
+    frame.viseme = {10, 0, 63, 0}; // all viseme 10
+    frame.mask.set(1);
+    frame.expression = {1, 21, 0, 0, 0, 0}; // joy at 1/3
+    const FramePose pose = blender.pose(frame);
+    EXPECT_FLOAT_EQ(pose.weights[static_cast<std::size_t>(model.find_target(3))], 400.0f / 512.0f);
+    EXPECT_FLOAT_EQ(pose.weights[static_cast<std::size_t>(model.find_target(60))], 300.0f / 3.0f / 512.0f);
+
+    frame.viseme = {10, 1, 21, 0}; // 1/3 of viseme 10, 2/3 of viseme 1 = {60: 200, 3: -100}
+    frame.expression = {};
+    const FramePose mix = blender.pose(frame);
+    EXPECT_NEAR(mix.weights[static_cast<std::size_t>(model.find_target(3))], (400.0 / 3 - 200.0 / 3) / 512.0,
+                1e-6);
+    EXPECT_NEAR(mix.weights[static_cast<std::size_t>(model.find_target(60))], (400.0 / 3) / 512.0, 1e-6);
+}
+
+TEST(AfmBlend, LipPairFillCopiesTheGivenMember)
+{
+    const FaceModel model = make_synthetic_face_model(); // has 12 and 59
+    FapBlender blender(model);
+    const FramePose pose = blender.pose(frame_with({{12, 256.0}}));
+    EXPECT_FLOAT_EQ(pose.weights[static_cast<std::size_t>(model.find_target(59))], 0.5f);
+    const FramePose both = blender.pose(frame_with({{12, 256.0}, {59, 0.0}}));
+    EXPECT_FLOAT_EQ(both.weights[static_cast<std::size_t>(model.find_target(59))], 0.0f);
+}
+
+TEST(AfmBlend, MissingFapsAreReportedOnce)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    (void)blender.pose(frame_with({{3, 100.0}, {61, 50.0}, {44, 10.0}}));
+    (void)blender.pose(frame_with({{61, 20.0}}));
+    EXPECT_EQ(blender.missing_faps(), (std::vector<int>{44, 61}));
+}
+
+TEST(AfmBlend, HeadRotationIsRigidAboutThePivotWithTableSigns)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    Eigen::Matrix3Xf positions;
+    // head_yaw +pi/2 (1e-5 rad units): the gaze (+Z) turns to the face's left (+X).
+    const double quarter = std::numbers::pi / 2 / 1e-5;
+    blender.apply(blender.pose(frame_with({{49, quarter}})), positions);
+    const Eigen::Vector3f pivot = model.head_pivot;
+    const Eigen::Vector3f front = model.neutral.positions.col(0) - pivot; // any vertex
+    const Eigen::Vector3f moved = positions.col(0) - pivot;
+    EXPECT_NEAR(front.norm(), moved.norm(), 1e-5f);
+    const Eigen::Vector3f expected =
+        Eigen::AngleAxisf(static_cast<float>(std::numbers::pi / 2), Eigen::Vector3f::UnitY()) * front;
+    EXPECT_LE((moved - expected).norm(), 1e-5f);
+    // Pitch > 0 looks down: a point in front of the pivot goes down.
+    blender.apply(blender.pose(frame_with({{48, 10000.0}})), positions);
+    const Eigen::Index front_vertex = [&]
+    {
+        Eigen::Index best = 0;
+        (model.neutral.positions.row(2)).maxCoeff(&best);
+        return best;
+    }();
+    EXPECT_LT(positions(1, front_vertex), model.neutral.positions(1, front_vertex));
+    EXPECT_TRUE(blender.missing_faps().empty());
+}
+
+TEST(AfmBlend, EyeRotationMovesOnlyTheEye)
+{
+    const FaceModel model = make_synthetic_face_model();
+    ASSERT_FALSE(model.left_eye.vertices.empty());
+    FapBlender blender(model);
+    Eigen::Matrix3Xf positions;
+    blender.apply(blender.pose(frame_with({{23, 20000.0}})), positions); // left eye yaw 0.2 rad
+    for (Eigen::Index i = 0; i < positions.cols(); ++i)
+    {
+        const bool in_eye = std::binary_search(model.left_eye.vertices.begin(), model.left_eye.vertices.end(),
+                                               static_cast<std::uint32_t>(i));
+        const float moved = (positions.col(i) - model.neutral.positions.col(i)).norm();
+        if (in_eye)
+        {
+            EXPECT_GT(moved, 0.0f);
+            EXPECT_NEAR((positions.col(i) - model.left_eye.centre).norm(),
+                        (model.neutral.positions.col(i) - model.left_eye.centre).norm(), 1e-5f);
+        }
+        else
+        {
+            EXPECT_EQ(moved, 0.0f) << "vertex " << i;
+        }
+    }
+}
+
+} // namespace
+} // namespace facedrive::afm
