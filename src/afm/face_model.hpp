@@ -42,6 +42,8 @@ struct EyeRig
     Eigen::Vector3f centre = Eigen::Vector3f::Zero();
 };
 
+// The neutral mesh is in the MPEG-4 face frame (+X the face's left, +Y up, +Z gaze; MPEG4_FBA.md 0), so
+// FAP directions apply without a transform and a camera on +Z sees the face.
 struct FaceModel
 {
     head::Mesh neutral;
@@ -54,6 +56,7 @@ struct FaceModel
     std::vector<FapCombination> expressions; // FAP 2 shapes, by index (missing index: neutral)
     EyeRig left_eye;                         // the face's own left (+X)
     EyeRig right_eye;
+    std::vector<std::string> hidden_parts; // mesh parts not to draw (e.g. transparent eye-occlusion shells)
 
     // The target index for a FAP number, or -1.
     [[nodiscard]] int find_target(int fap) const noexcept

@@ -389,7 +389,7 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     const int texture = add_texture(builder, model);
     const bool per_part = parts_partition_triangles(mesh);
     auto add_primitive = [&](const std::vector<std::uint32_t>& tris, const std::string& material_name,
-                             const Eigen::Vector3f& colour)
+                             const Eigen::Vector3f& colour, bool hidden)
     {
         std::vector<std::uint32_t> indices;
         indices.reserve(tris.size() * 3);
@@ -412,6 +412,11 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         }
         material.pbrMetallicRoughness.metallicFactor = 0.0;
         material.pbrMetallicRoughness.roughnessFactor = 0.7;
+        if (hidden) // not drawn by facedrive: fully transparent in glTF viewers
+        {
+            material.alphaMode = "BLEND";
+            material.pbrMetallicRoughness.baseColorFactor[3] = 0.0;
+        }
         gltf.materials.push_back(material);
         p.material = static_cast<int>(gltf.materials.size()) - 1;
         return p;
@@ -421,15 +426,18 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     {
         for (const auto& part : mesh.parts)
         {
-            primitives.push_back(add_primitive(
-                part.triangles, part.material.empty() ? part.name : part.material, part.diffuse_color));
+            const bool hidden = std::find(model.hidden_parts.begin(), model.hidden_parts.end(), part.name) !=
+                                model.hidden_parts.end();
+            primitives.push_back(add_primitive(part.triangles,
+                                               part.material.empty() ? part.name : part.material,
+                                               part.diffuse_color, hidden));
         }
     }
     else
     {
         std::vector<std::uint32_t> all(static_cast<std::size_t>(mesh.triangles.cols()));
         std::iota(all.begin(), all.end(), 0u);
-        primitives.push_back(add_primitive(all, "skin", Eigen::Vector3f(0.8f, 0.62f, 0.52f)));
+        primitives.push_back(add_primitive(all, "skin", Eigen::Vector3f(0.8f, 0.62f, 0.52f), false));
     }
 
     json facedrive = {{"format", "facedrive-afm"},
@@ -462,6 +470,7 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
                          {"vertices", encode_runs(part.vertices)}});
     }
     facedrive["parts"] = parts;
+    facedrive["hidden_parts"] = model.hidden_parts;
 
     tinygltf::Mesh gltf_mesh;
     gltf_mesh.name = "head";
@@ -612,6 +621,7 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
             }
             mesh.parts.push_back(std::move(part));
         }
+        model.hidden_parts = fd.value("hidden_parts", std::vector<std::string>{});
         // Triangles: primitive k holds part k's triangles in order, or one primitive holds them all.
         const bool per_part = fd.value("primitive_per_part", false);
         if (per_part ? primitive_indices.size() != mesh.parts.size() : primitive_indices.size() != 1)
