@@ -38,7 +38,23 @@ facedrive_build()
 {
     local build_dir="${FACEDRIVE_BUILD_DIR:-$FACEDRIVE_ROOT/build}"
     if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
-        cmake -S "$FACEDRIVE_ROOT" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >&2
+        cmake -S "$FACEDRIVE_ROOT" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >&2 || return
     fi
-    cmake --build "$build_dir" --parallel "$(nproc)" "$@" >&2
+    cmake --build "$build_dir" --parallel "$(nproc)" "$@" >&2 || return
+}
+
+# Like facedrive_build, but silent when the build succeeds; when it fails, the whole build log goes to
+# stderr and the exit status is non-zero (the ./facedrive wrapper uses this so a successful rebuild does
+# not clutter the command's output, while a broken one shows why).
+facedrive_build_quietly()
+{
+    local log status=0
+    log="$(mktemp "${TMPDIR:-/tmp}/facedrive-build.XXXXXX")"
+    facedrive_build "$@" > "$log" 2>&1 || status=$?
+    if ((status != 0)); then
+        echo "facedrive: the build failed (exit $status); build log:" >&2
+        cat "$log" >&2
+    fi
+    rm -f "$log"
+    return "$status"
 }

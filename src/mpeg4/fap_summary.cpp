@@ -39,7 +39,17 @@ FapSequenceSummary summarize_fap_sequence(const FapSequence& sequence)
         {
             ++summary.viseme_frames;
             const auto& v = frame.viseme;
-            for (int index : std::set<int>{v.select1, v.select2})
+            // viseme1 * blend/63 + viseme2 * (1 - blend/63) (section 1.3): count those with weight.
+            std::set<int> contributing;
+            if (v.blend > 0)
+            {
+                contributing.insert(v.select1);
+            }
+            if (v.blend < 63)
+            {
+                contributing.insert(v.select2);
+            }
+            for (int index : contributing)
             {
                 ++summary.visemes[index];
             }
@@ -49,7 +59,17 @@ FapSequenceSummary summarize_fap_sequence(const FapSequence& sequence)
         {
             ++summary.expression_frames;
             const auto& e = frame.expression;
-            for (int index : std::set<int>{e.select1, e.select2})
+            // expression1 * intensity1/63 + expression2 * intensity2/63 (section 1.4).
+            std::set<int> contributing;
+            if (e.intensity1 > 0)
+            {
+                contributing.insert(e.select1);
+            }
+            if (e.intensity2 > 0)
+            {
+                contributing.insert(e.select2);
+            }
+            for (int index : contributing)
             {
                 ++summary.expressions[index];
             }

@@ -26,7 +26,7 @@ struct FapSequenceSummary
     int first_frame_number = 0, last_frame_number = 0;
     std::vector<FapUsage> low_level; // FAPs 3..68 sent in at least one frame, in FAP order
     std::size_t viseme_frames = 0, expression_frames = 0; // frames that send FAP 1 / FAP 2
-    std::map<int, std::size_t> visemes, expressions;      // index -> frames selecting it (either slot)
+    std::map<int, std::size_t> visemes, expressions;      // index -> frames it has weight in
     int max_viseme_blend = 0, max_expression_intensity = 0;
 };
 
