@@ -35,7 +35,7 @@ struct Unit
 struct Model
 {
     Eigen::Matrix3Xf vertices;                 // 3 x 113 neutral (base) shape g-bar
-    std::vector<std::array<int, 3>> triangles; // vertex ids, counter-clockwise seen from +Z as in the file
+    std::vector<std::array<int, 3>> triangles; // vertex ids as in the file (winding is mixed there)
     std::vector<Unit> animation_units;         // file order: AUVs first, then the FAP units
     std::vector<Unit> shape_units;
     Eigen::Matrix2Xf texture_coords; // empty unless the file's TEXTURE section has them

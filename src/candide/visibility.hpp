@@ -10,9 +10,13 @@
 namespace facedrive::candide
 {
 
-// Indices into model.triangles of triangles whose normal points toward the viewer (+Z) by more than
-// `min_cos` in the neutral frontal view and whose projected area is at least `min_area_fraction` of the
-// mean projected triangle area (so slivers and folded triangles are left out).
+// The model's triangles wound consistently, counter-clockwise seen from +Z for the face (candide3.wfm's
+// own winding is mixed), same order as model.triangles.
+[[nodiscard]] std::vector<std::array<int, 3>> consistently_oriented_triangles(const Model& model);
+
+// Indices into model.triangles of triangles whose (consistently oriented) normal points toward the viewer
+// (+Z) by more than `min_cos` in the neutral frontal view and whose projected area is at least
+// `min_area_fraction` of the mean projected triangle area (so slivers and folded triangles are left out).
 [[nodiscard]] std::vector<int> frontal_triangles(const Model& model, double min_cos = 0.2,
                                                  double min_area_fraction = 0.05);
 
