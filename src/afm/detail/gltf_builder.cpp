@@ -26,6 +26,8 @@ int type_for_components(int components)
         return TINYGLTF_TYPE_VEC3;
     case 4:
         return TINYGLTF_TYPE_VEC4;
+    case 16:
+        return TINYGLTF_TYPE_MAT4;
     default:
         throw Error("glTF: unsupported component count " + std::to_string(components));
     }
@@ -43,6 +45,8 @@ int components_for_type(int type)
         return 3;
     case TINYGLTF_TYPE_VEC4:
         return 4;
+    case TINYGLTF_TYPE_MAT4:
+        return 16;
     default:
         return 0;
     }
