@@ -17,12 +17,21 @@ struct FapInfoOptions
     bool strict = false;
 };
 
-void print_selection_counts(const char* label, const std::map<int, std::size_t>& counts, auto name_of)
+// "FAP 1 viseme: sent in N frames, max blend B" and the selected entries of `table` with their counts.
+void print_high_level(const std::string& title, std::size_t frames, const std::string& maximum,
+                      const std::map<int, std::size_t>& counts, const auto& table)
 {
-    std::cout << label;
-    for (const auto& [index, frames] : counts)
+    if (frames == 0)
     {
-        std::cout << "  " << index << " " << name_of(index) << " (" << frames << " frames)";
+        return;
+    }
+    std::cout << title << ": sent in " << frames << " frames, " << maximum << "\n  used:";
+    for (const auto& [index, count] : counts)
+    {
+        const bool known = index >= 0 && static_cast<std::size_t>(index) < table.size();
+        std::cout << "  " << index << " "
+                  << (known ? table[static_cast<std::size_t>(index)].name : "(invalid)") << " (" << count
+                  << " frames)";
     }
     std::cout << "\n";
 }
@@ -48,32 +57,12 @@ int fap_info(const FapInfoOptions& options)
     }
     std::cout << "\n";
 
-    if (summary.viseme_frames > 0)
-    {
-        std::cout << "FAP 1 viseme: sent in " << summary.viseme_frames << " frames, max blend "
-                  << summary.max_viseme_blend << "\n";
-        print_selection_counts(
-            "  visemes:", summary.visemes,
-            [](int index)
-            {
-                return index >= 0 && index < 15
-                           ? std::string(mpeg4::viseme_table()[static_cast<std::size_t>(index)].name)
-                           : std::string("(invalid)");
-            });
-    }
-    if (summary.expression_frames > 0)
-    {
-        std::cout << "FAP 2 expression: sent in " << summary.expression_frames << " frames, max intensity "
-                  << summary.max_expression_intensity << "\n";
-        print_selection_counts(
-            "  expressions:", summary.expressions,
-            [](int index)
-            {
-                return index >= 0 && index < 7
-                           ? std::string(mpeg4::expression_table()[static_cast<std::size_t>(index)].name)
-                           : std::string("(invalid)");
-            });
-    }
+    print_high_level("FAP 1 viseme", summary.viseme_frames,
+                     "max blend " + std::to_string(summary.max_viseme_blend), summary.visemes,
+                     mpeg4::viseme_table());
+    print_high_level("FAP 2 expression", summary.expression_frames,
+                     "max intensity " + std::to_string(summary.max_expression_intensity), summary.expressions,
+                     mpeg4::expression_table());
 
     std::cout << "low-level FAPs used: " << summary.low_level.size() << "\n";
     if (!summary.low_level.empty())

@@ -79,34 +79,31 @@ std::string fap_label(std::size_t index)
     return "FAP " + std::to_string(info.id.number) + " (" + std::string(info.name) + ")";
 }
 
-std::optional<double> parse_double(std::string_view token)
+// A whole token as a number of type T (a leading '+' allowed); nullopt when anything is left over.
+template <typename T>
+std::optional<T> parse_number(std::string_view token)
 {
     if (token.starts_with('+'))
     {
         token.remove_prefix(1);
     }
-    double value = 0;
+    T value{};
     const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
-    if (ec != std::errc() || end != token.data() + token.size() || token.empty())
+    if (token.empty() || ec != std::errc() || end != token.data() + token.size())
     {
         return std::nullopt;
     }
     return value;
 }
 
+std::optional<double> parse_double(std::string_view token)
+{
+    return parse_number<double>(token);
+}
+
 std::optional<int> parse_int(std::string_view token)
 {
-    if (token.starts_with('+'))
-    {
-        token.remove_prefix(1);
-    }
-    int value = 0;
-    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
-    if (ec != std::errc() || end != token.data() + token.size() || token.empty())
-    {
-        return std::nullopt;
-    }
-    return value;
+    return parse_number<int>(token);
 }
 
 class Parser
@@ -228,8 +225,8 @@ private:
         const auto frames = parse_int(t[3]);
         if (!frames || *frames < 0)
         {
-            fail(line.number,
-                 "expected a non-negative integer NFRAMES as the header's fourth field, got " + in_quotes(t[3]));
+            fail(line.number, "expected a non-negative integer NFRAMES as the header's fourth field, got " +
+                                  in_quotes(t[3]));
         }
         sequence.version = std::string(t[0]);
         sequence.name = std::string(t[1]);
@@ -360,7 +357,8 @@ private:
             {
                 if (options_.strict)
                 {
-                    fail(line, "expected a finite number for " + fap_label(i) + ", got " + in_quotes(values[k]));
+                    fail(line,
+                         "expected a finite number for " + fap_label(i) + ", got " + in_quotes(values[k]));
                 }
                 result.warnings.push_back(at_file_line(source_, line,
                                                        fap_label(i) + " of frame " +

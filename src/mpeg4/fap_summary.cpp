@@ -3,10 +3,25 @@
 
 #include <algorithm>
 #include <array>
-#include <set>
 
 namespace facedrive::mpeg4
 {
+namespace
+{
+// Counts the selections that have weight in a frame (each index once per frame).
+void count_selections(std::map<int, std::size_t>& counts, int first, bool first_counts, int second,
+                      bool second_counts)
+{
+    if (first_counts)
+    {
+        ++counts[first];
+    }
+    if (second_counts && !(first_counts && second == first))
+    {
+        ++counts[second];
+    }
+}
+} // namespace
 
 FapSequenceSummary summarize_fap_sequence(const FapSequence& sequence)
 {
@@ -39,20 +54,8 @@ FapSequenceSummary summarize_fap_sequence(const FapSequence& sequence)
         {
             ++summary.viseme_frames;
             const auto& v = frame.viseme;
-            // viseme1 * blend/63 + viseme2 * (1 - blend/63) (section 1.3): count those with weight.
-            std::set<int> contributing;
-            if (v.blend > 0)
-            {
-                contributing.insert(v.select1);
-            }
-            if (v.blend < 63)
-            {
-                contributing.insert(v.select2);
-            }
-            for (int index : contributing)
-            {
-                ++summary.visemes[index];
-            }
+            // viseme1 * blend/63 + viseme2 * (1 - blend/63) (section 1.3).
+            count_selections(summary.visemes, v.select1, v.blend > 0, v.select2, v.blend < 63);
             summary.max_viseme_blend = std::max(summary.max_viseme_blend, v.blend);
         }
         if (frame.mask.test(1))
@@ -60,19 +63,7 @@ FapSequenceSummary summarize_fap_sequence(const FapSequence& sequence)
             ++summary.expression_frames;
             const auto& e = frame.expression;
             // expression1 * intensity1/63 + expression2 * intensity2/63 (section 1.4).
-            std::set<int> contributing;
-            if (e.intensity1 > 0)
-            {
-                contributing.insert(e.select1);
-            }
-            if (e.intensity2 > 0)
-            {
-                contributing.insert(e.select2);
-            }
-            for (int index : contributing)
-            {
-                ++summary.expressions[index];
-            }
+            count_selections(summary.expressions, e.select1, e.intensity1 > 0, e.select2, e.intensity2 > 0);
             summary.max_expression_intensity =
                 std::max({summary.max_expression_intensity, e.intensity1, e.intensity2});
         }

@@ -60,9 +60,9 @@ TEST(FapInfoCli, ReportsVisemesAndExpressions)
 {
     const auto result = run_fap_info(FACEDRIVE_TEST_DATA_DIR "/mpeg4/visemes.fap");
     EXPECT_EQ(result.exit_code, 0) << result.output;
-    EXPECT_NE(result.output.find("visemes:  1 PP (1 frames)  10 aa (1 frames)"), std::string::npos)
+    EXPECT_NE(result.output.find("used:  1 PP (1 frames)  10 aa (1 frames)"), std::string::npos)
         << result.output;
-    EXPECT_NE(result.output.find("expressions:  1 joy (1 frames)"), std::string::npos) << result.output;
+    EXPECT_NE(result.output.find("used:  1 joy (1 frames)\n"), std::string::npos) << result.output;
 }
 
 TEST(FapInfoCli, MalformedFileFailsNamingFileAndLine)

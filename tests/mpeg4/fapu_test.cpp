@@ -12,6 +12,20 @@ namespace
 {
 // A hand-made neutral face in the MPEG-4 frame (+X the face's left), roughly the Xface magnitudes of
 // MPEG4_FBA.md section 2: ES0 = 70, IRISD0 = 16, ENS0 = 52, MNS0 = 30, MW0 = 50.
+// The message of the Error that measure_fapu throws for `face` (empty when it does not throw).
+std::string fapu_error(const FdpPositions& face)
+{
+    try
+    {
+        (void)measure_fapu(face);
+    }
+    catch (const Error& e)
+    {
+        return e.what();
+    }
+    return "";
+}
+
 FdpPositions neutral_face()
 {
     return {
@@ -47,36 +61,20 @@ TEST(Fapu, MissingPointsAreNamed)
     auto face = neutral_face();
     face.erase("9.15");
     face.erase("8.4");
-    try
-    {
-        (void)measure_fapu(face);
-        FAIL() << "expected Error";
-    }
-    catch (const Error& e)
-    {
-        const std::string message = e.what();
-        EXPECT_NE(message.find("missing feature point(s) 9.15, 8.4 ("), std::string::npos) << message;
-    }
+    const std::string message = fapu_error(face);
+    EXPECT_NE(message.find("missing feature point(s) 9.15, 8.4 ("), std::string::npos) << message;
 }
 
 TEST(Fapu, DegenerateDistanceIsNamed)
 {
     auto face = neutral_face();
     std::swap(face["3.5"], face["3.6"]); // a mirrored face: ES0 negative
-    try
-    {
-        (void)measure_fapu(face);
-        FAIL() << "expected Error";
-    }
-    catch (const Error& e)
-    {
-        const std::string message = e.what();
-        EXPECT_NE(message.find("ES0"), std::string::npos) << message;
-        EXPECT_NE(message.find("3.5.x - 3.6.x"), std::string::npos) << message;
-    }
+    const std::string message = fapu_error(face);
+    EXPECT_NE(message.find("ES0"), std::string::npos) << message;
+    EXPECT_NE(message.find("3.5.x - 3.6.x"), std::string::npos) << message;
     face = neutral_face();
     face["8.3"].x() = face["8.4"].x(); // zero mouth width
-    EXPECT_THROW((void)measure_fapu(face), Error);
+    EXPECT_NE(fapu_error(face).find("MW0"), std::string::npos);
 }
 
 TEST(Fapu, DisplacementConversionRoundTrips)
