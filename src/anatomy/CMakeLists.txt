@@ -1,1 +1,8 @@
-facedrive_module(anatomy DEPS afm)
+facedrive_module(anatomy DEPS afm LIBS opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
+if(TARGET facedrive_anatomy)
+    get_target_property(anatomy_type facedrive_anatomy TYPE)
+    if(NOT anatomy_type STREQUAL "INTERFACE_LIBRARY")
+        # Where data/anatomy/*.json is found unless $FACEDRIVE_DATA says otherwise.
+        target_compile_definitions(facedrive_anatomy PRIVATE FACEDRIVE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+    endif()
+endif()
