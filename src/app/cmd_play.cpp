@@ -1,0 +1,114 @@
+// facedrive play: an MPEG-4 FAP stream on an animatable face model, rendered to MP4 / PNG frames (optionally
+// beside the tracked source video) or baked into an animated glTF.
+#include "afm/gltf_io.hpp"
+#include "app/progress_line.hpp"
+#include "app/subcommand.hpp"
+#include "candide/model.hpp"
+#include "core/error.hpp"
+#include "mpeg4/fap_file.hpp"
+#include "mpeg4/fap_table.hpp"
+#include "render/player.hpp"
+#include "render/tracked_video.hpp"
+
+#include <iostream>
+#include <memory>
+
+namespace facedrive::app
+{
+namespace
+{
+struct PlayArgs
+{
+    std::string head, fap, out, gltf, size = "640x640", side_by_side, points;
+};
+
+void print_report(const render::PlayReport& report)
+{
+    std::cout << report.frames << " frames at " << report.frame_rate << " fps";
+    if (report.blend_seconds > 0)
+    {
+        std::cout << "; blend " << static_cast<long>(report.frames / report.blend_seconds) << " frames/s";
+    }
+    if (report.render_seconds > 0)
+    {
+        std::cout << ", render " << static_cast<long>(report.frames / report.render_seconds) << " frames/s";
+    }
+    std::cout << "\n";
+    if (!report.missing_faps.empty())
+    {
+        std::cerr << "facedrive: warning: the head has no target for FAP";
+        for (const int f : report.missing_faps)
+        {
+            std::cerr << " " << f << " (" << mpeg4::fap_info(mpeg4::FapId{f}).name << ")";
+        }
+        std::cerr << "; those values were ignored\n";
+    }
+}
+
+int run_play(const PlayArgs& args)
+{
+    if (args.out.empty() == args.gltf.empty())
+    {
+        throw Error("give exactly one of --out OUT.mp4|DIR and --gltf OUT.glb");
+    }
+    if (args.side_by_side.empty() != args.points.empty())
+    {
+        throw Error("--side-by-side VIDEO and --points TRACK.jsonl go together");
+    }
+    const afm::FaceModel model = afm::read_face_model_glb(args.head);
+    const auto fap = mpeg4::read_fap_file(args.fap);
+    for (const auto& warning : fap.warnings)
+    {
+        std::cerr << "facedrive: warning: " << warning << "\n";
+    }
+    if (!args.gltf.empty())
+    {
+        const auto report = render::export_fap_animation(model, fap.sequence, args.gltf);
+        print_report(report);
+        std::cout << "wrote " << args.gltf << "\n";
+        return 0;
+    }
+    render::PlayOptions options;
+    if (std::sscanf(args.size.c_str(), "%dx%d", &options.width, &options.height) != 2 || options.width <= 0 ||
+        options.height <= 0)
+    {
+        throw Error("--size: expected WIDTHxHEIGHT, e.g. 640x640, got '" + args.size + "'");
+    }
+    options.progress = stderr_progress();
+    std::shared_ptr<render::TrackedVideoPanel> panel;
+    if (!args.side_by_side.empty())
+    {
+        panel = std::make_shared<render::TrackedVideoPanel>(args.side_by_side, args.points,
+                                                            candide::load_default_model().triangles);
+        options.left_panel = [panel](std::size_t, double time_s) { return panel->frame_at(time_s); };
+    }
+    const auto report = render::play_fap_sequence(model, fap.sequence, args.out, options);
+    print_report(report);
+    std::cout << "wrote " << args.out << (report.codec.empty() ? "" : " (" + report.codec + ")") << "\n";
+    return 0;
+}
+
+const Registration registration{Subcommand{
+    "play", "Play a FAP stream on an animatable face model (.afm.glb): video, PNG frames or animated glTF",
+    [](CLI::App& app)
+    {
+        auto args = std::make_shared<PlayArgs>();
+        app.add_option("--head", args->head, "animatable face model (.afm.glb, from build-head)")
+            ->required()
+            ->check(CLI::ExistingFile);
+        app.add_option("--fap", args->fap, "MPEG-4 FAP stream (ASCII .fap)")
+            ->required()
+            ->check(CLI::ExistingFile);
+        app.add_option("--out", args->out, "video (.mp4) or directory of PNG frames to render");
+        app.add_option("--gltf", args->gltf, "instead: write the head with the animation as glTF (.glb)");
+        app.add_option("--size", args->size, "head panel size WIDTHxHEIGHT (default 640x640)");
+        app.add_option("--side-by-side", args->side_by_side, "source video shown left of the head")
+            ->check(CLI::ExistingFile);
+        app.add_option("--points", args->points,
+                       "tracked points (JSONL from `facedrive track`) for the wireframe")
+            ->check(CLI::ExistingFile);
+        return std::function<int()>([args] { return run_play(*args); });
+    },
+    500}};
+} // namespace
+} // namespace facedrive::app

@@ -1,0 +1,179 @@
+#include "render/player.hpp"
+
+#include "afm/gltf_animation.hpp"
+#include "core/error.hpp"
+#include "render/mesh_renderer.hpp"
+#include "render/video_sink.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+namespace facedrive::render
+{
+
+namespace
+{
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start)
+{
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+void check_sequence(const mpeg4::FapSequence& sequence)
+{
+    if (sequence.frames.empty())
+    {
+        throw Error("the FAP stream '" + sequence.name + "' has no frames");
+    }
+    if (!(sequence.frame_rate > 0.0))
+    {
+        throw Error("the FAP stream '" + sequence.name + "' has a non-positive frame rate");
+    }
+}
+
+// The head image beside the left panel scaled to the same height.
+cv::Mat side_by_side(const cv::Mat& left, const cv::Mat& head)
+{
+    if (left.empty())
+    {
+        return head;
+    }
+    cv::Mat scaled;
+    const double scale = static_cast<double>(head.rows) / left.rows;
+    cv::resize(left, scaled, cv::Size(std::max(1, static_cast<int>(left.cols * scale + 0.5)), head.rows), 0,
+               0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    if (scaled.type() != head.type())
+    {
+        cv::cvtColor(scaled, scaled, cv::COLOR_GRAY2BGR);
+    }
+    cv::Mat out;
+    cv::hconcat(scaled, head, out);
+    // Even sizes for H.264.
+    return out(cv::Rect(0, 0, out.cols & ~1, out.rows & ~1)).clone();
+}
+
+} // namespace
+
+bool is_video_path(const std::filesystem::path& out)
+{
+    auto ext = out.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".mov";
+}
+
+Camera player_camera(const afm::FaceModel& model, int width, int height)
+{
+    Eigen::AlignedBox3f box;
+    if (model.fdp_positions.size() >= 4)
+    {
+        for (const auto& [name, p] : model.fdp_positions)
+        {
+            box.extend(p);
+        }
+        const Eigen::Vector3f centre = box.center();
+        const Eigen::Vector3f half = box.sizes() * 0.5f * 1.35f;
+        box = Eigen::AlignedBox3f(centre - half, centre + half);
+    }
+    else
+    {
+        for (Eigen::Index i = 0; i < model.neutral.positions.cols(); ++i)
+        {
+            box.extend(Eigen::Vector3f(model.neutral.positions.col(i)));
+        }
+    }
+    return frame_face(box, width, height, 0.9f);
+}
+
+PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequence& sequence,
+                             const std::filesystem::path& out, const PlayOptions& options)
+{
+    check_sequence(sequence);
+    PlayReport report;
+    report.frame_rate = sequence.frame_rate;
+
+    RenderOptions render_options;
+    render_options.width = options.width;
+    render_options.height = options.height;
+    render_options.supersample = options.supersample;
+    render_options.hidden_parts = model.hidden_parts;
+    MeshRenderer renderer(render_options);
+    renderer.set_mesh(model.neutral);
+    renderer.set_camera(player_camera(model, options.width, options.height));
+
+    afm::FapBlender blender(model, options.blend);
+    afm::FramePose pose;
+    Eigen::Matrix3Xf positions;
+    Eigen::Matrix3Xf normals;
+    const bool video = is_video_path(out);
+    std::unique_ptr<VideoSink> sink;
+    if (!video)
+    {
+        std::filesystem::create_directories(out);
+    }
+    const std::size_t n = sequence.frames.size();
+    for (std::size_t k = 0; k < n; ++k)
+    {
+        const double time_s = static_cast<double>(k) / sequence.frame_rate;
+        auto t0 = Clock::now();
+        blender.pose(sequence.frames[k], pose);
+        blender.apply(pose, positions, &normals);
+        report.blend_seconds += seconds_since(t0);
+        t0 = Clock::now();
+        renderer.update_positions(positions, model.neutral.normals.cols() != 0 ? &normals : nullptr);
+        cv::Mat head = renderer.render();
+        report.render_seconds += seconds_since(t0);
+        const cv::Mat image = options.left_panel ? side_by_side(options.left_panel(k, time_s), head) : head;
+        if (video)
+        {
+            if (!sink)
+            {
+                sink = std::make_unique<VideoSink>(
+                    out, image.size(), VideoSinkOptions{.frames_per_second = sequence.frame_rate});
+                report.codec = sink->codec();
+            }
+            sink->write(image);
+        }
+        else
+        {
+            char name[32];
+            std::snprintf(name, sizeof name, "frame_%05zu.png", k);
+            write_image(out / name, image);
+        }
+        ++report.frames;
+        report_progress(options.progress, "render", k + 1, n);
+    }
+    if (sink)
+    {
+        sink->finish();
+    }
+    report.missing_faps = blender.missing_faps();
+    return report;
+}
+
+PlayReport export_fap_animation(const afm::FaceModel& model, const mpeg4::FapSequence& sequence,
+                                const std::filesystem::path& out_glb, const afm::BlendOptions& blend)
+{
+    check_sequence(sequence);
+    PlayReport report;
+    report.frame_rate = sequence.frame_rate;
+    afm::FapBlender blender(model, blend);
+    afm::FaceAnimation animation;
+    animation.frame_rate = sequence.frame_rate;
+    const auto t0 = Clock::now();
+    for (const auto& frame : sequence.frames)
+    {
+        animation.poses.push_back(blender.pose(frame));
+    }
+    report.blend_seconds = seconds_since(t0);
+    afm::write_animated_glb(out_glb, model, animation);
+    report.frames = animation.poses.size();
+    report.missing_faps = blender.missing_faps();
+    return report;
+}
+
+} // namespace facedrive::render
