@@ -56,6 +56,7 @@ struct LandmarkFitter::Impl
     std::vector<int> landmark_of_point; // scheme landmark index per fitted point
     std::vector<double> scheme_weight;  // per fitted point
     PointBasis basis;
+    Eigen::VectorXd fixed_shape;     // shape parameters when they are not fitted
     Eigen::VectorXd prior_precision; // per parameter (pose entries 0 except a weak pitch/yaw prior)
 
     // Workspace, sized once.
@@ -91,10 +92,33 @@ struct LandmarkFitter::Impl
                                                                : scheme.weights[static_cast<std::size_t>(i)]);
             }
         }
-        const auto shape_units = resolve_units(m.shape_units, options.shape_units, false, "shape");
+        const auto shape_units = options.fit_shape
+                                     ? resolve_units(m.shape_units, options.shape_units, false, "shape")
+                                     : std::vector<int>{};
         const auto animation_units =
-            resolve_units(m.animation_units, options.animation_units, true, "animation");
+            options.fit_animation
+                ? resolve_units(m.animation_units, options.animation_units, true, "animation")
+                : std::vector<int>{};
         basis = make_point_basis(deformation, points, shape_units, animation_units);
+        fixed_shape = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.shape_units.size()));
+        if (!options.fit_shape && options.fixed_shape_params.size() > 0)
+        {
+            if (options.fixed_shape_params.size() != fixed_shape.size())
+            {
+                throw Error("fit: fixed_shape_params has " +
+                            std::to_string(options.fixed_shape_params.size()) + " entries, the model has " +
+                            std::to_string(fixed_shape.size()) + " shape units");
+            }
+            fixed_shape = options.fixed_shape_params;
+            std::vector<int> all_shape_units(static_cast<std::size_t>(fixed_shape.size()));
+            for (std::size_t i = 0; i < all_shape_units.size(); ++i)
+            {
+                all_shape_units[i] = static_cast<int>(i);
+            }
+            const PointBasis shape_only = make_point_basis(deformation, points, all_shape_units, {});
+            const Eigen::VectorXd offset = shape_only.basis * fixed_shape;
+            basis.mean += Eigen::Map<const Eigen::Matrix3Xd>(offset.data(), 3, basis.mean.cols());
+        }
 
         const auto n = static_cast<Eigen::Index>(points.size());
         const Eigen::Index k = basis.basis.cols();
@@ -272,7 +296,7 @@ struct LandmarkFitter::Impl
         result.pose = pose;
         result.iterations = iterations;
         result.landmarks_used = used;
-        result.shape_params = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model->shape_units.size()));
+        result.shape_params = fixed_shape;
         result.animation_params =
             Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model->animation_units.size()));
         const auto n_shape = static_cast<Eigen::Index>(basis.shape_units.size());

@@ -23,6 +23,11 @@ struct FitOptions
     // vectors AUV*, not the FAP units, which duplicate them).
     std::vector<std::string> shape_units;
     std::vector<std::string> animation_units;
+    // False: no units of that kind are free (the lists above are ignored). Shape parameters are then held
+    // at fixed_shape_params (one per model.shape_units; empty means all zero, the mean shape).
+    bool fit_shape = true;
+    bool fit_animation = true;
+    Eigen::VectorXd fixed_shape_params;
     // Prior standard deviations (model units of the unit vectors); smaller = stiffer.
     double shape_prior_sigma = 0.5;
     double animation_prior_sigma = 0.7;
