@@ -19,7 +19,7 @@ namespace
 {
 struct PlayArgs
 {
-    std::string head, fap, out, gltf, size = "640x640", side_by_side, points;
+    std::string head, fap, out, gltf, size = "640x640", side_by_side, points, contact_sheet;
 };
 
 void print_report(const render::PlayReport& report)
@@ -75,6 +75,7 @@ int run_play(const PlayArgs& args)
         throw Error("--size: expected WIDTHxHEIGHT, e.g. 640x640, got '" + args.size + "'");
     }
     options.progress = stderr_progress();
+    options.contact_sheet = args.contact_sheet;
     std::shared_ptr<render::TrackedVideoPanel> panel;
     if (!args.side_by_side.empty())
     {
@@ -107,6 +108,8 @@ const Registration registration{Subcommand{
         app.add_option("--points", args->points,
                        "tracked points (JSONL from `facedrive track`) for the wireframe")
             ->check(CLI::ExistingFile);
+        app.add_option("--contact-sheet", args->contact_sheet,
+                       "also write 12 evenly spaced frames as one PNG");
         return std::function<int()>([args] { return run_play(*args); });
     },
     500}};

@@ -56,6 +56,58 @@ cv::Mat side_by_side(const cv::Mat& left, const cv::Mat& head)
     return out(cv::Rect(0, 0, out.cols & ~1, out.rows & ~1)).clone();
 }
 
+// Evenly spaced frames tiled 4 per row, each labelled with its frame number and time.
+class ContactSheet
+{
+public:
+    ContactSheet(std::size_t frames, int wanted)
+    {
+        const std::size_t count =
+            std::min<std::size_t>(frames, static_cast<std::size_t>(std::max(wanted, 0)));
+        for (std::size_t i = 0; i < count; ++i)
+        {
+            picks_.push_back(count == 1 ? 0 : i * (frames - 1) / (count - 1));
+        }
+    }
+    void offer(std::size_t k, double time_s, const cv::Mat& image)
+    {
+        if (std::find(picks_.begin(), picks_.end(), k) == picks_.end())
+        {
+            return;
+        }
+        cv::Mat tile;
+        const double scale = 320.0 / image.rows;
+        cv::resize(image, tile, cv::Size(static_cast<int>(image.cols * scale), 320), 0, 0, cv::INTER_AREA);
+        char label[64];
+        std::snprintf(label, sizeof label, "frame %zu  %.2f s", k, time_s);
+        cv::putText(tile, label, cv::Point(8, 312), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255),
+                    1, cv::LINE_AA);
+        tiles_.push_back(tile);
+    }
+    void write(const std::filesystem::path& path) const
+    {
+        if (tiles_.empty())
+        {
+            return;
+        }
+        constexpr int columns = 4;
+        const int rows = static_cast<int>((tiles_.size() + columns - 1) / columns);
+        cv::Mat sheet(rows * tiles_[0].rows, columns * tiles_[0].cols, CV_8UC3, cv::Scalar(20, 20, 20));
+        for (std::size_t i = 0; i < tiles_.size(); ++i)
+        {
+            const int r = static_cast<int>(i) / columns;
+            const int c = static_cast<int>(i) % columns;
+            tiles_[i].copyTo(
+                sheet(cv::Rect(c * tiles_[0].cols, r * tiles_[0].rows, tiles_[0].cols, tiles_[0].rows)));
+        }
+        write_image(path, sheet);
+    }
+
+private:
+    std::vector<std::size_t> picks_;
+    std::vector<cv::Mat> tiles_;
+};
+
 } // namespace
 
 bool is_video_path(const std::filesystem::path& out)
@@ -116,6 +168,7 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
         std::filesystem::create_directories(out);
     }
     const std::size_t n = sequence.frames.size();
+    ContactSheet sheet(n, options.contact_sheet.empty() ? 0 : options.contact_sheet_frames);
     for (std::size_t k = 0; k < n; ++k)
     {
         const double time_s = static_cast<double>(k) / sequence.frame_rate;
@@ -128,6 +181,7 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
         cv::Mat head = renderer.render();
         report.render_seconds += seconds_since(t0);
         const cv::Mat image = options.left_panel ? side_by_side(options.left_panel(k, time_s), head) : head;
+        sheet.offer(k, time_s, image);
         if (video)
         {
             if (!sink)
@@ -150,6 +204,10 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     if (sink)
     {
         sink->finish();
+    }
+    if (!options.contact_sheet.empty())
+    {
+        sheet.write(options.contact_sheet);
     }
     report.missing_faps = blender.missing_faps();
     return report;

@@ -29,6 +29,9 @@ struct PlayOptions
     // head's height). Empty: the head alone.
     std::function<cv::Mat(std::size_t frame, double time_s)> left_panel;
     ProgressCallback progress;
+    // When set: a PNG of `contact_sheet_frames` evenly spaced frames, labelled with their numbers.
+    std::filesystem::path contact_sheet;
+    int contact_sheet_frames = 12;
 };
 
 struct PlayReport
