@@ -10,6 +10,7 @@
 #include "aam/appearance_model.hpp"
 #include "aam/frame_selection.hpp"
 #include "aam/image_pyramid.hpp"
+#include "aam/inspect.hpp"
 #include "aam/level_sampling.hpp"
 #include "aam/model.hpp"
 #include "aam/model_file.hpp"
@@ -17,4 +18,5 @@
 #include "aam/shape_model.hpp"
 #include "aam/similarity.hpp"
 #include "aam/train.hpp"
+#include "aam/training_pipeline.hpp"
 #include "aam/warp_table.hpp"

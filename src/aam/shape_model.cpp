@@ -80,7 +80,13 @@ std::vector<Eigen::Matrix2Xf> procrustes_align(const std::vector<Eigen::Matrix2X
     {
         aligned.push_back(normalised(s));
     }
-    mean = aligned.front();
+    // Start from the average of the unrotated shapes, so the mean keeps the shapes' average orientation.
+    mean = Eigen::Matrix2Xf::Zero(2, aligned.front().cols());
+    for (const auto& s : aligned)
+    {
+        mean += s;
+    }
+    mean = normalised(mean);
     for (int it = 0; it < iterations; ++it)
     {
         for (auto& s : aligned)
@@ -93,7 +99,7 @@ std::vector<Eigen::Matrix2Xf> procrustes_align(const std::vector<Eigen::Matrix2X
             next += s;
         }
         next = normalised(next);
-        // Keep the orientation of the first shape (the mean's rotation is otherwise free).
+        // Keep the orientation of the starting mean (the mean's rotation is otherwise free).
         next = align_similarity(next, mean).apply(next);
         next = normalised(next);
         const float change = (next - mean).norm();

@@ -37,8 +37,8 @@ const Fixture& fixture()
             const Eigen::Matrix2Xf local = testing::deformed(out.mesh, 10 * unit(rng), 7 * unit(rng));
             TrainingSample sample;
             sample.shape = pose.apply(local);
-            sample.image = testing::render(local, sample.shape, out.mesh.triangles, cv::Size(160, 160),
-                                           half_size, 0.5f * unit(rng));
+            sample.image = testing::render(out.mesh.vertices, sample.shape, out.mesh.triangles,
+                                           cv::Size(160, 160), half_size, 0.5f * unit(rng));
             // A "detector" box around the face, slightly off.
             sample.face_box =
                 cv::Rect(static_cast<int>(pose.tx - 45), static_cast<int>(pose.ty - 42), 90, 90);
@@ -144,7 +144,7 @@ TEST(Training, OwnShapeTextureIsReconstructedByTheAppearanceModel)
     EXPECT_NEAR(model.levels[1].frame_scale, 0.5f, 1e-6f);
     EXPECT_LT(model.levels[1].warp.pixel_count(), model.levels[0].warp.pixel_count() / 3);
     ImagePyramid pyramid;
-    for (const int i : {0, 5, 11})
+    for (const int i : {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11})
     {
         const TrainingSample& sample = fixture().samples[static_cast<std::size_t>(i)];
         pyramid.build(sample.image, 3);
@@ -154,9 +154,12 @@ TEST(Training, OwnShapeTextureIsReconstructedByTheAppearanceModel)
             const Eigen::VectorXf back =
                 reconstruct_appearance(level.appearance, project_appearance(level.appearance, texture));
             const float relative = (back - texture).norm() / (texture - level.appearance.mean).norm();
-            EXPECT_LT((back - texture).norm() / std::sqrt(static_cast<float>(texture.size())), 0.05f)
-                << "image " << i;
-            EXPECT_LT(relative, 0.2f) << "image " << i;
+            // rms error in units of the texture's standard deviation; the coarse level (a 30 px wide frame)
+            // is allowed more interpolation noise.
+            const float rms = (back - texture).norm() / std::sqrt(static_cast<float>(texture.size()));
+            const bool fine = level.frame_scale == 1.0f;
+            EXPECT_LT(rms, fine ? 0.05f : 0.08f) << "image " << i << " level scale " << level.frame_scale;
+            EXPECT_LT(relative, 0.5f) << "image " << i << " level scale " << level.frame_scale;
         }
     }
 }

@@ -1,0 +1,297 @@
+#include "aam/training_pipeline.hpp"
+
+#include "aam/frame_selection.hpp"
+#include "candide/fit.hpp"
+#include "candide/landmark_scheme.hpp"
+#include "candide/model.hpp"
+#include "candide/visibility.hpp"
+#include "core/error.hpp"
+#include "detect/face_detector.hpp"
+#include "detect/landmark_detector.hpp"
+
+#include <algorithm>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <optional>
+
+namespace facedrive::aam
+{
+namespace
+{
+
+struct Mesh
+{
+    candide::Model model;
+    std::vector<Triangle> triangles; // the frontal ones
+};
+
+Mesh frontal_mesh()
+{
+    Mesh mesh{candide::load_default_model(), {}};
+    for (int t : candide::frontal_triangles(mesh.model))
+    {
+        const auto& tri = mesh.model.triangles[static_cast<std::size_t>(t)];
+        mesh.triangles.push_back({tri[0], tri[1], tri[2]});
+    }
+    return mesh;
+}
+
+cv::Mat read_gray(const std::filesystem::path& file)
+{
+    cv::Mat gray = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty())
+    {
+        throw Error("cannot read image " + file.string());
+    }
+    return gray;
+}
+
+// The largest detected face containing the landmarks' centre, if any.
+std::optional<cv::Rect> face_box_for(const detect::FaceDetector& detector, const cv::Mat& gray,
+                                     const Eigen::Matrix2Xf& points)
+{
+    const Eigen::Vector2f c = points.rowwise().mean();
+    for (const cv::Rect& box : detector.detect(gray))
+    {
+        if (box.contains(cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y()))))
+        {
+            return box;
+        }
+    }
+    return std::nullopt;
+}
+
+// A frame annotated automatically.
+struct Candidate
+{
+    cv::Mat gray;
+    cv::Rect box;
+    Eigen::Matrix2Xf landmarks; // dlib, 2 x 68
+    Eigen::Matrix2Xf shape;     // Candide 2D, 2 x 113
+    double fit_rms_rel = 0;     // Candide fit residual relative to the box width
+};
+
+detect::FaceDetector make_detector(const PipelineOptions& o)
+{
+    return o.cascade.empty() ? detect::FaceDetector() : detect::FaceDetector(o.cascade);
+}
+
+detect::LandmarkDetector make_landmarker(const PipelineOptions& o)
+{
+    return o.predictor.empty() ? detect::LandmarkDetector() : detect::LandmarkDetector(o.predictor);
+}
+
+std::optional<Candidate> annotate(const detect::FaceDetector& faces, const detect::LandmarkDetector& marks,
+                                  const cv::Mat& gray)
+{
+    const auto boxes = faces.detect(gray);
+    if (boxes.empty())
+    {
+        return std::nullopt;
+    }
+    Candidate c;
+    c.gray = gray;
+    c.box = boxes.front();
+    c.landmarks = marks.landmarks(gray, c.box);
+    return c;
+}
+
+// Candide fit of every candidate, drop fit failures, choose `frames` varied ones, train.
+AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& mesh,
+                               const PipelineOptions& options, const std::string& source)
+{
+    if (candidates.size() < 2)
+    {
+        throw Error(source + ": faces found in only " + std::to_string(candidates.size()) +
+                    " images/frames; need at least 2 to train");
+    }
+    const candide::LandmarkScheme scheme = candide::load_scheme("ibug68");
+    candide::LandmarkFitter fitter(mesh.model, scheme);
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+    {
+        report_progress(options.training.progress, "Candide fit", i, candidates.size());
+        const candide::FitResult fit = fitter.fit(candidates[i].landmarks);
+        candidates[i].shape = fit.shape_2d;
+        candidates[i].fit_rms_rel = fit.rms_px / std::max(1, candidates[i].box.width);
+    }
+    report_progress(options.training.progress, "Candide fit", candidates.size(), candidates.size());
+    std::vector<double> rms;
+    for (const auto& c : candidates)
+    {
+        rms.push_back(c.fit_rms_rel);
+    }
+    std::nth_element(rms.begin(), rms.begin() + static_cast<std::ptrdiff_t>(rms.size() / 2), rms.end());
+    const double limit = options.fit_outlier_factor * rms[rms.size() / 2];
+    std::vector<Candidate> good;
+    for (auto& c : candidates)
+    {
+        if (c.fit_rms_rel <= limit)
+        {
+            good.push_back(std::move(c));
+        }
+    }
+    std::vector<Eigen::Matrix2Xf> shapes;
+    for (const auto& c : good)
+    {
+        shapes.push_back(c.landmarks);
+    }
+    const std::vector<int> chosen = select_varied_shapes(shapes, options.frames);
+    std::vector<TrainingSample> samples;
+    for (int i : chosen)
+    {
+        const Candidate& c = good[static_cast<std::size_t>(i)];
+        samples.push_back(TrainingSample{c.gray, c.shape, c.box});
+    }
+    AamModel model = train_model(samples, mesh.triangles, options.training);
+    model.settings.source = source;
+    model.settings.scheme = "auto (Viola-Jones + dlib ibug68)";
+    return model;
+}
+
+bool has_image_extension(const std::filesystem::path& p)
+{
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".ppm" ||
+           ext == ".pgm";
+}
+
+} // namespace
+
+std::vector<std::filesystem::path> list_images(const std::filesystem::path& dir)
+{
+    if (!std::filesystem::is_directory(dir))
+    {
+        throw Error("image directory " + dir.string() + " does not exist");
+    }
+    std::vector<std::filesystem::path> out;
+    for (const auto& entry : std::filesystem::directory_iterator(dir))
+    {
+        if (entry.is_regular_file() && has_image_extension(entry.path()))
+        {
+            out.push_back(entry.path());
+        }
+    }
+    std::sort(out.begin(), out.end());
+    if (out.empty())
+    {
+        throw Error("no images (png, jpg, bmp, ppm, pgm) in " + dir.string());
+    }
+    return out;
+}
+
+std::filesystem::path landmark_file_for(const std::filesystem::path& image, const std::string& scheme)
+{
+    std::filesystem::path p = image;
+    if (scheme == "cootes58")
+    {
+        return p.replace_extension(".58.pts");
+    }
+    if (scheme == "ibug68")
+    {
+        return p.replace_extension(".pts");
+    }
+    throw Error("unknown landmark scheme '" + scheme + "' (expected cootes58 or ibug68)");
+}
+
+AamModel train_from_annotated_images(const std::filesystem::path& dir, const std::string& scheme_name,
+                                     const PipelineOptions& options)
+{
+    std::vector<std::filesystem::path> images;
+    for (const auto& image : list_images(dir))
+    {
+        // Images without the scheme's landmark file (e.g. the scheme diagrams) are not training images.
+        if (std::filesystem::exists(landmark_file_for(image, scheme_name)))
+        {
+            images.push_back(image);
+        }
+    }
+    if (images.size() < 2)
+    {
+        throw Error(dir.string() + ": only " + std::to_string(images.size()) + " images have a " +
+                    landmark_file_for("NAME.png", scheme_name).string() + " landmark file; need at least 2");
+    }
+    const Mesh mesh = frontal_mesh();
+    const candide::LandmarkScheme scheme = candide::load_scheme(scheme_name);
+    candide::LandmarkFitter fitter(mesh.model, scheme);
+    const detect::FaceDetector detector = make_detector(options);
+    std::vector<TrainingSample> samples;
+    for (std::size_t i = 0; i < images.size(); ++i)
+    {
+        report_progress(options.training.progress, "annotated images", i, images.size());
+        const Eigen::Matrix2Xf points = candide::read_pts(landmark_file_for(images[i], scheme_name));
+        TrainingSample sample;
+        sample.image = read_gray(images[i]);
+        sample.shape = fitter.fit(points).shape_2d;
+        sample.face_box = face_box_for(detector, sample.image, points);
+        samples.push_back(std::move(sample));
+    }
+    report_progress(options.training.progress, "annotated images", images.size(), images.size());
+    AamModel model = train_model(samples, mesh.triangles, options.training);
+    model.settings.source = dir.string();
+    model.settings.scheme = scheme_name;
+    return model;
+}
+
+AamModel train_from_images_auto(const std::filesystem::path& dir, const PipelineOptions& options)
+{
+    const auto images = list_images(dir);
+    const detect::FaceDetector faces = make_detector(options);
+    const detect::LandmarkDetector marks = make_landmarker(options);
+    std::vector<Candidate> candidates;
+    for (std::size_t i = 0; i < images.size(); ++i)
+    {
+        report_progress(options.training.progress, "detect + landmarks", i, images.size());
+        if (auto c = annotate(faces, marks, read_gray(images[i])))
+        {
+            candidates.push_back(std::move(*c));
+        }
+    }
+    report_progress(options.training.progress, "detect + landmarks", images.size(), images.size());
+    return train_from_candidates(std::move(candidates), frontal_mesh(), options, dir.string());
+}
+
+AamModel train_from_video_auto(const std::filesystem::path& video, const PipelineOptions& options)
+{
+    if (!std::filesystem::exists(video))
+    {
+        throw Error("video " + video.string() + " does not exist");
+    }
+    cv::VideoCapture capture(video.string());
+    if (!capture.isOpened())
+    {
+        throw Error("cannot open video " + video.string() + " (unsupported format?)");
+    }
+    const auto reported = static_cast<long>(capture.get(cv::CAP_PROP_FRAME_COUNT));
+    const long stride = reported > 0 ? std::max(1L, reported / std::max(1, options.candidates)) : 1;
+    const detect::FaceDetector faces = make_detector(options);
+    const detect::LandmarkDetector marks = make_landmarker(options);
+    std::vector<Candidate> candidates;
+    cv::Mat frame;
+    cv::Mat gray;
+    for (long index = 0; capture.grab(); ++index)
+    {
+        if (index % stride != 0)
+        {
+            continue;
+        }
+        report_progress(options.training.progress, "detect + landmarks", static_cast<std::size_t>(index),
+                        static_cast<std::size_t>(std::max(0L, reported)));
+        capture.retrieve(frame);
+        if (frame.empty())
+        {
+            continue;
+        }
+        cv::cvtColor(frame, gray, frame.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+        if (auto c = annotate(faces, marks, gray.clone()))
+        {
+            candidates.push_back(std::move(*c));
+        }
+    }
+    report_progress(options.training.progress, "detect + landmarks", 1, 1);
+    return train_from_candidates(std::move(candidates), frontal_mesh(), options, video.string());
+}
+
+} // namespace facedrive::aam
