@@ -7,6 +7,7 @@
 #include "head/mesh_io.hpp"
 #include "mpeg4/fdp_table.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -189,6 +190,14 @@ HeadDescription load_head_description(const std::filesystem::path& path)
     }
     d.mesh = mesh.get<std::string>();
     d.texture = r.text(root, "texture", "top level");
+    if (root.contains("texture_flip_v"))
+    {
+        if (!root.at("texture_flip_v").is_boolean())
+        {
+            r.fail("texture_flip_v", "expected true or false");
+        }
+        d.texture_flip_v = root.at("texture_flip_v").get<bool>();
+    }
     d.name = r.text(root, "name", "top level");
     d.note = r.text(root, "note", "top level");
 
@@ -325,6 +334,10 @@ void save_head_description(const std::filesystem::path& path, const HeadDescript
     {
         root["texture"] = d.texture.generic_string();
     }
+    if (d.texture_flip_v)
+    {
+        root["texture_flip_v"] = true;
+    }
     if (!d.note.empty())
     {
         root["note"] = d.note;
@@ -393,6 +406,23 @@ std::filesystem::path resolve_head_path(const HeadDescription& description, cons
     return description.source_file.parent_path() / path;
 }
 
+std::filesystem::path portable_path(const std::filesystem::path& file,
+                                    const std::filesystem::path& description_path)
+{
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path absolute = fs::weakly_canonical(fs::absolute(file), ec);
+    const fs::path root = fs::weakly_canonical(fs::absolute(assets_root()), ec);
+    const fs::path in_assets = absolute.lexically_relative(root);
+    if (!in_assets.empty() && *in_assets.begin() != "..")
+    {
+        return "assets:" + in_assets.generic_string();
+    }
+    const fs::path base = fs::weakly_canonical(fs::absolute(description_path).parent_path(), ec);
+    const fs::path relative = absolute.lexically_relative(base);
+    return relative.empty() ? absolute : relative;
+}
+
 void check_description_fits(const HeadDescription& d, const Mesh& mesh)
 {
     const std::string where =
@@ -431,6 +461,10 @@ Mesh load_head_mesh(const HeadDescription& d)
     {
         mesh.diffuse_texture = resolve_head_path(d, d.texture);
         mesh.embedded_texture.clear();
+    }
+    if (d.texture_flip_v && mesh.uvs.cols() > 0)
+    {
+        mesh.uvs.row(1) = (1.f - mesh.uvs.row(1).array()).matrix();
     }
     check_description_fits(d, mesh);
     return mesh;

@@ -60,6 +60,7 @@ struct HeadDescription
 {
     std::filesystem::path mesh;    // as written: absolute, relative to the JSON file, or "assets:..."
     std::filesystem::path texture; // optional diffuse texture overriding the mesh's (same rules)
+    bool texture_flip_v = false;   // texture authored with v = 0 at the top (flip the mesh's v)
     std::string name;
     FaceFrame frame;
     std::map<std::string, FdpLocation> fdps; // "3.5" -> location (names validated against mpeg4::fdp_table)
@@ -83,6 +84,11 @@ void save_head_description(const std::filesystem::path& path, const HeadDescript
 // when given); absolute as is.
 [[nodiscard]] std::filesystem::path resolve_head_path(const HeadDescription& description,
                                                       const std::filesystem::path& path);
+
+// How to write `file` into a description saved at `description_path`: "assets:REL" when it lies under
+// facedrive::assets_root(), else relative to the description's folder (absolute if on another root).
+[[nodiscard]] std::filesystem::path portable_path(const std::filesystem::path& file,
+                                                  const std::filesystem::path& description_path);
 
 // Loads and validates the mesh of a description (and applies its texture override). Throws Error when an
 // FDP or part index does not fit the mesh or a mesh part name is unknown.

@@ -1,1 +1,6 @@
 facedrive_module(render DEPS afm detect LIBS ${OpenCV_LIBS})
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(facedrive_render PUBLIC PkgConfig::OSMESA PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(facedrive_render PRIVATE FACEDRIVE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")

@@ -27,6 +27,9 @@ struct AutoFdpOptions
 {
     std::filesystem::path texture; // diffuse texture (empty: the mesh's own, if any)
     std::filesystem::path rules = default_fdp_rules_path();
+    // The texture's v runs downward (v = 0 at the top): nullopt decides by comparing landmarks found on the
+    // shaded and on both textured renderings.
+    std::optional<bool> texture_flip_v;
     std::optional<head::FaceFrame> frame;  // known model -> face frame; nullopt: found automatically
     std::optional<double> metres_per_unit; // nullopt: estimated from the eye separation (63 mm)
     int render_size_px = 800;              // square frontal rendering the landmarks are found on

@@ -8,6 +8,7 @@
 #include "render/auto_fdp.hpp"
 #include "render/camera.hpp"
 #include "render/fdp_overlay.hpp"
+#include "render/head_view.hpp"
 #include "render/mesh_renderer.hpp"
 #include "render/surface_lift.hpp"
 #include "render/video_sink.hpp"
