@@ -1,8 +1,11 @@
+#include "afm/detail/gltf_builder.hpp"
 #include "afm/gltf_animation.hpp"
 #include "afm/gltf_io.hpp"
 #include "afm/gltf_validator.hpp"
 #include "afm/synthetic.hpp"
 
+#include <Eigen/Geometry>
+#include <functional>
 #include <gtest/gtest.h>
 
 namespace facedrive::afm
@@ -60,6 +63,90 @@ TEST(AfmGltfAnimation, ReloadsWithTheSameFrameByFrameGeometry)
     }
     // Still a plain AFM for read_face_model_glb.
     EXPECT_EQ(read_face_model_glb(path).targets.size(), model.targets.size());
+}
+
+// What a glTF viewer computes at keyframe k, straight from the spec: morph the base positions with the
+// animated weights, then skin with joint matrix = global(joint) * inverseBind.
+Eigen::Matrix3Xf evaluate_like_a_viewer(const tinygltf::Model& gltf, std::size_t k)
+{
+    const auto& primitive = gltf.meshes[0].primitives[0];
+    const auto base = detail::read_float_accessor(gltf, primitive.attributes.at("POSITION"), 3, "test");
+    Eigen::Matrix3Xf positions =
+        Eigen::Map<const Eigen::Matrix3Xf>(base.data(), 3, static_cast<Eigen::Index>(base.size() / 3));
+    const auto& anim = gltf.animations[0];
+    std::vector<Eigen::Quaternionf> rotation(gltf.nodes.size(), Eigen::Quaternionf::Identity());
+    for (const auto& channel : anim.channels)
+    {
+        const auto& sampler = anim.samplers[static_cast<std::size_t>(channel.sampler)];
+        if (channel.target_path == "weights")
+        {
+            const auto w = detail::read_float_accessor(gltf, sampler.output, 1, "test");
+            const std::size_t n = primitive.targets.size();
+            for (std::size_t t = 0; t < n; ++t)
+            {
+                const auto d =
+                    detail::read_float_accessor(gltf, primitive.targets[t].at("POSITION"), 3, "test");
+                positions += w[k * n + t] * Eigen::Map<const Eigen::Matrix3Xf>(d.data(), 3, positions.cols());
+            }
+        }
+        else
+        {
+            const auto q = detail::read_float_accessor(gltf, sampler.output, 4, "test");
+            rotation[static_cast<std::size_t>(channel.target_node)] =
+                Eigen::Quaternionf(q[k * 4 + 3], q[k * 4], q[k * 4 + 1], q[k * 4 + 2]);
+        }
+    }
+    // Global transforms: joints only (the skinned mesh node's own transform is ignored by the spec).
+    std::vector<Eigen::Affine3f> global(gltf.nodes.size(), Eigen::Affine3f::Identity());
+    std::function<void(int, const Eigen::Affine3f&)> walk = [&](int node, const Eigen::Affine3f& parent)
+    {
+        const auto& n = gltf.nodes[static_cast<std::size_t>(node)];
+        Eigen::Affine3f local = Eigen::Affine3f::Identity();
+        if (n.translation.size() == 3)
+        {
+            local.translate(Eigen::Vector3f(static_cast<float>(n.translation[0]),
+                                            static_cast<float>(n.translation[1]),
+                                            static_cast<float>(n.translation[2])));
+        }
+        local.rotate(rotation[static_cast<std::size_t>(node)]);
+        global[static_cast<std::size_t>(node)] = parent * local;
+        for (const int child : n.children)
+        {
+            walk(child, global[static_cast<std::size_t>(node)]);
+        }
+    };
+    for (const int root : gltf.scenes[0].nodes)
+    {
+        walk(root, Eigen::Affine3f::Identity());
+    }
+    const auto& skin = gltf.skins[0];
+    const auto ibm = detail::read_float_accessor(gltf, skin.inverseBindMatrices, 16, "test");
+    const auto joints = detail::read_float_accessor(gltf, primitive.attributes.at("JOINTS_0"), 4, "test");
+    for (Eigen::Index i = 0; i < positions.cols(); ++i)
+    {
+        const auto j =
+            static_cast<std::size_t>(joints[static_cast<std::size_t>(i) * 4]); // weight 1 on joint 0 slot
+        const Eigen::Matrix4f inverse_bind = Eigen::Map<const Eigen::Matrix4f>(ibm.data() + 16 * j);
+        const Eigen::Matrix4f m = global[static_cast<std::size_t>(skin.joints[j])].matrix() * inverse_bind;
+        positions.col(i) = (m * positions.col(i).homogeneous()).head<3>();
+    }
+    return positions;
+}
+
+TEST(AfmGltfAnimation, ViewerSemanticsReproduceThePlayer)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    const FaceAnimation animation = performance(model, blender);
+    const auto path = temp_file("animated_viewer.glb");
+    write_animated_glb(path, model, animation);
+    const tinygltf::Model gltf = detail::load_glb(path);
+    Eigen::Matrix3Xf expected;
+    for (const std::size_t k : {std::size_t{0}, std::size_t{5}, std::size_t{11}})
+    {
+        blender.apply(animation.poses[k], expected);
+        EXPECT_LE((evaluate_like_a_viewer(gltf, k) - expected).cwiseAbs().maxCoeff(), 1e-5f) << "frame " << k;
+    }
 }
 
 TEST(AfmGltfAnimation, PassesKhronosValidator)
