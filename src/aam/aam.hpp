@@ -14,6 +14,7 @@
 #include "aam/level_sampling.hpp"
 #include "aam/model.hpp"
 #include "aam/model_file.hpp"
+#include "aam/poic_fitter.hpp"
 #include "aam/poic_precompute.hpp"
 #include "aam/shape_model.hpp"
 #include "aam/similarity.hpp"

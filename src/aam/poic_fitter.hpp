@@ -1,0 +1,97 @@
+// Project-Out Inverse Compositional AAM fitting (Matthews & Baker 2004, "Active Appearance Models
+// Revisited", sections 4.1-4.3): per iteration the image is gather-warped onto s0 (bilinear), the residual
+// against A0 (photometrically normalised) gives dp = R * residual in one matrix-vector product, the
+// incremental warp is inverted and composed with the current one by the vertex-based approximation (each
+// mesh vertex of s0 - dW mapped through the current piecewise-affine warp of every triangle that holds it,
+// averaged), and the result is projected back onto the orthonormal similarity + shape bases. Coarse to fine
+// over the model's pyramid levels; stops when the shape moves less than a threshold or at an iteration cap.
+//
+// Usage: PoicFitter fitter(model); FitResult r = fitter.fit(gray_f32, fitter.start_from_box(box));
+// then next frame fitter.fit(gray_f32, r.params). A fitter owns its Workspace (sized once, no allocation
+// per frame after the first at a given image size) and is therefore not thread-safe: one per thread.
+#pragma once
+
+#include "aam/image_pyramid.hpp"
+#include "aam/model.hpp"
+
+#include <Eigen/Core>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace facedrive::aam
+{
+
+// The warp parameters in level-0 terms: shape = pose(s0 + S p), s0 and S of model.levels[0].shape,
+// pose mapping level-0 frame coordinates to image pixels.
+struct FitParams
+{
+    Similarity pose;
+    Eigen::VectorXf shape; // p, one per level-0 shape mode (may be empty = all zero)
+};
+
+struct FitOptions
+{
+    // Iteration caps, coarsest level first; missing entries use the last one. {10, 5} = 10 at the coarse
+    // level, 5 at the fine one (TRACKING.md section 4.8).
+    std::vector<int> max_iterations = {10, 5};
+    float min_shape_change_px = 0.1f; // RMS vertex motion (image pixels) that ends a level's iterations
+    float clamp_sigmas = 3.0f;        // shape parameters limited to +- this many sd (0: no limit)
+    int coarsest_level = -1;          // -1: the model's coarsest; fit levels coarsest_level .. 0
+};
+
+enum class FitStatus
+{
+    Converged,     // the finest level stopped on a small shape change
+    MaxIterations, // the finest level hit its iteration cap (the shape is still usable)
+    Diverged,      // numerical failure or a degenerate shape (scale collapsed/exploded, face left the image)
+};
+
+struct FitQuality
+{
+    // RMS of the normalised residual with the appearance subspace projected out, in units of the
+    // image's own grey-level sd over the face (0 = perfect, about 1.4 for an unrelated patch).
+    float residual = 0;
+    float shape_sigma_max = 0; // max_i |p_i| / sd_i over the shape parameters
+    // 0..1, higher is better: exp(-(residual / 0.5)^2) times exp(-(shape_sigma_max - 3)) beyond 3 sd.
+    float score = 0;
+};
+
+struct FitResult
+{
+    FitStatus status = FitStatus::Diverged;
+    Eigen::Matrix2Xf shape; // 2 x N image pixels (all model vertices, e.g. the 113 of Candide-3)
+    FitParams params;
+    FitQuality quality;
+    int iterations = 0; // over all levels
+};
+
+class PoicFitter
+{
+public:
+    // Keeps a reference: `model` must outlive the fitter.
+    explicit PoicFitter(const AamModel& model);
+    ~PoicFitter();
+    PoicFitter(PoicFitter&&) noexcept;
+    PoicFitter& operator=(PoicFitter&&) noexcept;
+
+    // `image` grey, CV_32FC1 or CV_8UC1 (any grey scale: gain and offset are normalised away).
+    [[nodiscard]] FitResult fit(const cv::Mat& image, const FitParams& start, const FitOptions& options = {});
+    [[nodiscard]] FitResult fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape,
+                                const FitOptions& options = {});
+
+    // Initial parameters for a Viola-Jones box through the model's box-to-shape relation.
+    [[nodiscard]] FitParams start_from_box(const cv::Rect& face_box) const;
+    // shape = pose(s0 + S p) at level 0, and its inverse (projection onto the bases).
+    [[nodiscard]] Eigen::Matrix2Xf shape_for(const FitParams& params) const;
+    [[nodiscard]] FitParams params_for(const Eigen::Matrix2Xf& shape) const;
+
+    [[nodiscard]] const AamModel& model() const { return *model_; }
+
+private:
+    struct Workspace;
+    const AamModel* model_;
+    std::unique_ptr<Workspace> work_;
+};
+
+} // namespace facedrive::aam
