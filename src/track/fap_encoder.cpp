@@ -1,0 +1,309 @@
+#include "track/fap_encoder.hpp"
+
+#include "candide/deformation.hpp"
+#include "candide/fit.hpp"
+#include "core/error.hpp"
+#include "mpeg4/fapu.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+namespace facedrive::track
+{
+namespace
+{
+
+// Vertices that no animation unit moves: they follow the head alone, so the pose is fitted to them.
+std::vector<int> rigid_vertices(const candide::Model& model)
+{
+    std::set<int> moved;
+    for (const auto& unit : model.animation_units)
+    {
+        for (std::size_t r = 0; r < unit.vertices.size(); ++r)
+        {
+            if (unit.displacements.col(static_cast<Eigen::Index>(r)).squaredNorm() > 0)
+            {
+                moved.insert(unit.vertices[r]);
+            }
+        }
+    }
+    std::vector<int> rigid;
+    for (int v = 0; v < model.vertex_count(); ++v)
+    {
+        if (!moved.contains(v))
+        {
+            rigid.push_back(v);
+        }
+    }
+    return rigid;
+}
+
+candide::LandmarkScheme vertex_scheme(int vertex_count, const std::vector<int>& vertices)
+{
+    candide::LandmarkScheme scheme;
+    scheme.name = "candide-vertices";
+    scheme.landmark_count = vertex_count;
+    scheme.points.assign(static_cast<std::size_t>(vertex_count), std::nullopt);
+    scheme.notes.assign(static_cast<std::size_t>(vertex_count), "");
+    scheme.weights.assign(static_cast<std::size_t>(vertex_count), 1.0f);
+    for (const int v : vertices)
+    {
+        scheme.points[static_cast<std::size_t>(v)] = candide::SurfacePoint::vertex(v);
+    }
+    return scheme;
+}
+
+// FAPs measurable from a 2D Candide shape: a translation in the image plane of a carried feature point.
+std::bitset<mpeg4::fap_count> observable(const candide::FdpMap& fdp_map)
+{
+    std::bitset<mpeg4::fap_count> mask;
+    for (const auto& info : mpeg4::fap_table())
+    {
+        const bool planar = std::abs(info.direction.z()) < 1e-9 && info.direction.head<2>().norm() > 0.5;
+        if (!info.is_rotation && planar && !info.feature_point.empty() &&
+            fdp_map.find(info.feature_point) != nullptr)
+        {
+            mask.set(static_cast<std::size_t>(info.id.index()));
+        }
+    }
+    return mask;
+}
+
+constexpr mpeg4::FapId head_pitch{48}, head_yaw{49}, head_roll{50};
+
+} // namespace
+
+struct FapEncoder::Impl
+{
+    const candide::Model* model;
+    candide::FdpMap fdp_map;
+    FapEncoderOptions options;
+    candide::Deformation deformation;
+    std::vector<int> rigid;
+    candide::LandmarkScheme rigid_scheme;
+    std::unique_ptr<candide::LandmarkFitter> pose_fitter; // pose only, shape held at neutral_sigma
+    Eigen::VectorXd neutral_sigma;
+    Eigen::Matrix3Xf rigid_reference; // base + S sigma: what the pose fit projects
+    Eigen::Matrix3Xf neutral;         // the neutral shape (model frame)
+    Eigen::Vector3d neutral_rotation = Eigen::Vector3d::Zero();
+    mpeg4::FapuSet fapu;
+    std::bitset<mpeg4::fap_count> mask;
+    std::vector<mpeg4::FapId> faps;                       // observable, in FAP order
+    std::vector<const candide::SurfacePoint*> fap_points; // feature point per entry of faps
+    std::vector<Eigen::Vector3f> neutral_points;          // feature point positions on the neutral
+    candide::Pose pose;
+    OneEuroFilter filter;
+    Eigen::ArrayXf filter_values;
+
+    Impl(const candide::Model& m, const candide::FdpMap& map, const FapEncoderOptions& o)
+        : model(&m), fdp_map(map), options(o), deformation(m), rigid(rigid_vertices(m)),
+          rigid_scheme(vertex_scheme(m.vertex_count(), rigid)), filter(o.filter_options)
+    {
+        if (rigid.size() < 6)
+        {
+            throw Error("FAP encoder: the Candide model has only " + std::to_string(rigid.size()) +
+                        " rigid vertices; at least 6 are needed to fit the head pose");
+        }
+        mask = observable(fdp_map);
+        for (const auto& info : mpeg4::fap_table())
+        {
+            if (mask.test(static_cast<std::size_t>(info.id.index())))
+            {
+                faps.push_back(info.id);
+                fap_points.push_back(fdp_map.find(info.feature_point));
+            }
+        }
+        set_shape(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.shape_units.size())));
+        set_neutral_face(deformation.base().cast<float>(), Eigen::Vector3d::Zero());
+    }
+
+    // The person's shape (shape units) the pose is fitted with.
+    void set_shape(const Eigen::VectorXd& sigma)
+    {
+        neutral_sigma = sigma;
+        const Eigen::VectorXd alpha = Eigen::VectorXd::Zero(deformation.animation_unit_count());
+        rigid_reference = deformation.shape_3d(sigma, alpha).cast<float>();
+        candide::FitOptions fit;
+        fit.fit_shape = false;
+        fit.fit_animation = false;
+        fit.fixed_shape_params = sigma;
+        fit.max_iterations = 50;
+        fit.tolerance = 1e-12;
+        pose_fitter = std::make_unique<candide::LandmarkFitter>(*model, rigid_scheme, fit);
+    }
+
+    // The neutral face in the model frame and its head rotation; FAPUs are measured on it.
+    void set_neutral_face(const Eigen::Matrix3Xf& neutral_shape, const Eigen::Vector3d& rotation)
+    {
+        neutral = neutral_shape;
+        neutral_rotation = rotation;
+        fapu = mpeg4::measure_fapu(fdp_map.positions(neutral));
+        neutral_points.clear();
+        for (const auto* p : fap_points)
+        {
+            neutral_points.push_back(p->on(neutral));
+        }
+        filter.reset();
+    }
+};
+
+FapEncoder::FapEncoder(const candide::Model& model, const candide::FdpMap& fdp_map,
+                       const FapEncoderOptions& options)
+    : impl_(std::make_unique<Impl>(model, fdp_map, options))
+{
+}
+
+FapEncoder::~FapEncoder() = default;
+FapEncoder::FapEncoder(FapEncoder&&) noexcept = default;
+FapEncoder& FapEncoder::operator=(FapEncoder&&) noexcept = default;
+
+Eigen::Matrix3Xf FapEncoder::lift(const Eigen::Matrix2Xf& shape_2d, const candide::Pose& pose,
+                                  const Eigen::Matrix3Xf& reference)
+{
+    const Eigen::Matrix3Xd reference_d = reference.cast<double>();
+    const Eigen::Matrix2Xd projected = candide::project(pose, reference_d);
+    const Eigen::Matrix3d rt = candide::rotation_matrix(pose.rotation_rad).transpose();
+    Eigen::Matrix3Xf out(3, reference.cols());
+    for (Eigen::Index v = 0; v < reference.cols(); ++v)
+    {
+        const Eigen::Vector2d d = shape_2d.col(v).cast<double>() - projected.col(v);
+        const Eigen::Vector3d in_view(d.x() / pose.scale_px, -d.y() / pose.scale_px, 0.0);
+        out.col(v) = reference.col(v) + (rt * in_view).cast<float>();
+    }
+    return out;
+}
+
+void FapEncoder::set_neutral(const Eigen::Matrix2Xf& shape_2d)
+{
+    Impl& s = *impl_;
+    if (shape_2d.cols() != s.model->vertex_count())
+    {
+        throw Error("FAP encoder: the neutral shape has " + std::to_string(shape_2d.cols()) +
+                    " points, Candide has " + std::to_string(s.model->vertex_count()));
+    }
+    // Shape units and pose from all vertices, expression units free so they do not bend the shape.
+    const auto all = [&]
+    {
+        std::vector<int> v(static_cast<std::size_t>(s.model->vertex_count()));
+        for (std::size_t i = 0; i < v.size(); ++i)
+        {
+            v[i] = static_cast<int>(i);
+        }
+        return v;
+    }();
+    const candide::FitResult fit =
+        candide::fit_to_landmarks(*s.model, vertex_scheme(s.model->vertex_count(), all), shape_2d);
+    s.set_shape(fit.shape_params);
+    // The neutral's pose as every frame's: from the rigid vertices with the person's shape.
+    const candide::FitResult pose = s.pose_fitter->fit(shape_2d);
+    s.set_neutral_face(lift(shape_2d, pose.pose, s.rigid_reference), pose.pose.rotation_rad);
+}
+
+mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_number)
+{
+    Impl& s = *impl_;
+    if (shape_2d.cols() != s.model->vertex_count())
+    {
+        throw Error("FAP encoder: frame " + std::to_string(frame_number) + " has " +
+                    std::to_string(shape_2d.cols()) + " points, Candide has " +
+                    std::to_string(s.model->vertex_count()));
+    }
+    const candide::FitResult fit = s.pose_fitter->fit(shape_2d);
+    s.pose = fit.pose;
+    const Eigen::Matrix3Xf lifted = lift(shape_2d, fit.pose, s.rigid_reference);
+
+    mpeg4::FapFrame frame;
+    frame.frame_number = frame_number;
+    const std::size_t n = s.faps.size();
+    const std::size_t n_all = n + (s.options.head_rotation ? 3 : 0);
+    if (s.filter_values.size() != static_cast<Eigen::Index>(n_all))
+    {
+        s.filter_values.resize(static_cast<Eigen::Index>(n_all));
+    }
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const Eigen::Vector3f p = s.fap_points[i]->on(lifted);
+        s.filter_values(static_cast<Eigen::Index>(i)) = static_cast<float>(
+            mpeg4::fap_value_from_displacement(s.faps[i], (p - s.neutral_points[i]).cast<double>(), s.fapu));
+    }
+    if (s.options.head_rotation)
+    {
+        // Angles relative to the neutral's head pose, in AU (1e-5 rad).
+        const Eigen::Vector3d angles = fit.pose.rotation_rad - s.neutral_rotation;
+        for (int k = 0; k < 3; ++k)
+        {
+            s.filter_values(static_cast<Eigen::Index>(n) + k) = static_cast<float>(angles(k) / 1e-5);
+        }
+    }
+    if (s.options.filter)
+    {
+        s.filter.filter(s.filter_values, frame_number / s.options.frame_rate);
+    }
+    const auto put = [&](mpeg4::FapId id, double value)
+    { frame.set(id, s.options.round_to_integers ? std::round(value) : value); };
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        put(s.faps[i], s.filter_values(static_cast<Eigen::Index>(i)));
+    }
+    if (s.options.head_rotation)
+    {
+        put(head_pitch, s.filter_values(static_cast<Eigen::Index>(n)));
+        put(head_yaw, s.filter_values(static_cast<Eigen::Index>(n) + 1));
+        put(head_roll, s.filter_values(static_cast<Eigen::Index>(n) + 2));
+    }
+    return frame;
+}
+
+const std::bitset<mpeg4::fap_count>& FapEncoder::observable_faps() const noexcept
+{
+    return impl_->mask;
+}
+
+const mpeg4::FapuSet& FapEncoder::fapu() const noexcept
+{
+    return impl_->fapu;
+}
+
+const candide::Pose& FapEncoder::last_pose() const noexcept
+{
+    return impl_->pose;
+}
+
+const Eigen::Matrix3Xf& FapEncoder::neutral_shape() const noexcept
+{
+    return impl_->neutral;
+}
+
+std::optional<std::size_t> choose_neutral_frame(const candide::Model& model, const candide::FdpMap& fdp_map,
+                                                std::span<const Eigen::Matrix2Xf> shapes)
+{
+    (void)fdp_map;
+    if (shapes.empty())
+    {
+        return std::nullopt;
+    }
+    // Fit pose, shape units and the action units to every vertex; the relaxed face is the one whose
+    // action units are smallest (Candide's own neutral expression), whatever the person's shape.
+    std::vector<int> all(static_cast<std::size_t>(model.vertex_count()));
+    for (std::size_t i = 0; i < all.size(); ++i)
+    {
+        all[i] = static_cast<int>(i);
+    }
+    candide::LandmarkFitter fitter(model, vertex_scheme(model.vertex_count(), all));
+    std::size_t best = 0;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < shapes.size(); ++f)
+    {
+        const double cost = fitter.fit(shapes[f]).animation_params.squaredNorm();
+        if (cost < best_cost)
+        {
+            best_cost = cost;
+            best = f;
+        }
+    }
+    return best;
+}
+
+} // namespace facedrive::track

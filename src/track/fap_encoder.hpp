@@ -1,0 +1,77 @@
+// From tracked Candide-3 shapes to MPEG-4 FAPs (MPEG4_FBA.md sections 1-2; Ahlberg's Candide-3 report,
+// section 6). Per frame: fit the 3D pose of Candide-3 (weak perspective) to the model's rigid vertices
+// (those no animation unit moves), lift the tracked 2D shape back into the model frame with that pose
+// removed, then every FAP whose feature point Candide carries and whose motion lies in the image plane is
+// the displacement of that point from the neutral shape along the FAP's direction, divided by its FAPU.
+// Head pitch, yaw and roll (FAPs 48-50) come from the pose itself. The face's own left is +X in the model
+// frame, which is the image's right in a non-mirrored frame, so no mirroring is needed.
+#pragma once
+
+#include "candide/fdp_map.hpp"
+#include "candide/model.hpp"
+#include "candide/pose.hpp"
+#include "mpeg4/fap_frame.hpp"
+#include "track/one_euro_filter.hpp"
+
+#include <Eigen/Core>
+#include <bitset>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace facedrive::track
+{
+
+struct FapEncoderOptions
+{
+    double frame_rate = 25.0;      // for the filter's time base
+    bool head_rotation = true;     // send FAPs 48-50
+    bool round_to_integers = true; // FAP values are integers in the standard and in .fap files
+    // One Euro filter over the FAP values (off by default: files meant for analysis keep raw values).
+    bool filter = false;
+    OneEuroOptions filter_options{1.0, 0.02, 1.0}; // beta per FAP unit/s
+};
+
+// Thread safety: an encoder keeps per-stream state (neutral, filter); use one per stream.
+class FapEncoder
+{
+public:
+    // Neutral reference: the model's mean shape (as in the paper) until set_neutral() is called.
+    FapEncoder(const candide::Model& model, const candide::FdpMap& fdp_map,
+               const FapEncoderOptions& options = {});
+    ~FapEncoder();
+    FapEncoder(FapEncoder&&) noexcept;
+    FapEncoder& operator=(FapEncoder&&) noexcept;
+
+    // Uses a tracked frame (2 x 113 image points) as the neutral face: fits pose and shape units to it and
+    // keeps the lifted shape as the reference; FAPUs and the neutral head pose are measured on it.
+    void set_neutral(const Eigen::Matrix2Xf& shape_2d);
+
+    // Encodes one tracked frame. The mask has the observable FAPs (observable_faps()) and 48-50.
+    [[nodiscard]] mpeg4::FapFrame encode(const Eigen::Matrix2Xf& shape_2d, int frame_number);
+
+    // The FAPs this encoder computes from a 2D shape (motion in the image plane, feature point on Candide).
+    [[nodiscard]] const std::bitset<mpeg4::fap_count>& observable_faps() const noexcept;
+    [[nodiscard]] const mpeg4::FapuSet& fapu() const noexcept;
+    [[nodiscard]] const candide::Pose& last_pose() const noexcept;        // pose of the last encoded frame
+    [[nodiscard]] const Eigen::Matrix3Xf& neutral_shape() const noexcept; // 3 x 113, model frame
+
+    // The tracked shape with the pose of `pose` removed, lifted into the model frame around `reference`
+    // (the 3D shape whose projection the pose fit matched): reference + R^T [du, -dv, 0] / scale.
+    [[nodiscard]] static Eigen::Matrix3Xf lift(const Eigen::Matrix2Xf& shape_2d, const candide::Pose& pose,
+                                               const Eigen::Matrix3Xf& reference);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+// The frame closest to a relaxed face (`--neutral auto`): Candide-3 (pose, shape units and action units)
+// is fitted to every frame and the frame whose action-unit parameters are smallest wins, i.e. the face
+// nearest Candide's neutral expression whatever the person's shape. Empty input gives nullopt.
+[[nodiscard]] std::optional<std::size_t> choose_neutral_frame(const candide::Model& model,
+                                                              const candide::FdpMap& fdp_map,
+                                                              std::span<const Eigen::Matrix2Xf> shapes);
+
+} // namespace facedrive::track

@@ -1,0 +1,258 @@
+// FAP encoder: Candide-3 shapes built from known FAP values through the model's own MPEG-4 FAP units,
+// projected with a random in-plane pose (roll, scale, translation), encoded and compared.
+//
+// Tolerance: 0.05 FAP units for the translation FAPs and 1 AU (1e-5 rad) for head roll. The shapes reach
+// the encoder as float pixel coordinates (~5e-5 px rounding at 500 px) and one FAP unit is at least
+// IRISD0/1024 = 8e-5 model units = 0.012 px at 150 px per model unit, so rounding alone is below 0.005
+// units; the pose is fitted to the rigid vertices, which the FAP units never move, so it is exact up to
+// the same rounding. Anything larger is a bug (sign, axis, FAPU or left/right mix-up), not noise.
+//
+// One FAP unit of candide3.wfm disagrees with the standard: FAP 18 depress_chin moves the chin boss (2.10)
+// down, while MPEG-4's positive depress_chin moves it up. The encoder measures geometry, so it reports
+// -v for that unit driven with +v; the test expects exactly that and checks that 18 is the only such unit.
+#include "candide/deformation.hpp"
+#include "candide/fdp_map.hpp"
+#include "candide/model.hpp"
+#include "mpeg4/fapu.hpp"
+#include "track/fap_encoder.hpp"
+
+#include <gtest/gtest.h>
+#include <random>
+
+namespace facedrive::track
+{
+namespace
+{
+
+struct Scene
+{
+    candide::Model model = candide::load_default_model();
+    candide::FdpMap fdp = candide::load_default_fdp_map();
+    candide::Deformation deformation{model};
+    mpeg4::FapuSet fapu = mpeg4::measure_fapu(fdp.positions(model.vertices));
+};
+
+// Model-frame shape for FAP values (index i = FAP i+1) through the model's FAP units, plus shape units.
+Eigen::Matrix3Xd shape_from_faps(const Scene& s, const std::array<double, mpeg4::fap_count>& values,
+                                 const Eigen::VectorXd& sigma)
+{
+    Eigen::VectorXd alpha = Eigen::VectorXd::Zero(s.deformation.animation_unit_count());
+    for (int n = 3; n <= mpeg4::fap_count; ++n)
+    {
+        const mpeg4::FapId id{n};
+        if (values[static_cast<std::size_t>(id.index())] == 0)
+        {
+            continue;
+        }
+        const auto unit = s.model.find_fap_unit(id);
+        if (unit)
+        {
+            // A Candide FAP unit vector moves its vertices by one FAPU distance (e.g. MNS0) per unit value.
+            alpha(*unit) =
+                values[static_cast<std::size_t>(id.index())] * s.fapu.unit_size(mpeg4::fap_info(id).unit);
+        }
+    }
+    return s.deformation.shape_3d(sigma, alpha);
+}
+
+// +1 when the model's FAP unit moves the FAP's feature point along the standard's positive direction.
+double unit_sign(const Scene& s, mpeg4::FapId id)
+{
+    const auto& info = mpeg4::fap_info(id);
+    const auto unit = s.model.find_fap_unit(id);
+    const candide::SurfacePoint* point = s.fdp.find(info.feature_point);
+    if (!unit || point == nullptr)
+    {
+        return 1.0;
+    }
+    const Eigen::VectorXd column = s.deformation.animation_basis().col(*unit);
+    const Eigen::Matrix3Xd field =
+        Eigen::Map<const Eigen::Matrix3Xd>(column.data(), 3, s.model.vertex_count());
+    return info.direction.dot(point->on(field)) < 0 ? -1.0 : 1.0;
+}
+
+candide::Pose random_in_plane_pose(std::mt19937& rng)
+{
+    std::uniform_real_distribution<double> u(0, 1);
+    candide::Pose pose;
+    pose.rotation_rad = Eigen::Vector3d(0, 0, (u(rng) - 0.5) * 0.8);
+    pose.scale_px = 150 + 150 * u(rng);
+    pose.translation_px = Eigen::Vector2d(200 + 200 * u(rng), 150 + 200 * u(rng));
+    return pose;
+}
+
+std::array<double, mpeg4::fap_count> random_faps(const FapEncoder& encoder, std::mt19937& rng)
+{
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::array<double, mpeg4::fap_count> values{};
+    for (const auto& info : mpeg4::fap_table())
+    {
+        if (encoder.observable_faps().test(static_cast<std::size_t>(info.id.index())))
+        {
+            const double v = 250 * u(rng);
+            values[static_cast<std::size_t>(info.id.index())] = info.bidirectional ? v : std::abs(v);
+        }
+    }
+    return values;
+}
+
+TEST(FapEncoderIntegration, RecoversKnownFapsUnderRandomInPlanePose)
+{
+    const Scene s;
+    FapEncoderOptions options;
+    options.round_to_integers = false;
+    FapEncoder encoder(s.model, s.fdp, options);
+    // The FAPs a 2D Candide shape can show: jaw, lips, eyelids, brows, cheeks, nose (not
+    // thrust/push/eyeballs).
+    for (const int n :
+         {3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 15, 18, 19, 20, 21, 22, 31, 32, 33, 34, 35,
+          36, 37, 38, 39, 40, 41, 42, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63, 64})
+    {
+        EXPECT_TRUE(encoder.observable_faps().test(static_cast<std::size_t>(n - 1))) << "FAP " << n;
+    }
+    for (const int n : {14, 16, 17, 23, 27, 29, 43, 48})
+    {
+        EXPECT_FALSE(encoder.observable_faps().test(static_cast<std::size_t>(n - 1))) << "FAP " << n;
+    }
+
+    std::vector<int> reversed;
+    for (const auto& info : mpeg4::fap_table())
+    {
+        if (encoder.observable_faps().test(static_cast<std::size_t>(info.id.index())) &&
+            unit_sign(s, info.id) < 0)
+        {
+            reversed.push_back(info.id.number);
+        }
+    }
+    EXPECT_EQ(reversed, std::vector<int>{18});
+
+    std::mt19937 rng(2024);
+    const Eigen::VectorXd sigma = Eigen::VectorXd::Zero(s.deformation.shape_unit_count());
+    for (int trial = 0; trial < 20; ++trial)
+    {
+        const auto values = random_faps(encoder, rng);
+        const candide::Pose pose = random_in_plane_pose(rng);
+        const Eigen::Matrix2Xf shape_2d =
+            candide::project(pose, shape_from_faps(s, values, sigma)).cast<float>();
+        const mpeg4::FapFrame frame = encoder.encode(shape_2d, trial);
+        EXPECT_EQ(frame.frame_number, trial);
+        for (const auto& info : mpeg4::fap_table())
+        {
+            const auto i = static_cast<std::size_t>(info.id.index());
+            if (encoder.observable_faps().test(i))
+            {
+                ASSERT_TRUE(frame.has(info.id));
+                EXPECT_NEAR(frame.value(info.id), values[i] * unit_sign(s, info.id), 0.05)
+                    << "FAP " << info.id.number << " " << info.name;
+            }
+        }
+        EXPECT_NEAR(frame.value(mpeg4::FapId{50}), pose.rotation_rad.z() / 1e-5, 1.0);
+        EXPECT_NEAR(frame.value(mpeg4::FapId{48}), 0.0, 1.0);
+        EXPECT_NEAR(frame.value(mpeg4::FapId{49}), 0.0, 1.0);
+    }
+}
+
+TEST(FapEncoderIntegration, FaceLeftIsImageRight)
+{
+    const Scene s;
+    FapEncoder encoder(s.model, s.fdp);
+    std::array<double, mpeg4::fap_count> values{};
+    values[5] = 200; // FAP 6 stretch_l_cornerlip: the face's left inner lip corner moves to its left
+    candide::Pose pose;
+    pose.scale_px = 200;
+    pose.translation_px = Eigen::Vector2d(320, 240);
+    const Eigen::VectorXd sigma = Eigen::VectorXd::Zero(s.deformation.shape_unit_count());
+    const Eigen::Matrix2Xf moved = candide::project(pose, shape_from_faps(s, values, sigma)).cast<float>();
+    const Eigen::Matrix2Xf rest = candide::project(pose, s.deformation.base()).cast<float>();
+    const int corner = s.fdp.find("2.4")->vertices[0];
+    EXPECT_GT(moved(0, corner), rest(0, corner) + 1.0f); // to the image's right
+    const mpeg4::FapFrame frame = encoder.encode(moved, 0);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{6}), 200, 0.5);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{7}), 0, 0.5);
+}
+
+TEST(FapEncoderIntegration, ChosenNeutralFrame)
+{
+    const Scene s;
+    FapEncoderOptions options;
+    options.round_to_integers = false;
+    FapEncoder encoder(s.model, s.fdp, options);
+    std::mt19937 rng(99);
+    // A person who is not the mean shape, with a slight expression in the neutral frame.
+    Eigen::VectorXd sigma = Eigen::VectorXd::Zero(s.deformation.shape_unit_count());
+    sigma(*s.model.find_shape_unit("Mouth width")) = 0.4;
+    sigma(*s.model.find_shape_unit("Eyes vertical position")) = -0.3;
+    std::array<double, mpeg4::fap_count> rest{};
+    rest[30] = 60; // raise_l_i_eyebrow
+    const auto expression = random_faps(encoder, rng);
+    std::array<double, mpeg4::fap_count> both = rest;
+    for (std::size_t i = 0; i < both.size(); ++i)
+    {
+        both[i] += expression[i];
+    }
+    const candide::Pose neutral_pose = random_in_plane_pose(rng);
+    const candide::Pose pose = random_in_plane_pose(rng);
+    encoder.set_neutral(candide::project(neutral_pose, shape_from_faps(s, rest, sigma)).cast<float>());
+    const mpeg4::FapFrame frame =
+        encoder.encode(candide::project(pose, shape_from_faps(s, both, sigma)).cast<float>(), 1);
+    for (const auto& info : mpeg4::fap_table())
+    {
+        const auto i = static_cast<std::size_t>(info.id.index());
+        if (encoder.observable_faps().test(i))
+        {
+            // Measured against the neutral frame, in FAPUs of the person's own face: the FAPU ratio to
+            // the mean face scales the value, so compare displacements.
+            const double scale = s.fapu.unit_size(info.unit) / encoder.fapu().unit_size(info.unit);
+            EXPECT_NEAR(frame.value(info.id), expression[i] * scale * unit_sign(s, info.id), 0.5)
+                << "FAP " << info.id.number;
+        }
+    }
+    EXPECT_NEAR(frame.value(mpeg4::FapId{50}), (pose.rotation_rad.z() - neutral_pose.rotation_rad.z()) / 1e-5,
+                2.0);
+}
+
+TEST(FapEncoderIntegration, AutoNeutralPicksTheRelaxedFrame)
+{
+    const Scene s;
+    FapEncoder probe(s.model, s.fdp);
+    std::mt19937 rng(5);
+    const auto expression = random_faps(probe, rng);
+    const Eigen::VectorXd sigma = Eigen::VectorXd::Zero(s.deformation.shape_unit_count());
+    std::vector<Eigen::Matrix2Xf> shapes;
+    for (int f = 0; f < 15; ++f)
+    {
+        std::array<double, mpeg4::fap_count> v{};
+        const double k = std::abs(f - 9) / 6.0 + 0.1 * (f % 2); // frame 9 is the most relaxed
+        for (std::size_t i = 0; i < v.size(); ++i)
+        {
+            v[i] = expression[i] * k;
+        }
+        shapes.push_back(
+            candide::project(random_in_plane_pose(rng), shape_from_faps(s, v, sigma)).cast<float>());
+    }
+    EXPECT_EQ(choose_neutral_frame(s.model, s.fdp, shapes), 9u);
+    EXPECT_FALSE(choose_neutral_frame(s.model, s.fdp, {}).has_value());
+}
+
+TEST(FapEncoderIntegration, FilterKeepsAStillFaceStill)
+{
+    const Scene s;
+    FapEncoderOptions options;
+    options.filter = true;
+    FapEncoder encoder(s.model, s.fdp, options);
+    std::mt19937 rng(3);
+    const auto values = random_faps(encoder, rng);
+    const Eigen::VectorXd sigma = Eigen::VectorXd::Zero(s.deformation.shape_unit_count());
+    const Eigen::Matrix2Xf shape =
+        candide::project(random_in_plane_pose(rng), shape_from_faps(s, values, sigma)).cast<float>();
+    mpeg4::FapFrame first = encoder.encode(shape, 0), later;
+    for (int f = 1; f < 10; ++f)
+    {
+        later = encoder.encode(shape, f);
+    }
+    EXPECT_EQ(first.values, later.values);
+    EXPECT_NEAR(later.value(mpeg4::FapId{3}), values[2], 1.0);
+}
+
+} // namespace
+} // namespace facedrive::track
