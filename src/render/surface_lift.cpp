@@ -63,19 +63,46 @@ std::optional<SurfaceHit> lift_point(const Eigen::Vector2f& pixel, const RenderB
     SurfaceHit hit;
     hit.triangle = static_cast<std::uint32_t>(ids.at<int>(best_y, best_x));
     hit.offset_px = std::sqrt(best_d2);
-    // The exact query point when it falls on the triangle's own pixel; the centre of the pixel used
-    // otherwise.
+    // The exact query point when it falls on the mesh; the centre of the pixel used otherwise. The triangle
+    // under that point may be a neighbour of the one rasterised at the pixel centre: try those around it and
+    // keep the one the ray passes through (largest smallest barycentric weight).
     const Eigen::Vector2f used = best_d2 == 0.f ? pixel : Eigen::Vector2f(best_x + 0.5f, best_y + 0.5f);
     const auto ray = camera.pixel_ray(used.x(), used.y(), ids.cols, ids.rows);
-    Eigen::Vector3d corners[3];
-    for (int k = 0; k < 3; ++k)
+    auto corners_of = [&](std::uint32_t t, Eigen::Vector3d(&c)[3])
     {
-        corners[k] = mesh.positions.col(mesh.triangles(k, hit.triangle)).cast<double>();
+        for (int k = 0; k < 3; ++k)
+        {
+            c[k] = mesh.positions.col(mesh.triangles(k, t)).cast<double>();
+        }
+    };
+    Eigen::Vector3d corners[3];
+    std::optional<Eigen::Vector3d> weights;
+    double best_min = -1e30;
+    for (int dy = -1; dy <= 1; ++dy)
+    {
+        for (int dx = -1; dx <= 1; ++dx)
+        {
+            const int x = best_x + dx, y = best_y + dy;
+            if (x < 0 || y < 0 || x >= ids.cols || y >= ids.rows || ids.at<int>(y, x) < 0)
+            {
+                continue;
+            }
+            const auto t = static_cast<std::uint32_t>(ids.at<int>(y, x));
+            Eigen::Vector3d c[3];
+            corners_of(t, c);
+            const auto w = ray_triangle(ray, c[0], c[1], c[2]);
+            if (w && w->minCoeff() > best_min + 1e-12)
+            {
+                best_min = w->minCoeff();
+                weights = w;
+                hit.triangle = t;
+            }
+        }
     }
-    auto weights = ray_triangle(ray, corners[0], corners[1], corners[2]);
+    corners_of(hit.triangle, corners);
     if (weights)
     {
-        // The pixel centre is inside the triangle up to rasterisation; clamp tiny excursions.
+        // Inside up to rasterisation; clamp tiny excursions.
         Eigen::Vector3d w = weights->cwiseMax(0.0);
         hit.barycentric = w / w.sum();
     }

@@ -1,0 +1,154 @@
+#include "core/error.hpp"
+#include "head/mesh_geometry.hpp"
+#include "render/camera.hpp"
+#include "render/mesh_renderer.hpp"
+#include "render/surface_lift.hpp"
+#include "render/video_sink.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+using namespace facedrive;
+
+namespace
+{
+// A UV sphere of radius 1 (rings x segments), counter-clockwise from outside.
+head::Mesh sphere(int rings = 24, int segments = 48)
+{
+    head::Mesh m;
+    m.positions.resize(3, (rings + 1) * segments);
+    for (int r = 0; r <= rings; ++r)
+    {
+        const double theta = M_PI * r / rings;
+        for (int s = 0; s < segments; ++s)
+        {
+            const double phi = 2 * M_PI * s / segments;
+            m.positions.col(r * segments + s) =
+                Eigen::Vector3f(float(std::sin(theta) * std::cos(phi)), float(std::cos(theta)),
+                                float(std::sin(theta) * std::sin(phi)));
+        }
+    }
+    std::vector<std::uint32_t> t;
+    for (int r = 0; r < rings; ++r)
+    {
+        for (int s = 0; s < segments; ++s)
+        {
+            const std::uint32_t a = r * segments + s, b = r * segments + (s + 1) % segments, c = a + segments,
+                                d = b + segments;
+            if (r > 0)
+            {
+                t.insert(t.end(), {a, b, c});
+            }
+            if (r < rings - 1)
+            {
+                t.insert(t.end(), {b, d, c});
+            }
+        }
+    }
+    m.triangles = Eigen::Map<Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic>>(t.data(), 3, Eigen::Index(t.size() / 3));
+    head::compute_normals(m);
+    return m;
+}
+} // namespace
+
+TEST(MeshRenderer, NonBlankAndDeterministic)
+{
+    render::RenderOptions options;
+    options.width = 64;
+    options.height = 48;
+    render::MeshRenderer renderer(options);
+    const auto mesh = sphere();
+    renderer.set_mesh(mesh);
+    renderer.set_camera(render::frame_face(head::bounds(mesh.positions), 64, 48, 0.8f));
+    const cv::Mat a = renderer.render();
+    const cv::Mat b = renderer.render();
+    ASSERT_EQ(a.type(), CV_8UC3);
+    ASSERT_EQ(a.size(), cv::Size(64, 48));
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+    const cv::Vec3b centre = a.at<cv::Vec3b>(24, 32), corner = a.at<cv::Vec3b>(0, 0);
+    EXPECT_EQ(corner, cv::Vec3b(40, 40, 40)); // background
+    EXPECT_GT(centre[0], 100);                // lit surface
+    // The key light sits upper right: the upper right of the sphere is brighter than the lower left.
+    EXPECT_GT(a.at<cv::Vec3b>(16, 40)[1], a.at<cv::Vec3b>(32, 24)[1]);
+}
+
+TEST(MeshRenderer, BuffersAndPerFrameUpdate)
+{
+    render::RenderOptions options;
+    options.width = 80;
+    options.height = 80;
+    render::MeshRenderer renderer(options);
+    auto mesh = sphere();
+    renderer.set_mesh(mesh);
+    const auto camera = render::frame_face(head::bounds(mesh.positions), 80, 80, 0.8f);
+    renderer.set_camera(camera);
+    const auto buffers = renderer.render_buffers();
+    EXPECT_EQ(buffers.triangle_id.at<int>(0, 0), -1);
+    EXPECT_TRUE(std::isnan(buffers.depth.at<float>(0, 0)));
+    const int id = buffers.triangle_id.at<int>(40, 40);
+    ASSERT_GE(id, 0);
+    ASSERT_LT(id, int(mesh.triangle_count()));
+    // The sphere's front point (0, 0, 1) is at distance |eye| - 1 along the view axis.
+    EXPECT_NEAR(buffers.depth.at<float>(40, 40), camera.eye.z() - 1.f, 0.02f);
+    // Moving the vertices moves the picture.
+    mesh.positions.row(0).array() += 0.5f;
+    renderer.update_positions(mesh.positions);
+    const auto moved = renderer.render_buffers();
+    EXPECT_GT(cv::norm(buffers.color, moved.color, cv::NORM_L1), 1000.0);
+    EXPECT_THROW(renderer.update_positions(Eigen::Matrix3Xf::Zero(3, 5)), Error);
+}
+
+TEST(SurfaceLift, RecoversKnownSurfacePoints)
+{
+    render::RenderOptions options;
+    options.width = options.height = 200;
+    render::MeshRenderer renderer(options);
+    const auto mesh = sphere(32, 64);
+    renderer.set_mesh(mesh);
+    const auto camera = render::frame_face(head::bounds(mesh.positions), 200, 200, 0.8f);
+    renderer.set_camera(camera);
+    const auto buffers = renderer.render_buffers();
+    for (const Eigen::Vector3f target : {Eigen::Vector3f(0.3f, 0.2f, 0.f), Eigen::Vector3f(-0.5f, -0.4f, 0.f)})
+    {
+        Eigen::Vector3f on_sphere = target;
+        on_sphere.z() = std::sqrt(1.f - target.squaredNorm()); // visible front point
+        const Eigen::Vector3f pixel = camera.project(on_sphere, 200, 200);
+        const auto hit = render::lift_point(pixel.head<2>(), buffers, camera, mesh);
+        ASSERT_TRUE(hit.has_value());
+        EXPECT_NEAR(hit->barycentric.sum(), 1.0, 1e-9);
+        // On the tessellated sphere: within the chord sag of a 64-segment sphere.
+        EXPECT_LT((hit->position - on_sphere).norm(), 0.01f);
+        const Eigen::Vector3f reproj = camera.project(hit->position, 200, 200);
+        EXPECT_LT((reproj.head<2>() - pixel.head<2>()).norm(), 0.05f);
+    }
+    EXPECT_FALSE(render::lift_point(Eigen::Vector2f(1, 1), buffers, camera, mesh, 2).has_value());
+}
+
+TEST(VideoSink, WritesMp4Atomically)
+{
+    const auto path = std::filesystem::temp_directory_path() / "facedrive_video_sink_test.mp4";
+    std::filesystem::remove(path);
+    {
+        render::VideoSink sink(path, cv::Size(64, 48));
+        for (int i = 0; i < 5; ++i)
+        {
+            sink.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 40, 100, 200)));
+        }
+        EXPECT_FALSE(std::filesystem::exists(path)); // not before finish()
+        EXPECT_THROW(sink.write(cv::Mat(10, 10, CV_8UC3)), Error);
+        sink.finish();
+    }
+    ASSERT_TRUE(std::filesystem::exists(path));
+    cv::VideoCapture capture(path.string());
+    int frames = 0;
+    cv::Mat frame;
+    while (capture.read(frame))
+    {
+        ++frames;
+    }
+    EXPECT_EQ(frames, 5);
+    std::filesystem::remove(path);
+}
