@@ -1,0 +1,66 @@
+// The tracker's fitter: the AAM Project-Out Inverse Compositional fitter (aam/poic_fitter.hpp) behind the
+// small interface the tracking state machine drives (ShapeFitter in tracker.hpp), with more iterations
+// when starting from a detection box than when starting from the previous frame.
+#pragma once
+
+#include "aam/poic_fitter.hpp"
+#include "track/tracker.hpp"
+
+namespace facedrive::track
+{
+
+struct AamFitterOptions
+{
+    aam::FitOptions from_shape;                 // tracking: start at the previous frame's fit
+    aam::FitOptions from_box = detection_fit(); // after a detection: a rougher start
+
+    [[nodiscard]] static aam::FitOptions detection_fit()
+    {
+        aam::FitOptions o;
+        o.max_iterations = {20, 10};
+        return o;
+    }
+};
+
+class AamShapeFitter
+{
+public:
+    // Keeps a reference: `model` must outlive the fitter. One per thread.
+    explicit AamShapeFitter(const aam::AamModel& model, AamFitterOptions options = {})
+        : fitter_(model), options_(std::move(options))
+    {
+    }
+
+    [[nodiscard]] FitOutcome fit_from_shape(const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start)
+    {
+        return outcome(fitter_.fit(gray_f32, start, options_.from_shape));
+    }
+    [[nodiscard]] FitOutcome fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box)
+    {
+        return outcome(fitter_.fit(gray_f32, fitter_.start_from_box(box), options_.from_box));
+    }
+
+    [[nodiscard]] aam::PoicFitter& fitter() noexcept { return fitter_; }
+    // The quality details of the last fit (residual, shape parameter bound).
+    [[nodiscard]] const aam::FitQuality& last_quality() const noexcept { return last_quality_; }
+
+private:
+    FitOutcome outcome(aam::FitResult&& r)
+    {
+        last_quality_ = r.quality;
+        FitOutcome out;
+        out.converged = r.status != aam::FitStatus::Diverged;
+        out.quality = r.quality.score;
+        out.shape = std::move(r.shape);
+        out.iterations = r.iterations;
+        return out;
+    }
+
+    aam::PoicFitter fitter_;
+    AamFitterOptions options_;
+    aam::FitQuality last_quality_;
+};
+
+static_assert(ShapeFitter<AamShapeFitter>);
+
+} // namespace facedrive::track

@@ -1,0 +1,50 @@
+#include "track/track_run.hpp"
+
+#include "aam/model_file.hpp"
+#include "candide/fdp_map.hpp"
+#include "candide/model.hpp"
+#include "core/error.hpp"
+#include "detect/face_detector.hpp"
+#include "track/aam_fitter.hpp"
+#include "track/frame_source.hpp"
+#include "track/track_outputs.hpp"
+
+namespace facedrive::track
+{
+
+static_assert(FaceFinder<detect::FaceDetector>);
+
+TrackRunSummary run_track(const TrackRunOptions& options)
+{
+    const aam::AamModel model = aam::load_model(options.model);
+    const candide::Model candide_model = candide::load_default_model();
+    if (model.vertex_count() != candide_model.vertex_count())
+    {
+        throw Error(options.model.string() + ": the model has " + std::to_string(model.vertex_count()) +
+                    " vertices; the tracker needs a Candide-3 model (" +
+                    std::to_string(candide_model.vertex_count()) + ")");
+    }
+    const candide::FdpMap fdp_map = candide::load_default_fdp_map();
+    FrameSource source(options.input);
+    const detect::FaceDetector detector;
+    AamShapeFitter fitter(model);
+    Tracker tracker(fitter, detector, options.tracker);
+
+    TrackOutputOptions output_options;
+    output_options.points = options.points;
+    output_options.overlay = options.overlay;
+    output_options.frame_rate = source.frame_rate() > 0 ? source.frame_rate() : 2.0;
+    output_options.smooth = options.smooth;
+    ShapeSequenceSink fap_sink;
+    if (options.fap)
+    {
+        throw Error("--fap: the FAP encoder is not available in this build yet");
+    }
+    TrackOutputs outputs(output_options, candide_model, &fdp_map, fap_sink);
+    const bool independent = source.independent_frames();
+    const TrackStep step = [&](const Frame& frame) -> const TrackedFrame&
+    { return tracker.process(frame.gray_u8, frame.gray_f32, independent); };
+    return track_frames(source, step, outputs, options.max_frames, options.progress);
+}
+
+} // namespace facedrive::track
