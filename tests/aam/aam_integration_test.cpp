@@ -1,0 +1,70 @@
+#include "aam/poic_fitter.hpp"
+#include "aam/training_pipeline.hpp"
+#include "candide/fit.hpp"
+#include "candide/landmark_scheme.hpp"
+#include "candide/model.hpp"
+#include "core/assets.hpp"
+#include "detect/face_detector.hpp"
+
+#include <algorithm>
+#include <gtest/gtest.h>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+namespace facedrive::aam
+{
+namespace
+{
+
+// The reference training command on the real Cootes images, then every training image fitted from its
+// Viola-Jones box alone (box-to-shape start, coarse-to-fine POIC): the fit must land on the Candide shape
+// fitted to the hand-placed landmarks.
+TEST(AamIntegration, CootesTrainAndFitFromDetection)
+{
+    const auto dir = asset_path("faces/cootes");
+    const AamModel model = train_from_annotated_images(dir, "cootes58", PipelineOptions{});
+    ASSERT_EQ(model.levels.size(), 2u);
+    EXPECT_EQ(model.vertex_count(), 113);
+    EXPECT_GE(model.levels[0].shape.mode_count(), 3);
+    EXPECT_GE(model.levels[0].appearance.mode_count(), 3);
+    EXPECT_GT(model.box_to_shape.samples, 10);
+
+    const candide::Model candide_model = candide::load_default_model();
+    candide::LandmarkFitter landmark_fit(candide_model, candide::load_scheme("cootes58"));
+    const detect::FaceDetector faces;
+    PoicFitter fitter(model);
+    FitOptions options;
+    options.max_iterations = {20, 10};
+    std::vector<float> errors;
+    for (const auto& image_path : list_images(dir))
+    {
+        const auto pts = landmark_file_for(image_path, "cootes58");
+        if (!std::filesystem::exists(pts))
+        {
+            continue;
+        }
+        const cv::Mat gray = cv::imread(image_path.string(), cv::IMREAD_GRAYSCALE);
+        const auto boxes = faces.detect(gray);
+        if (boxes.empty())
+        {
+            continue;
+        }
+        const Eigen::Matrix2Xf truth = landmark_fit.fit(candide::read_pts(pts)).shape_2d;
+        const FitResult result = fitter.fit(gray, fitter.start_from_box(boxes.front()), options);
+        const Eigen::Matrix2Xf start = fitter.shape_for(fitter.start_from_box(boxes.front()));
+        const float start_px = std::sqrt((start - truth).squaredNorm() / 113.0f);
+        const float error_px = std::sqrt((result.shape - truth).squaredNorm() / 113.0f);
+        std::cout << image_path.filename().string() << ": start " << start_px << " px -> " << error_px
+                  << " px RMS, residual " << result.quality.residual << ", score " << result.quality.score
+                  << "\n";
+        errors.push_back(error_px);
+    }
+    ASSERT_GE(errors.size(), 15u);
+    std::sort(errors.begin(), errors.end());
+    const float median = errors[errors.size() / 2];
+    std::cout << "median RMS vertex error after fitting from detection: " << median << " px\n";
+    EXPECT_LT(median, 4.0f);
+}
+
+} // namespace
+} // namespace facedrive::aam
