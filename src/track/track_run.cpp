@@ -5,7 +5,9 @@
 #include "candide/model.hpp"
 #include "core/error.hpp"
 #include "detect/face_detector.hpp"
+#include "mpeg4/fap_file.hpp"
 #include "track/aam_fitter.hpp"
+#include "track/fap_stream.hpp"
 #include "track/frame_source.hpp"
 #include "track/track_outputs.hpp"
 
@@ -16,6 +18,11 @@ static_assert(FaceFinder<detect::FaceDetector>);
 
 TrackRunSummary run_track(const TrackRunOptions& options)
 {
+    if (!options.neutral.empty() && options.neutral != "auto" &&
+        options.neutral.find_first_not_of("0123456789") != std::string::npos)
+    {
+        throw Error("--neutral " + options.neutral + ": expected a frame number or 'auto'");
+    }
     const aam::AamModel model = aam::load_model(options.model);
     const candide::Model candide_model = candide::load_default_model();
     if (model.vertex_count() != candide_model.vertex_count())
@@ -38,7 +45,17 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     ShapeSequenceSink fap_sink;
     if (options.fap)
     {
-        throw Error("--fap: the FAP encoder is not available in this build yet");
+        FapStreamOptions fap_options;
+        fap_options.neutral = options.neutral;
+        fap_options.name = std::filesystem::path(options.input).stem().string();
+        fap_options.comments.push_back("facedrive track --input " + options.input + " --model " +
+                                       options.model.string());
+        fap_sink = [&, fap_options](const std::vector<RecordedFrame>& frames, double frame_rate) mutable
+        {
+            fap_options.frame_rate = frame_rate;
+            mpeg4::write_fap_file(*options.fap,
+                                  encode_fap_stream(frames, candide_model, fdp_map, fap_options));
+        };
     }
     TrackOutputs outputs(output_options, candide_model, &fdp_map, fap_sink);
     const bool independent = source.independent_frames();

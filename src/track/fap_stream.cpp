@@ -1,0 +1,128 @@
+#include "track/fap_stream.hpp"
+
+#include "core/error.hpp"
+#include "track/fap_encoder.hpp"
+
+#include <charconv>
+
+namespace facedrive::track
+{
+namespace
+{
+const RecordedFrame& neutral_frame(const std::vector<RecordedFrame>& frames, const candide::Model& model,
+                                   const candide::FdpMap& fdp_map, const std::string& neutral)
+{
+    if (neutral == "auto")
+    {
+        std::vector<Eigen::Matrix2Xf> shapes;
+        std::vector<std::size_t> which;
+        for (std::size_t i = 0; i < frames.size(); ++i)
+        {
+            if (frames[i].status != FrameStatus::Lost && frames[i].shape.cols() > 0)
+            {
+                shapes.push_back(frames[i].shape);
+                which.push_back(i);
+            }
+        }
+        const auto chosen = choose_neutral_frame(model, fdp_map, shapes);
+        if (!chosen)
+        {
+            throw Error("--neutral auto: no frame was tracked, so there is no neutral face to choose");
+        }
+        return frames[which[*chosen]];
+    }
+    int number = -1;
+    const auto [end, ec] = std::from_chars(neutral.data(), neutral.data() + neutral.size(), number);
+    if (ec != std::errc() || end != neutral.data() + neutral.size() || number < 0)
+    {
+        throw Error("--neutral " + neutral + ": expected a frame number or 'auto'");
+    }
+    for (const auto& f : frames)
+    {
+        if (f.index == number)
+        {
+            if (f.status == FrameStatus::Lost || f.shape.cols() == 0)
+            {
+                throw Error("--neutral " + neutral + ": frame " + neutral +
+                            " was lost; choose a tracked frame");
+            }
+            return f;
+        }
+    }
+    throw Error("--neutral " + neutral + ": there is no frame " + neutral + " (the input has " +
+                std::to_string(frames.size()) + ")");
+}
+} // namespace
+
+std::string frame_ranges(const std::vector<int>& frames)
+{
+    std::string out;
+    for (std::size_t i = 0; i < frames.size();)
+    {
+        std::size_t j = i;
+        while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1)
+        {
+            ++j;
+        }
+        out += (out.empty() ? "" : ", ") + std::to_string(frames[i]);
+        if (j > i)
+        {
+            out += "-" + std::to_string(frames[j]);
+        }
+        i = j + 1;
+    }
+    return out;
+}
+
+mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, const candide::Model& model,
+                                     const candide::FdpMap& fdp_map, const FapStreamOptions& options)
+{
+    FapEncoderOptions encoder_options;
+    encoder_options.frame_rate = options.frame_rate;
+    FapEncoder encoder(model, fdp_map, encoder_options);
+    mpeg4::FapSequence sequence;
+    sequence.name = options.name;
+    sequence.frame_rate = options.frame_rate;
+    sequence.comments = options.comments;
+    if (options.neutral.empty())
+    {
+        sequence.comments.push_back("neutral: the Candide-3 mean shape");
+    }
+    else
+    {
+        const RecordedFrame& neutral = neutral_frame(frames, model, fdp_map, options.neutral);
+        encoder.set_neutral(neutral.shape);
+        sequence.comments.push_back(
+            "neutral: frame " + std::to_string(neutral.index) +
+            (options.neutral == "auto" ? " (auto: the most relaxed tracked frame)" : ""));
+    }
+
+    mpeg4::FapFrame held;
+    for (int fap = 3; fap <= mpeg4::fap_count; ++fap)
+    {
+        held.mask.set(static_cast<std::size_t>(fap - 1),
+                      encoder.observable_faps().test(static_cast<std::size_t>(fap - 1)));
+    }
+    std::vector<int> lost;
+    sequence.frames.reserve(frames.size());
+    for (const auto& f : frames)
+    {
+        if (f.status == FrameStatus::Lost || f.shape.cols() == 0)
+        {
+            lost.push_back(f.index);
+            held.frame_number = f.index;
+            sequence.frames.push_back(held);
+            continue;
+        }
+        held = encoder.encode(f.shape, f.index);
+        sequence.frames.push_back(held);
+    }
+    if (!lost.empty())
+    {
+        sequence.comments.push_back("lost frames hold the previous values (no face tracked): " +
+                                    frame_ranges(lost));
+    }
+    return sequence;
+}
+
+} // namespace facedrive::track
