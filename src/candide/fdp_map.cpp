@@ -1,4 +1,5 @@
 #include "candide/fdp_map.hpp"
+#include "core/assets.hpp"
 
 #include "candide/detail/json_io.hpp"
 #include "candide/landmark_scheme.hpp"
@@ -78,7 +79,7 @@ FdpMap load_fdp_map(const std::filesystem::path& path, int vertex_count)
 
 FdpMap load_default_fdp_map()
 {
-    return load_fdp_map(data_path("candide/fdp_map.json"));
+    return load_fdp_map(facedrive::data_path("candide/fdp_map.json"));
 }
 
 } // namespace facedrive::candide

@@ -1,6 +1,7 @@
 #include "candide/landmark_scheme.hpp"
 
 #include "candide/detail/json_io.hpp"
+#include "core/assets.hpp"
 #include "core/error.hpp"
 
 #include <charconv>
@@ -9,25 +10,9 @@
 #include <fstream>
 #include <sstream>
 
-#ifndef FACEDRIVE_DATA_DIR
-#define FACEDRIVE_DATA_DIR "data"
-#endif
 
 namespace facedrive::candide
 {
-
-std::filesystem::path data_path(std::string_view relative)
-{
-    const char* env = std::getenv("FACEDRIVE_DATA");
-    const std::filesystem::path root = (env != nullptr && *env != '\0') ? env : FACEDRIVE_DATA_DIR;
-    auto path = root / relative;
-    if (!std::filesystem::exists(path))
-    {
-        throw Error(path.string() + ": data file not found (data root " + root.string() +
-                    "; set FACEDRIVE_DATA to the repository's data/ directory)");
-    }
-    return path;
-}
 
 LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count)
 {

@@ -35,8 +35,6 @@ struct LandmarkScheme
 // weights summing to 1, landmark indices unique and < landmark_count). Throws Error "FILE: entry K: ...".
 [[nodiscard]] LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count = 113);
 
-// The repository's data directory (FACEDRIVE_DATA_DIR at build time, overridable by $FACEDRIVE_DATA).
-[[nodiscard]] std::filesystem::path data_path(std::string_view relative);
 
 // Reads a PTS file into 2 x N image points (pixels, origin top-left). Throws Error "FILE:LINE: ..." when
 // the header, the point count or a coordinate is malformed.

@@ -4,6 +4,9 @@
 
 #include <cstdlib>
 
+#ifndef FACEDRIVE_DATA_DIR
+#define FACEDRIVE_DATA_DIR "data"
+#endif
 #ifndef FACEDRIVE_DEFAULT_ASSETS
 #define FACEDRIVE_DEFAULT_ASSETS "../shared/assets"
 #endif
@@ -31,6 +34,27 @@ std::filesystem::path asset_path(std::string_view relative)
                     (env != nullptr && *env != '\0' ? " (FACEDRIVE_ASSETS=" + std::string(env) + ")"
                                                     : " (FACEDRIVE_ASSETS is not set; set it to the folder "
                                                       "that holds candide/, faces/, heads/, video/, fap/)"));
+    }
+    return path;
+}
+
+std::filesystem::path data_root()
+{
+    if (const char* env = std::getenv("FACEDRIVE_DATA"); env != nullptr && *env != '\0')
+    {
+        return std::filesystem::path(env);
+    }
+    return std::filesystem::path(FACEDRIVE_DATA_DIR);
+}
+
+std::filesystem::path data_path(std::string_view relative)
+{
+    const auto root = data_root();
+    auto path = root / relative;
+    if (!std::filesystem::exists(path))
+    {
+        throw Error(path.string() + ": data file not found (data root " + root.string() +
+                    "; set FACEDRIVE_DATA to the repository's data/ folder)");
     }
     return path;
 }

@@ -2,6 +2,7 @@
 // frontal render and face box, a zoomed render of the face, dlib landmarks, lifting, parts from mesh part
 // names (data/heads/mesh_part_keywords.json), then the FDP rules (data/heads/ibug68_to_fdp.json).
 #include "render/auto_fdp.hpp"
+#include "core/assets.hpp"
 
 #include "core/error.hpp"
 #include "detect/face_detector.hpp"
@@ -19,9 +20,6 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#ifndef FACEDRIVE_DATA_DIR
-#define FACEDRIVE_DATA_DIR "data"
-#endif
 
 namespace facedrive::render
 {
@@ -29,15 +27,6 @@ namespace
 {
 
 using nlohmann::json;
-
-std::filesystem::path data_dir()
-{
-    if (const char* env = std::getenv("FACEDRIVE_DATA"); env != nullptr && *env != '\0')
-    {
-        return env;
-    }
-    return FACEDRIVE_DATA_DIR;
-}
 
 json read_json(const std::filesystem::path& path)
 {
@@ -491,7 +480,7 @@ double snap_unit(double metres_per_unit, std::string& how)
 
 std::filesystem::path default_fdp_rules_path()
 {
-    return data_dir() / "heads" / "ibug68_to_fdp.json";
+    return data_path("heads/ibug68_to_fdp.json");
 }
 
 AutoFdpResult auto_fdp(const head::Mesh& input_mesh, const std::filesystem::path& mesh_path,
