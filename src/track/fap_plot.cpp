@@ -3,12 +3,11 @@
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 namespace facedrive::track
@@ -22,37 +21,44 @@ struct Panel
     std::vector<mpeg4::FapId> faps;
 };
 
-// Panel of a FAP: jaw/inner lips and outer lips together, then eyes, brows, head, the rest.
+// Panel of a FAP: jaw and inner lips, outer lips, eyes, brows, head, the rest.
 int panel_of(mpeg4::FapGroup group)
 {
     using G = mpeg4::FapGroup;
     switch (group)
     {
     case G::JawChinInnerLips:
-    case G::OuterLips:
         return 0;
-    case G::Eyes:
+    case G::OuterLips:
         return 1;
-    case G::Eyebrows:
+    case G::Eyes:
         return 2;
-    case G::HeadRotation:
+    case G::Eyebrows:
         return 3;
-    default:
+    case G::HeadRotation:
         return 4;
+    default:
+        return 5;
     }
 }
 
-const char* const panel_titles[] = {"jaw and lips", "eyes", "eyebrows", "head rotation",
-                                    "cheeks, nose, tongue, ears"};
+const char* const panel_titles[] = {
+    "jaw, chin and inner lips",  "outer lips", "eyes", "eyebrows", "head rotation",
+    "cheeks, nose, tongue, ears"};
 
 // Distinct colours (BGR) that read on white.
-const cv::Scalar palette[] = {{180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},  {189, 103, 148},
-                              {75, 86, 140},  {194, 119, 227}, {127, 127, 127}, {34, 189, 188}, {207, 190, 23}};
+const cv::Scalar palette[] = {{180, 119, 31},  {14, 127, 255}, {44, 160, 44},   {40, 39, 214},
+                              {189, 103, 148}, {75, 86, 140},  {194, 119, 227}, {127, 127, 127},
+                              {34, 189, 188},  {207, 190, 23}};
 
 std::string format_value(double v)
 {
+    if (std::abs(v) < 1e-9)
+    {
+        return "0";
+    }
     char buffer[32];
-    std::snprintf(buffer, sizeof buffer, std::abs(v) >= 100 ? "%.0f" : "%.1f", v);
+    std::snprintf(buffer, sizeof buffer, std::abs(v) >= 10 || v == std::round(v) ? "%.0f" : "%.1f", v);
     return buffer;
 }
 
@@ -98,7 +104,7 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
     {
         throw Error("fap-plot: the sequence '" + sequence.name + "' has no low-level FAP values to plot");
     }
-    std::vector<Panel> panels(5);
+    std::vector<Panel> panels(std::size(panel_titles));
     for (std::size_t p = 0; p < panels.size(); ++p)
     {
         panels[p].title = panel_titles[p];
@@ -116,7 +122,8 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
     int total_height = margin_top + margin_bottom;
     for (const auto& panel : panels)
     {
-        heights.push_back(std::max(options.min_panel_height_px, static_cast<int>(panel.faps.size()) * line_height + 30));
+        heights.push_back(
+            std::max(options.min_panel_height_px, static_cast<int>(panel.faps.size()) * line_height + 30));
         total_height += heights.back() + gap;
     }
     cv::Mat image(total_height, options.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -127,7 +134,8 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
     const cv::Scalar ink(40, 40, 40), grid(225, 225, 225);
 
     char header[256];
-    std::snprintf(header, sizeof header, "%s   %zu frames at %.4g fps (%.1f s); values in FAP units (head: 1e-5 rad)",
+    std::snprintf(header, sizeof header,
+                  "%s   %zu frames at %.4g fps (%.1f s); values in FAP units (head: 1e-5 rad)",
                   sequence.name.c_str(), sequence.frames.size(), rate, t1 - t0);
     cv::putText(image, header, {margin_left, 24}, font, 0.55, ink, 1, cv::LINE_AA);
 
@@ -156,10 +164,12 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
         const double pad = 0.05 * (hi - lo);
         lo -= pad;
         hi += pad;
-        const auto x_of = [&](double t) { return margin_left + static_cast<int>((t - t0) / (t1 - t0) * plot_width); };
+        const auto x_of = [&](double t)
+        { return margin_left + static_cast<int>((t - t0) / (t1 - t0) * plot_width); };
         const auto y_of = [&](double v) { return top + static_cast<int>((hi - v) / (hi - lo) * h); };
 
-        cv::rectangle(image, {margin_left, top}, {margin_left + plot_width, top + h}, cv::Scalar(180, 180, 180), 1);
+        cv::rectangle(image, {margin_left, top}, {margin_left + plot_width, top + h},
+                      cv::Scalar(180, 180, 180), 1);
         const double y_step = nice_step(hi - lo, 4);
         for (double v = std::ceil(lo / y_step) * y_step; v <= hi; v += y_step)
         {
@@ -176,7 +186,8 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
                             cv::LINE_AA);
             }
         }
-        cv::line(image, {margin_left, y_of(0)}, {margin_left + plot_width, y_of(0)}, cv::Scalar(120, 120, 120), 1);
+        cv::line(image, {margin_left, y_of(0)}, {margin_left + plot_width, y_of(0)},
+                 cv::Scalar(120, 120, 120), 1);
         cv::putText(image, panel.title, {margin_left + 6, top + 16}, font, 0.5, ink, 1, cv::LINE_AA);
 
         for (std::size_t k = 0; k < panel.faps.size(); ++k)
@@ -185,7 +196,8 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
             const cv::Scalar colour = palette[k % std::size(palette)];
             const int thickness = k < std::size(palette) ? 2 : 1; // second round of colours: thinner
             std::vector<cv::Point> run;
-            const auto flush = [&] {
+            const auto flush = [&]
+            {
                 if (run.size() == 1)
                 {
                     cv::circle(image, run.front(), 1, colour, -1);
@@ -210,8 +222,8 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
             const int lx = margin_left + plot_width + 14;
             cv::line(image, {lx, ly - 4}, {lx + 22, ly - 4}, colour, thickness, cv::LINE_AA);
             const auto& info = mpeg4::fap_info(id);
-            cv::putText(image, std::to_string(id.number) + " " + std::string(info.name), {lx + 28, ly}, font, 0.4,
-                        ink, 1, cv::LINE_AA);
+            cv::putText(image, std::to_string(id.number) + " " + std::string(info.name), {lx + 28, ly}, font,
+                        0.4, ink, 1, cv::LINE_AA);
         }
         top += h + gap;
     }

@@ -1,14 +1,13 @@
-// A picture of a FAP stream a person can read at a glance: one panel per FAP group (jaw and lips, eyes,
-// eyebrows, head rotation, then cheeks/nose/tongue/ears when chosen), each FAP a coloured curve over time
-// in seconds with a zero line, the value range and a legend naming the FAP. Frames where a FAP is masked
-// out leave a gap in its curve.
+// A picture of a FAP stream a person can read at a glance: one panel per FAP group (jaw and inner lips, outer
+// lips, eyes, eyebrows, head rotation, then cheeks/nose/tongue/ears when chosen), each FAP a coloured curve
+// over time in seconds with a zero line, the value range and a legend naming the FAP. Frames where a FAP is
+// masked out leave a gap in its curve.
 #pragma once
 
 #include "mpeg4/fap_frame.hpp"
 
-#include <opencv2/core.hpp>
-
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <vector>
 
 namespace facedrive::track
