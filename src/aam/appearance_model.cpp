@@ -1,8 +1,8 @@
 #include "aam/appearance_model.hpp"
 
+#include "aam/detail/pca.hpp"
 #include "core/error.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 
 namespace facedrive::aam
@@ -30,38 +30,15 @@ AppearanceModel build_appearance_model(const Eigen::MatrixXf& textures, const Ap
         throw Error("an appearance model needs at least 2 training textures, got " +
                     std::to_string(textures.cols()));
     }
-    const double samples = static_cast<double>(textures.cols());
     AppearanceModel model;
     Eigen::VectorXf mean = textures.rowwise().mean();
     normalise_texture(mean);
     model.mean = mean;
     const Eigen::MatrixXd x = (textures.colwise() - model.mean).cast<double>();
-    const Eigen::MatrixXd gram = x.transpose() * x / samples;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
-    const Eigen::VectorXd values = eig.eigenvalues().reverse();
-    const Eigen::MatrixXd vectors = eig.eigenvectors().rowwise().reverse();
-    const double total = std::max(values.sum(), 1e-30);
-    int k = 0;
-    double kept = 0;
-    while (k < values.size() && k < options.max_modes && values(k) > 1e-9 * total &&
-           kept < options.retained_variance * total)
-    {
-        kept += values(k);
-        ++k;
-    }
-    Eigen::MatrixXd modes = x * vectors.leftCols(k);
-    for (int j = 0; j < k; ++j)
-    {
-        for (int i = 0; i < j; ++i)
-        {
-            modes.col(j) -= modes.col(i).dot(modes.col(j)) * modes.col(i);
-        }
-        modes.col(j).normalize();
-    }
-    model.modes = modes.cast<float>();
-    model.variances =
-        ((modes.transpose() * x).array().square().rowwise().sum() / samples).cast<float>().matrix();
-    model.retained_variance = static_cast<float>(kept / total);
+    const detail::PcaModes pca = detail::gram_pca(x, options.retained_variance, options.max_modes);
+    model.modes = pca.modes.cast<float>();
+    model.variances = pca.variances.cast<float>();
+    model.retained_variance = static_cast<float>(pca.retained);
     return model;
 }
 

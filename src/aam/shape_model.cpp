@@ -1,8 +1,8 @@
 #include "aam/shape_model.hpp"
 
+#include "aam/detail/pca.hpp"
 #include "core/error.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -151,36 +151,10 @@ ShapeModel build_shape_model(const std::vector<Eigen::Matrix2Xf>& shapes, std::v
         v -= q * (q.transpose() * v);
         x.col(static_cast<Eigen::Index>(i)) = v;
     }
-    const double samples = static_cast<double>(shapes.size());
-    // PCA through the (small) Gram matrix: samples x samples.
-    const Eigen::MatrixXd gram = x.transpose() * x / samples;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
-    const Eigen::VectorXd values = eig.eigenvalues().reverse();
-    const Eigen::MatrixXd vectors = eig.eigenvectors().rowwise().reverse();
-    const double total = std::max(values.sum(), 1e-30);
-    int k = 0;
-    double kept = 0;
-    while (k < values.size() && k < options.max_modes && values(k) > 1e-9 * total &&
-           kept < options.retained_variance * total)
-    {
-        kept += values(k);
-        ++k;
-    }
-    Eigen::MatrixXd modes = x * vectors.leftCols(k);
-    // Orthonormalise the modes against the similarity basis and among themselves.
-    for (int j = 0; j < k; ++j)
-    {
-        modes.col(j) -= q * (q.transpose() * modes.col(j));
-        for (int i = 0; i < j; ++i)
-        {
-            modes.col(j) -= modes.col(i).dot(modes.col(j)) * modes.col(i);
-        }
-        modes.col(j).normalize();
-    }
-    model.modes = modes.cast<float>();
-    model.variances =
-        ((modes.transpose() * x).array().square().rowwise().sum() / samples).cast<float>().matrix();
-    model.retained_variance = static_cast<float>(kept / total);
+    const detail::PcaModes pca = detail::gram_pca(x, options.retained_variance, options.max_modes, q);
+    model.modes = pca.modes.cast<float>();
+    model.variances = pca.variances.cast<float>();
+    model.retained_variance = static_cast<float>(pca.retained);
     return model;
 }
 
