@@ -291,12 +291,26 @@ std::optional<std::size_t> choose_neutral_frame(const candide::Model& model, con
     {
         all[i] = static_cast<int>(i);
     }
-    candide::LandmarkFitter fitter(model, vertex_scheme(model.vertex_count(), all));
+    // The free animation units are Candide's MPEG-4 FAP units (not the action units, which lack e.g. the lip
+    // corner puller, so a smile would look relaxed).
+    candide::FitOptions options;
+    for (const auto& unit : model.animation_units)
+    {
+        if (unit.fap)
+        {
+            options.animation_units.push_back(unit.label);
+        }
+    }
+    candide::LandmarkFitter fitter(model, vertex_scheme(model.vertex_count(), all), options);
     std::size_t best = 0;
     double best_cost = std::numeric_limits<double>::infinity();
     for (std::size_t f = 0; f < shapes.size(); ++f)
     {
-        const double cost = fitter.fit(shapes[f]).animation_params.squaredNorm();
+        const candide::FitResult fit = fitter.fit(shapes[f]);
+        // A turned head makes a poor reference (FAPUs and lifted points lose depth), so yaw and roll count
+        // too; pitch does not, as Candide's mean face sits a few degrees off most people's frontal pitch.
+        const double yaw = fit.pose.rotation_rad.y(), roll = fit.pose.rotation_rad.z();
+        const double cost = fit.animation_params.squaredNorm() + (yaw * yaw + roll * roll) / (0.1 * 0.1);
         if (cost < best_cost)
         {
             best_cost = cost;
