@@ -307,10 +307,11 @@ std::optional<std::size_t> choose_neutral_frame(const candide::Model& model, con
     for (std::size_t f = 0; f < shapes.size(); ++f)
     {
         const candide::FitResult fit = fitter.fit(shapes[f]);
-        // A turned head makes a poor reference (FAPUs and lifted points lose depth), so yaw and roll count
-        // too; pitch does not, as Candide's mean face sits a few degrees off most people's frontal pitch.
-        const double yaw = fit.pose.rotation_rad.y(), roll = fit.pose.rotation_rad.z();
-        const double cost = fit.animation_params.squaredNorm() + (yaw * yaw + roll * roll) / (0.1 * 0.1);
+        // A head turned sideways makes a poor reference (the lifted points and FAPUs lose depth), so yaw
+        // counts too. Roll is in the image plane and removed exactly; pitch is not counted because
+        // Candide's mean face sits a few degrees off most people's frontal pitch.
+        const double yaw = fit.pose.rotation_rad.y();
+        const double cost = fit.animation_params.squaredNorm() + yaw * yaw / (0.1 * 0.1);
         if (cost < best_cost)
         {
             best_cost = cost;

@@ -69,8 +69,9 @@ private:
 
 // The frame closest to a relaxed face (`--neutral auto`): Candide-3 (pose, shape units and its MPEG-4 FAP
 // units) is fitted to every frame and the frame whose FAP-unit parameters are smallest wins (the face
-// nearest Candide's neutral expression whatever the person's shape), with yaw and roll penalised (0.1 rad
-// counts as one unit) so the reference faces the camera. Empty input gives nullopt.
+// nearest Candide's neutral expression whatever the person's shape), with yaw penalised (0.1 rad counts as
+// one unit) so the reference faces the camera; roll is in-plane and removed exactly, so it is free. Empty
+// input gives nullopt.
 [[nodiscard]] std::optional<std::size_t> choose_neutral_frame(const candide::Model& model,
                                                               const candide::FdpMap& fdp_map,
                                                               std::span<const Eigen::Matrix2Xf> shapes);
