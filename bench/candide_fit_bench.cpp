@@ -14,7 +14,7 @@ void bm_fit_ibug68(benchmark::State& state)
     using namespace facedrive;
     const auto model = candide::load_default_model();
     const auto scheme = candide::load_scheme("ibug68");
-    const auto landmarks = candide::read_pts(asset_path("faces/others/einstein.pts"));
+    const auto landmarks = facedrive::read_pts(asset_path("faces/others/einstein.pts"));
     candide::LandmarkFitter fitter(model, scheme);
     for (auto _ : state)
     {

@@ -221,7 +221,7 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
     for (std::size_t i = 0; i < images.size(); ++i)
     {
         report_progress(options.training.progress, "annotated images", i, images.size());
-        const Eigen::Matrix2Xf points = candide::read_pts(landmark_file_for(images[i], scheme_name));
+        const Eigen::Matrix2Xf points = facedrive::read_pts(landmark_file_for(images[i], scheme_name));
         TrainingSample sample;
         sample.image = read_gray(images[i]);
         sample.shape = fitter.fit(points).shape_2d;

@@ -25,7 +25,7 @@ int fit_candide(const FitCandideArgs& args)
 {
     const auto model = candide::load_default_model();
     const auto scheme = candide::load_scheme(args.scheme);
-    const auto landmarks = candide::read_pts(args.landmarks);
+    const auto landmarks = facedrive::read_pts(args.landmarks);
     const auto result = candide::fit_to_landmarks(model, scheme, landmarks);
     std::printf(
         "rms_px %.3f  landmarks %d  iterations %d  scale_px %.1f  pitch %.1f deg  yaw %.1f deg  roll %.1f "

@@ -1,7 +1,9 @@
 // Landmark schemes (iBUG-300W 68 points as dlib produces them; the 58-point IMM-style markup of Cootes'
-// sample set) mapped onto the Candide-3 surface, loaded from data/landmarks/<name>_to_candide.json; and
-// the PTS landmark file format ("version: 1", "n_points: N", "{", N lines "x y", "}").
+// sample set) mapped onto the Candide-3 surface, loaded from data/landmarks/<name>_to_candide.json.
+// (PTS landmark files are read by core/pts_file.hpp.)
 #pragma once
+
+#include "core/pts_file.hpp"
 
 #include "candide/surface_point.hpp"
 
@@ -36,8 +38,5 @@ struct LandmarkScheme
 [[nodiscard]] LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count = 113);
 
 
-// Reads a PTS file into 2 x N image points (pixels, origin top-left). Throws Error "FILE:LINE: ..." when
-// the header, the point count or a coordinate is malformed.
-[[nodiscard]] Eigen::Matrix2Xf read_pts(const std::filesystem::path& path);
 
 } // namespace facedrive::candide

@@ -9,4 +9,5 @@
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 #include "core/progress.hpp"
+#include "core/pts_file.hpp"
 #include "core/stage_runner.hpp"

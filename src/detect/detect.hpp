@@ -7,4 +7,4 @@
 
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
-#include "detect/pts_file.hpp"
+#include "core/pts_file.hpp"

@@ -49,7 +49,7 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
         {
             continue;
         }
-        const Eigen::Matrix2Xf truth = landmark_fit.fit(candide::read_pts(pts)).shape_2d;
+        const Eigen::Matrix2Xf truth = landmark_fit.fit(facedrive::read_pts(pts)).shape_2d;
         const FitResult result = fitter.fit(gray, fitter.start_from_box(boxes.front()), options);
         const Eigen::Matrix2Xf start = fitter.shape_for(fitter.start_from_box(boxes.front()));
         const float start_px = std::sqrt((start - truth).squaredNorm() / 113.0f);

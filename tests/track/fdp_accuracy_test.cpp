@@ -70,7 +70,7 @@ TEST(FdpAccuracy, IntegrationCandideFitToMarkupIsTheFloor)
         {
             continue;
         }
-        const auto landmarks = candide::read_pts(p);
+        const auto landmarks = facedrive::read_pts(p);
         const auto fit = fitter.fit(landmarks);
         const FdpError e = fdp_error(fit.shape_2d, landmarks, table, fdp);
         EXPECT_LT(e.mean, 0.08) << p;

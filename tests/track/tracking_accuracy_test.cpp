@@ -9,6 +9,7 @@
 #include "candide/model.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
+#include "temp_dir.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/fdp_accuracy.hpp"
 #include "track/overlay_video.hpp"
@@ -39,9 +40,7 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     ASSERT_EQ(images.size(), 19u);
 
     // Every third image (from the second) is held out; the rest train the model.
-    const fs::path train_dir = fs::temp_directory_path() / "facedrive_track_accuracy_train";
-    fs::remove_all(train_dir);
-    fs::create_directories(train_dir);
+    const fs::path train_dir = test_util::fresh_dir("accuracy_train");
     std::vector<fs::path> held_out;
     for (std::size_t i = 0; i < images.size(); ++i)
     {
@@ -72,7 +71,7 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
         frame.gray_u8.convertTo(frame.gray_f32, CV_32F);
         const auto boxes = detector.detect(frame.gray_u8);
         ASSERT_FALSE(boxes.empty()) << image_path;
-        const auto landmarks = candide::read_pts(aam::landmark_file_for(image_path, "cootes58"));
+        const auto landmarks = facedrive::read_pts(aam::landmark_file_for(image_path, "cootes58"));
 
         const Eigen::Matrix2Xf start =
             fitter.fitter().shape_for(fitter.fitter().start_from_box(boxes.front()));

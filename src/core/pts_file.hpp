@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 
-namespace facedrive::detect
+namespace facedrive
 {
 
 // Reads the points as a 2xN matrix; throws Error naming file and line on any format problem.
@@ -18,4 +18,4 @@ namespace facedrive::detect
 // Writes a .pts file atomically.
 void write_pts(const std::filesystem::path& file, const Eigen::Matrix2Xf& points);
 
-} // namespace facedrive::detect
+} // namespace facedrive

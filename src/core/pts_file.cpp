@@ -1,4 +1,4 @@
-#include "detect/pts_file.hpp"
+#include "core/pts_file.hpp"
 
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace facedrive::detect
+namespace facedrive
 {
 
 Eigen::Matrix2Xf read_pts(const std::filesystem::path& file)
@@ -105,4 +105,4 @@ void write_pts(const std::filesystem::path& file, const Eigen::Matrix2Xf& points
                           });
 }
 
-} // namespace facedrive::detect
+} // namespace facedrive
