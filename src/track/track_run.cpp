@@ -16,6 +16,19 @@ namespace facedrive::track
 
 static_assert(FaceFinder<detect::FaceDetector>);
 
+TrackingModels load_tracking_models(const std::filesystem::path& aam_model)
+{
+    TrackingModels models{aam::load_model(aam_model), candide::load_default_model(),
+                          candide::load_default_fdp_map()};
+    if (models.aam.vertex_count() != models.candide.vertex_count())
+    {
+        throw Error(aam_model.string() + ": the model has " + std::to_string(models.aam.vertex_count()) +
+                    " vertices; tracking needs a Candide-3 model (" +
+                    std::to_string(models.candide.vertex_count()) + ")");
+    }
+    return models;
+}
+
 TrackRunSummary run_track(const TrackRunOptions& options)
 {
     if (!options.neutral.empty() && options.neutral != "auto" &&
@@ -23,16 +36,11 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     {
         throw Error("--neutral " + options.neutral + ": expected a frame number or 'auto'");
     }
-    const aam::AamModel model = aam::load_model(options.model);
-    const candide::Model candide_model = candide::load_default_model();
-    if (model.vertex_count() != candide_model.vertex_count())
-    {
-        throw Error(options.model.string() + ": the model has " + std::to_string(model.vertex_count()) +
-                    " vertices; the tracker needs a Candide-3 model (" +
-                    std::to_string(candide_model.vertex_count()) + ")");
-    }
-    const candide::FdpMap fdp_map = candide::load_default_fdp_map();
-    FrameSource source(options.input);
+    FrameSource source(options.input); // first: a bad input fails before the models load
+    const TrackingModels models = load_tracking_models(options.model);
+    const aam::AamModel& model = models.aam;
+    const candide::Model& candide_model = models.candide;
+    const candide::FdpMap& fdp_map = models.fdp_map;
     const detect::FaceDetector detector;
     AamShapeFitter fitter(model);
     Tracker tracker(fitter, detector, options.tracker);

@@ -3,6 +3,9 @@
 // overlay video and an optional MPEG-4 .fap stream (fap_encoder.hpp). All outputs are atomic.
 #pragma once
 
+#include "aam/model.hpp"
+#include "candide/fdp_map.hpp"
+#include "candide/model.hpp"
 #include "core/progress.hpp"
 #include "track/tracker.hpp"
 
@@ -41,6 +44,16 @@ struct TrackRunSummary
 
     [[nodiscard]] double frames_per_second() const { return seconds > 0 ? frames / seconds : 0; }
 };
+
+// The models a tracking run needs: the person's AAM (checked to be on Candide-3), Candide-3 itself and its
+// feature point map. Throws Error naming the file when the AAM is unreadable or not a Candide-3 model.
+struct TrackingModels
+{
+    aam::AamModel aam;
+    candide::Model candide;
+    candide::FdpMap fdp_map;
+};
+[[nodiscard]] TrackingModels load_tracking_models(const std::filesystem::path& aam_model);
 
 // Runs the whole thing; throws Error for a bad model, input or output path.
 TrackRunSummary run_track(const TrackRunOptions& options);

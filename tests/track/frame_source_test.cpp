@@ -1,4 +1,5 @@
 #include "core/error.hpp"
+#include "temp_dir.hpp"
 #include "track/frame_source.hpp"
 
 #include <filesystem>
@@ -10,16 +11,10 @@
 namespace fs = std::filesystem;
 using namespace facedrive;
 using namespace facedrive::track;
+using test_util::fresh_dir;
 
 namespace
 {
-fs::path fresh_dir(const std::string& name)
-{
-    const auto dir = fs::temp_directory_path() / ("facedrive_track_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
 
 cv::Mat numbered_image(int i, cv::Size size = {64, 48})
 {

@@ -1,6 +1,7 @@
 // The frame loop and its outputs with a scripted tracker step: JSONL lines, the overlay video (read back)
 // and the recorded sequence, and One Euro smoothing.
 #include "candide/model.hpp"
+#include "temp_dir.hpp"
 #include "track/one_euro_filter.hpp"
 #include "track/track_outputs.hpp"
 
@@ -14,16 +15,10 @@
 namespace fs = std::filesystem;
 using namespace facedrive;
 using namespace facedrive::track;
+using test_util::fresh_dir;
 
 namespace
 {
-fs::path fresh_dir(const std::string& name)
-{
-    const auto dir = fs::temp_directory_path() / ("facedrive_track_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
 
 // Candide-3's neutral vertices placed as a face about 100 px wide centred in a 160x120 image.
 Eigen::Matrix2Xf face_shape(const candide::Model& model)

@@ -4,6 +4,7 @@
 #include "aam/model_file.hpp"
 #include "aam/training_pipeline.hpp"
 #include "core/assets.hpp"
+#include "temp_dir.hpp"
 #include "track/track_run.hpp"
 
 #include <filesystem>
@@ -75,9 +76,7 @@ Clip make_clip(const fs::path& dir)
 
 TEST(TrackingRobustness, IntegrationBlankedAndCutClipIsLostThenRecovers)
 {
-    const fs::path dir = fs::temp_directory_path() / "facedrive_track_robustness";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const fs::path dir = test_util::fresh_dir("robustness");
     const Clip clip = make_clip(dir);
 
     // A small model of the same person: 20 frames chosen from 60 spread over the whole video (automatic
