@@ -153,7 +153,8 @@ struct Builder
                 delta = std::remainder(delta, 2 * std::numbers::pi);
                 w *= falloff(std::abs(delta) / half_width);
             }
-            Eigen::Vector3d toward(c->x() - p.x(), c->y() - p.y(), 0.0);
+            // Shrink the node's elliptic radius: along -grad(rho), so a flat mouth ellipse closes vertically.
+            Eigen::Vector3d toward(-dx / sx, -dy / sy, 0.0);
             add(muscle, i, w, tangential(toward, m.normals.col(i)));
         }
         return true;

@@ -3,9 +3,11 @@
 
 #include "core/error.hpp"
 
+#include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace facedrive::anatomy
@@ -38,6 +40,15 @@ QuasiStaticSolver::QuasiStaticSolver(const TissueModel& model, const SolverSpec&
         {
             triplets.emplace_back(ua, ub, -s.weight);
             triplets.emplace_back(ub, ua, -s.weight);
+        }
+    }
+    const auto nodes = static_cast<Eigen::Index>(model.node_count);
+    for (Eigen::Index i = 0; i < nodes; ++i)
+    {
+        const auto u = model.unknown_of_point[static_cast<std::size_t>(nodes + i)];
+        if (u >= 0)
+        {
+            diagonal[u] += model.anchor_weight[i];
         }
     }
     const double regulariser = 1e-10 * diagonal.maxCoeff();
@@ -89,6 +100,21 @@ void QuasiStaticSolver::residual(const Eigen::Matrix3Xd& points, const Load& loa
     else
     {
         r.setZero(static_cast<Eigen::Index>(model_.unknown_count()), 3);
+    }
+    const auto n = static_cast<Eigen::Index>(model_.node_count);
+    const bool moved = !load.jaw.is_identity();
+    for (Eigen::Index i = 0; i < n; ++i)
+    {
+        const auto u = model_.unknown_of_point[static_cast<std::size_t>(n + i)];
+        if (u >= 0 && model_.anchor_weight[i] > 0)
+        {
+            // The anchor: the neutral intermediate point carried by the skull / jaw.
+            const Eigen::Vector3d rest = model_.points.col(n + i);
+            const double w = model_.jaw_weight[i];
+            const Eigen::Vector3d anchor =
+                (moved && w > 0) ? Eigen::Vector3d(rest + w * (load.jaw.apply(rest) - rest)) : rest;
+            r.row(u) += model_.anchor_weight[i] * (anchor - points.col(n + i)).transpose();
+        }
     }
     for (const auto& s : model_.springs)
     {
@@ -216,6 +242,13 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
         result.converged = true;
         return result;
     }
+    // Anderson acceleration (type II, window m) of the projected PD fixed-point map g(u); reset when the
+    // residual grows, so the plain PD step is the fallback.
+    constexpr int window = 6;
+    const Eigen::Index dim = nu * 3;
+    std::vector<Eigen::VectorXd> d_f, d_g;
+    Eigen::VectorXd f_prev, g_prev;
+    double best = std::numeric_limits<double>::infinity();
     for (int it = 0; it <= spec_.max_iterations; ++it)
     {
         residual(points, load, r);
@@ -246,9 +279,59 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
         {
             break;
         }
+        if (result.residual > 4 * best)
+        {
+            d_f.clear();
+            d_g.clear();
+            f_prev.resize(0);
+        }
+        best = std::min(best, result.residual);
+        const Eigen::MatrixX3d current = result.displacement;
         result.displacement += factor_->solve(r);
         write();
         step_constraints();
+        const Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(result.displacement.data(), dim);
+        const Eigen::VectorXd f = g - Eigen::Map<const Eigen::VectorXd>(current.data(), dim);
+        if (f_prev.size() == dim)
+        {
+            d_f.push_back(f - f_prev);
+            d_g.push_back(g - g_prev);
+            if (static_cast<int>(d_f.size()) > window)
+            {
+                d_f.erase(d_f.begin());
+                d_g.erase(d_g.begin());
+            }
+        }
+        f_prev = f;
+        g_prev = g;
+        if (!d_f.empty())
+        {
+            const auto k = static_cast<Eigen::Index>(d_f.size());
+            Eigen::MatrixXd normal(k, k);
+            Eigen::VectorXd rhs(k);
+            for (Eigen::Index a = 0; a < k; ++a)
+            {
+                rhs[a] = d_f[static_cast<std::size_t>(a)].dot(f);
+                for (Eigen::Index b = 0; b <= a; ++b)
+                {
+                    normal(a, b) = normal(b, a) =
+                        d_f[static_cast<std::size_t>(a)].dot(d_f[static_cast<std::size_t>(b)]);
+                }
+            }
+            normal.diagonal().array() += 1e-10 * normal.diagonal().maxCoeff() + 1e-300;
+            const Eigen::VectorXd gamma = normal.ldlt().solve(rhs);
+            if (gamma.allFinite())
+            {
+                Eigen::VectorXd next = g;
+                for (Eigen::Index a = 0; a < k; ++a)
+                {
+                    next -= gamma[a] * d_g[static_cast<std::size_t>(a)];
+                }
+                result.displacement = Eigen::Map<const Eigen::MatrixX3d>(next.data(), nu, 3);
+                write();
+                step_constraints();
+            }
+        }
     }
     return result;
 }

@@ -111,12 +111,19 @@ struct Context
         return f;
     }
 
+    // Rotation about the condyle axis plus the condyles' forward glide on the articular eminence, sized so
+    // that the chin (FDP 2.1) moves straight down (no depth change).
     [[nodiscard]] JawPose jaw_rotation(double angle) const
     {
         JawPose pose;
         pose.pivot = 0.5 * (tissue.condyle_left + tissue.condyle_right);
         const Eigen::Vector3d axis = (tissue.condyle_left - tissue.condyle_right).normalized();
         pose.rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+        const auto chin = tissue.fdps.find("2.1");
+        if (chin != tissue.fdps.end())
+        {
+            pose.translation.z() = -(pose.apply(chin->second) - chin->second).z();
+        }
         return pose;
     }
 
@@ -285,10 +292,14 @@ Calibrated calibrate(const Context& c, const mpeg4::FapId id, double reference, 
         out.iterations += r.iterations;
         const double v =
             mpeg4::fap_value_from_displacement(id, node_displacement(c.tissue, r.displacement, node), fapu);
-        out.solution = std::move(r);
-        out.scale = s;
-        out.value = v;
-        warm = out.solution.displacement;
+        // Keep the round closest to the reference (the secant can overshoot on contact nonlinearity).
+        if (round == 0 || std::abs(v - reference) < std::abs(out.value - reference))
+        {
+            out.solution = r;
+            out.scale = s;
+            out.value = v;
+        }
+        warm = r.displacement;
         warm_scale = s;
         if (std::abs(v - reference) <= solver_spec.calibration_tolerance * std::abs(reference))
         {

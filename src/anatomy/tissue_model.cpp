@@ -427,11 +427,8 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
         add(n + a, n + b, w.intermediate_structural);
         add(a, n + b, w.shear);
         add(b, n + a, w.shear);
-        const double attach =
-            std::sqrt(attachment[a] * attachment[b]) * 0.5 * (m.area_factor[a] + m.area_factor[b]);
-        add(n + a, 2 * n + b, w.attachment_shear * attach);
-        add(n + b, 2 * n + a, w.attachment_shear * attach);
     }
+    m.anchor_weight = Eigen::VectorXd::Zero(n);
     for (const auto& [i, j] : topo.opposite)
     {
         add(i, j, w.surface_bending);
@@ -439,7 +436,7 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
     for (Eigen::Index i = 0; i < n; ++i)
     {
         add(i, n + i, w.vertical * m.area_factor[i]);
-        add(n + i, 2 * n + i, w.attachment * m.area_factor[i] * attachment[i]);
+        m.anchor_weight[i] = (w.attachment + w.attachment_shear) * m.area_factor[i] * attachment[i];
     }
 
     // Feature point -> nearest surface node.
@@ -479,7 +476,7 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
     {
         const Eigen::Matrix3Xd normals = input_normals(in);
         const double radius = spec.teeth_contact_radius_es0 * m.es0;
-        const detail::PointGrid grid(in.positions, teeth, std::max(radius, 1e-9));
+        const detail::PointGrid grid(in.positions, teeth, std::max(radius, 2 * m.mean_edge));
         std::vector<char> lower(static_cast<std::size_t>(in.positions.cols()), 0);
         for (const auto v : in.lower_teeth)
         {

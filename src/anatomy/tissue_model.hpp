@@ -62,6 +62,9 @@ struct TissueModel
     std::vector<std::int32_t> unknown_of_point; // -1: fixed point
     std::vector<std::uint32_t> point_of_unknown;
     std::vector<Spring> springs;
+    // Bone attachment of the intermediate layer: a zero-rest-length spring of this weight per node to an
+    // anchor that moves with the skull / jaw (its neutral position transformed by the jaw pose).
+    Eigen::VectorXd anchor_weight;
     Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic> triangles; // surface triangles over nodes
 
     mpeg4::FapuSet fapu;
