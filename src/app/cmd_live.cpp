@@ -1,0 +1,198 @@
+// facedrive live: track a camera or video frame by frame, encode FAPs and animate a head at interactive
+// rate, shown in a window (OpenCV highgui) and/or written as a side-by-side MP4; prints frames/s of the
+// whole chain and of each part on stderr.
+#include "app/live_loop.hpp"
+#include "app/progress_line.hpp"
+#include "app/subcommand.hpp"
+#include "core/error.hpp"
+#include "mpeg4/fap_table.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <opencv2/highgui.hpp>
+#include <utility>
+
+namespace facedrive::app
+{
+namespace
+{
+struct LiveArgs
+{
+    std::string model, head, input, out, size;
+    bool window = false, sequential = false, raw = false;
+    std::string neutral = "first";
+    int supersample = 1;
+    std::size_t max_frames = 0;
+};
+
+std::atomic<bool> interrupted{false};
+
+void on_interrupt(int)
+{
+    interrupted.store(true);
+}
+
+constexpr const char* window_name = "facedrive live";
+
+// Fails early and clearly when highgui has nowhere to draw.
+void open_window()
+{
+    const char* x11 = std::getenv("DISPLAY");
+    const char* wayland = std::getenv("WAYLAND_DISPLAY");
+    if ((x11 == nullptr || *x11 == '\0') && (wayland == nullptr || *wayland == '\0'))
+    {
+        throw Error("--window: there is no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
+                    "use --out OUT.mp4 to write the video instead");
+    }
+    try
+    {
+        cv::namedWindow(window_name, cv::WINDOW_AUTOSIZE);
+    }
+    catch (const cv::Exception& e)
+    {
+        throw Error(std::string("--window: cannot open a window (OpenCV highgui): ") + e.what());
+    }
+}
+
+void print_report(const LiveReport& r)
+{
+    const double n = static_cast<double>(std::max<std::size_t>(r.frames, 1));
+    std::fprintf(stderr,
+                 "live: %zu frames (%zu tracked, %zu redetected, %zu lost) in %.2f s: %.1f frames/s%s\n",
+                 r.frames, r.tracked, r.redetected, r.lost, r.seconds, r.frames_per_second(),
+                 r.pipelined ? " (tracking and animation pipelined on 2 threads)" : " (one thread)");
+    const auto& s = r.stages;
+    const std::pair<const char*, double> parts[] = {
+        {"decode", s.decode}, {"fit", s.fit},         {"encode", s.encode}, {"blend", s.blend},
+        {"render", s.render}, {"compose", s.compose}, {"write", s.write},   {"show", s.show}};
+    std::fprintf(stderr, "live: per frame:");
+    for (const auto& [name, seconds] : parts)
+    {
+        if (seconds > 0)
+        {
+            std::fprintf(stderr, " %s %.2f ms", name, 1e3 * seconds / n);
+        }
+    }
+    const double track_s = s.decode + s.fit + s.encode;
+    const double animate_s = s.blend + s.render + s.compose + s.write + s.show;
+    std::fprintf(stderr,
+                 "\nlive: tracking thread %.1f ms/frame (%.0f frames/s), animation thread %.1f ms/frame "
+                 "(%.0f frames/s)\n",
+                 1e3 * track_s / n, track_s > 0 ? n / track_s : 0, 1e3 * animate_s / n,
+                 animate_s > 0 ? n / animate_s : 0);
+    if (!r.missing_faps.empty())
+    {
+        std::cerr << "facedrive: warning: the head has no target for FAP";
+        for (const int f : r.missing_faps)
+        {
+            std::cerr << " " << f << " (" << mpeg4::fap_info(mpeg4::FapId{f}).name << ")";
+        }
+        std::cerr << "; those values were ignored\n";
+    }
+}
+
+int run(const LiveArgs& args)
+{
+    if (!args.window && args.out.empty())
+    {
+        throw Error("give --window (show it) or --out OUT.mp4 (write it), or both");
+    }
+    if (args.neutral != "first" && args.neutral != "mean")
+    {
+        throw Error("--neutral: expected 'first' or 'mean', got '" + args.neutral + "'");
+    }
+    LiveOptions options;
+    options.model = args.model;
+    options.head = args.head;
+    options.input = args.input;
+    if (!args.out.empty())
+    {
+        options.out = args.out;
+    }
+    if (!args.size.empty() &&
+        (std::sscanf(args.size.c_str(), "%dx%d", &options.head_size.width, &options.head_size.height) != 2 ||
+         options.head_size.width <= 0 || options.head_size.height <= 0))
+    {
+        throw Error("--size: expected WIDTHxHEIGHT, e.g. 288x288, got '" + args.size + "'");
+    }
+    options.supersample = args.supersample;
+    options.max_frames = args.max_frames;
+    options.neutral_first = args.neutral == "first";
+    options.filter = !args.raw;
+    options.pipelined = !args.sequential;
+    if (args.window)
+    {
+        open_window();
+        options.show = [](const cv::Mat& image)
+        {
+            cv::imshow(window_name, image);
+            const int key = cv::waitKey(1);
+            return key != 27 && key != 'q' && cv::getWindowProperty(window_name, cv::WND_PROP_VISIBLE) > 0;
+        };
+    }
+    else
+    {
+        options.progress = stderr_progress();
+    }
+    interrupted.store(false);
+    options.stop = &interrupted;
+    const auto previous = std::signal(SIGINT, on_interrupt); // Ctrl-C ends the run and keeps the video
+    LiveReport report;
+    try
+    {
+        report = run_live(options);
+    }
+    catch (...)
+    {
+        std::signal(SIGINT, previous);
+        throw;
+    }
+    std::signal(SIGINT, previous);
+    if (args.window)
+    {
+        cv::destroyAllWindows();
+    }
+    print_report(report);
+    if (options.out)
+    {
+        std::cout << "wrote " << *options.out << " (" << report.frames << " frames, "
+                  << report.image_size.width << "x" << report.image_size.height << ", " << report.codec
+                  << ")\n";
+    }
+    return 0;
+}
+
+const Registration registration{Subcommand{
+    "live",
+    "Track a camera or video, encode FAPs and animate a head frame by frame, side by side, in a window or "
+    "MP4",
+    [](CLI::App& app)
+    {
+        auto args = std::make_shared<LiveArgs>();
+        app.add_option("--model", args->model, "person-specific AAM (.aam, from train)")
+            ->required()
+            ->check(CLI::ExistingFile);
+        app.add_option("--head", args->head, "animatable face model (.afm.glb, from build-head)")
+            ->required()
+            ->check(CLI::ExistingFile);
+        app.add_option("--input", args->input, "camera:N or a video file")->required();
+        app.add_flag("--window", args->window, "show the result in a window (Esc or q stops)");
+        app.add_option("--out", args->out, "write the side-by-side video (.mp4)");
+        app.add_option("--size", args->size,
+                       "head panel WIDTHxHEIGHT (default: square at the input's height)");
+        app.add_option("--max-frames", args->max_frames, "stop after N frames (default: the whole input)");
+        app.add_option("--supersample", args->supersample, "head anti-aliasing factor 1-4 (default 1)");
+        app.add_option("--neutral", args->neutral,
+                       "FAP neutral face: 'first' tracked frame (default) or the Candide-3 'mean' shape");
+        app.add_flag("--raw", args->raw, "no One Euro filter on the FAP values");
+        app.add_flag("--sequential", args->sequential, "track and animate on one thread (for comparison)");
+        return std::function<int()>([args] { return run(*args); });
+    },
+    550}};
+} // namespace
+} // namespace facedrive::app

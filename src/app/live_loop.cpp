@@ -1,0 +1,446 @@
+#include "app/live_loop.hpp"
+
+#include "aam/model_file.hpp"
+#include "afm/blend.hpp"
+#include "afm/gltf_io.hpp"
+#include "candide/fdp_map.hpp"
+#include "candide/model.hpp"
+#include "core/error.hpp"
+#include "detect/face_detector.hpp"
+#include "render/mesh_renderer.hpp"
+#include "render/player.hpp"
+#include "render/video_sink.hpp"
+#include "track/aam_fitter.hpp"
+#include "track/fap_encoder.hpp"
+#include "track/frame_source.hpp"
+#include "track/overlay_video.hpp"
+#include "track/tracker.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+namespace facedrive::app
+{
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point& start)
+{
+    const auto now = Clock::now();
+    const double s = std::chrono::duration<double>(now - start).count();
+    start = now;
+    return s;
+}
+
+// What the tracking stage hands to the animation stage for one frame.
+struct TrackedPacket
+{
+    cv::Mat panel; // the frame with the wireframe and status drawn on it
+    mpeg4::FapFrame faps;
+    track::FrameStatus status = track::FrameStatus::Lost;
+    double decode_s = 0, fit_s = 0, encode_s = 0, overlay_s = 0;
+};
+
+// Decode, fit, encode, overlay: everything that needs only the frame.
+class TrackStage
+{
+public:
+    TrackStage(const LiveOptions& options, const aam::AamModel& aam, const candide::Model& candide,
+               const candide::FdpMap& fdp_map, track::FrameSource& source)
+        : options_(options), candide_(candide), source_(source), fitter_(aam), tracker_(fitter_, detector_),
+          encoder_(candide, fdp_map, encoder_options(options, source))
+    {
+        // Before the first good fit (and while lost before it) the head stays neutral.
+        for (int fap = 3; fap <= mpeg4::fap_count; ++fap)
+        {
+            held_.mask.set(static_cast<std::size_t>(fap - 1),
+                           encoder_.observable_faps().test(static_cast<std::size_t>(fap - 1)));
+        }
+    }
+
+    // Fills `packet` from the next frame; false at the end of the input or after max_frames.
+    bool next(TrackedPacket& packet)
+    {
+        if (options_.max_frames > 0 && frames_ >= options_.max_frames)
+        {
+            return false;
+        }
+        auto t = Clock::now();
+        if (!source_.next(frame_))
+        {
+            return false;
+        }
+        ++frames_;
+        packet.decode_s = seconds_since(t);
+        const track::TrackedFrame& tracked = tracker_.process(frame_.gray_u8, frame_.gray_f32);
+        packet.fit_s = seconds_since(t);
+        packet.status = tracked.status;
+        if (tracked.status != track::FrameStatus::Lost && tracked.shape.cols() > 0)
+        {
+            if (options_.neutral_first && !has_neutral_)
+            {
+                encoder_.set_neutral(tracked.shape);
+                has_neutral_ = true;
+            }
+            held_ = encoder_.encode(tracked.shape, frame_.index);
+        }
+        held_.frame_number = frame_.index; // lost frames hold the last values
+        packet.faps = held_;
+        packet.encode_s = seconds_since(t);
+        frame_.bgr.copyTo(packet.panel);
+        track::draw_tracking_overlay(packet.panel, candide_, frame_, tracked);
+        packet.overlay_s = seconds_since(t);
+        return true;
+    }
+
+private:
+    static track::FapEncoderOptions encoder_options(const LiveOptions& options,
+                                                    const track::FrameSource& source)
+    {
+        track::FapEncoderOptions o;
+        o.frame_rate = source.frame_rate() > 0 ? source.frame_rate() : 25.0;
+        o.filter = options.filter;
+        return o;
+    }
+
+    const LiveOptions& options_;
+    const candide::Model& candide_;
+    track::FrameSource& source_;
+    const detect::FaceDetector detector_;
+    track::AamShapeFitter fitter_;
+    track::Tracker<track::AamShapeFitter, detect::FaceDetector> tracker_;
+    track::FapEncoder encoder_;
+    track::Frame frame_;
+    mpeg4::FapFrame held_;
+    bool has_neutral_ = false;
+    std::size_t frames_ = 0;
+};
+
+// Blend, render, compose, write/show: everything that needs the GL context (kept on the calling thread).
+class AnimateStage
+{
+public:
+    AnimateStage(const LiveOptions& options, const afm::FaceModel& head, double frame_rate)
+        : options_(options), head_(head), blender_(head), frame_rate_(frame_rate)
+    {
+    }
+
+    // False when the show callback asked to stop.
+    bool consume(const TrackedPacket& packet, LiveReport& report)
+    {
+        if (!renderer_)
+        {
+            start(packet.panel.size(), report);
+        }
+        auto t = Clock::now();
+        blender_.pose(packet.faps, pose_);
+        blender_.apply(pose_, positions_, &normals_);
+        report.stages.blend += seconds_since(t);
+        renderer_->update_positions(positions_, head_.neutral.normals.cols() != 0 ? &normals_ : nullptr);
+        const cv::Mat head_image = renderer_->render();
+        report.stages.render += seconds_since(t);
+        compose(packet.panel, head_image);
+        report.stages.compose += seconds_since(t) + packet.overlay_s;
+        if (sink_)
+        {
+            sink_->write(canvas_);
+            report.stages.write += seconds_since(t);
+        }
+        bool go_on = true;
+        if (options_.show)
+        {
+            go_on = options_.show(canvas_);
+            report.stages.show += seconds_since(t);
+        }
+        report.stages.decode += packet.decode_s;
+        report.stages.fit += packet.fit_s;
+        report.stages.encode += packet.encode_s;
+        ++report.frames;
+        report.tracked += packet.status == track::FrameStatus::Tracked ? 1 : 0;
+        report.redetected += packet.status == track::FrameStatus::Redetected ? 1 : 0;
+        report.lost += packet.status == track::FrameStatus::Lost ? 1 : 0;
+        return go_on;
+    }
+
+    void finish(LiveReport& report)
+    {
+        if (sink_)
+        {
+            auto t = Clock::now();
+            sink_->finish();
+            report.stages.write += seconds_since(t);
+        }
+        report.missing_faps = blender_.missing_faps();
+    }
+
+private:
+    // Sizes are known at the first frame: the head panel (square at the input's height unless given),
+    // the left panel scaled to its height, the whole image cropped to even sizes for H.264.
+    void start(const cv::Size& input, LiveReport& report)
+    {
+        head_size_ =
+            options_.head_size.area() > 0 ? options_.head_size : cv::Size(input.height, input.height);
+        render::RenderOptions render_options;
+        render_options.width = head_size_.width;
+        render_options.height = head_size_.height;
+        render_options.supersample = options_.supersample;
+        render_options.hidden_parts = head_.hidden_parts;
+        renderer_ = std::make_unique<render::MeshRenderer>(render_options);
+        renderer_->set_mesh(head_.neutral);
+        renderer_->set_camera(render::player_camera(head_, head_size_.width, head_size_.height));
+        left_size_ = input.height == head_size_.height
+                         ? input
+                         : cv::Size(std::max(1, static_cast<int>(std::lround(
+                                                    input.width * double(head_size_.height) / input.height))),
+                                    head_size_.height);
+        canvas_.create((head_size_.height) & ~1, (left_size_.width + head_size_.width) & ~1, CV_8UC3);
+        report.image_size = canvas_.size();
+        if (options_.out)
+        {
+            sink_ = std::make_unique<render::VideoSink>(
+                *options_.out, canvas_.size(), render::VideoSinkOptions{.frames_per_second = frame_rate_});
+            report.codec = sink_->codec();
+        }
+    }
+
+    void compose(const cv::Mat& panel, const cv::Mat& head_image)
+    {
+        const cv::Mat* left = &panel;
+        if (panel.size() != left_size_)
+        {
+            cv::resize(panel, scaled_, left_size_, 0, 0,
+                       left_size_.height < panel.rows ? cv::INTER_AREA : cv::INTER_LINEAR);
+            left = &scaled_;
+        }
+        const int rows = canvas_.rows;
+        const int left_cols = std::min(left_size_.width, canvas_.cols);
+        (*left)(cv::Rect(0, 0, left_cols, rows)).copyTo(canvas_(cv::Rect(0, 0, left_cols, rows)));
+        const int head_cols = canvas_.cols - left_cols;
+        if (head_cols > 0)
+        {
+            head_image(cv::Rect(0, 0, head_cols, rows))
+                .copyTo(canvas_(cv::Rect(left_cols, 0, head_cols, rows)));
+        }
+    }
+
+    const LiveOptions& options_;
+    const afm::FaceModel& head_;
+    afm::FapBlender blender_;
+    double frame_rate_;
+    afm::FramePose pose_;
+    Eigen::Matrix3Xf positions_, normals_;
+    std::unique_ptr<render::MeshRenderer> renderer_;
+    std::unique_ptr<render::VideoSink> sink_;
+    cv::Size head_size_, left_size_;
+    cv::Mat canvas_, scaled_;
+};
+
+// A fixed pool of packets passed between the two threads: the producer fills free ones, the consumer
+// returns them after use, so nothing is allocated per frame once the buffers have their sizes.
+class PacketPipe
+{
+public:
+    TrackedPacket* take_free()
+    {
+        std::unique_lock lock(mutex_);
+        changed_.wait(lock, [&] { return closed_ || free_count_ > 0; });
+        return closed_ ? nullptr : free_[--free_count_];
+    }
+    void push_ready(TrackedPacket* packet)
+    {
+        {
+            std::lock_guard lock(mutex_);
+            ready_[(ready_first_ + ready_count_++) % ready_.size()] = packet;
+        }
+        changed_.notify_all();
+    }
+    // nullptr when the producer has finished and everything was consumed, or the pipe was closed.
+    TrackedPacket* take_ready()
+    {
+        std::unique_lock lock(mutex_);
+        changed_.wait(lock, [&] { return closed_ || ended_ || ready_count_ > 0; });
+        if (closed_ || ready_count_ == 0)
+        {
+            return nullptr;
+        }
+        TrackedPacket* p = ready_[ready_first_];
+        ready_first_ = (ready_first_ + 1) % ready_.size();
+        --ready_count_;
+        return p;
+    }
+    void give_back(TrackedPacket* packet)
+    {
+        {
+            std::lock_guard lock(mutex_);
+            free_[free_count_++] = packet;
+        }
+        changed_.notify_all();
+    }
+    void end() // producer: no more packets
+    {
+        {
+            std::lock_guard lock(mutex_);
+            ended_ = true;
+        }
+        changed_.notify_all();
+    }
+    void close() // consumer: stop now
+    {
+        {
+            std::lock_guard lock(mutex_);
+            closed_ = true;
+        }
+        changed_.notify_all();
+    }
+
+private:
+    static constexpr std::size_t size = 3;
+    std::array<TrackedPacket, size> packets_;
+    std::array<TrackedPacket*, size> free_{&packets_[0], &packets_[1], &packets_[2]};
+    std::array<TrackedPacket*, size> ready_{};
+    std::size_t free_count_ = size, ready_first_ = 0, ready_count_ = 0;
+    bool ended_ = false, closed_ = false;
+    std::mutex mutex_;
+    std::condition_variable changed_;
+};
+
+bool stop_requested(const LiveOptions& options)
+{
+    return options.stop != nullptr && options.stop->load();
+}
+
+void run_sequential(TrackStage& tracking, AnimateStage& animation, const LiveOptions& options,
+                    LiveReport& report, std::size_t total)
+{
+    TrackedPacket packet;
+    while (!stop_requested(options) && tracking.next(packet))
+    {
+        const bool go_on = animation.consume(packet, report);
+        report_progress(options.progress, "live", report.frames, std::max(total, report.frames));
+        if (!go_on)
+        {
+            break;
+        }
+    }
+}
+
+void run_pipelined(TrackStage& tracking, AnimateStage& animation, const LiveOptions& options,
+                   LiveReport& report, std::size_t total)
+{
+    PacketPipe pipe;
+    std::exception_ptr failure;
+    std::thread producer(
+        [&]
+        {
+            try
+            {
+                while (!stop_requested(options))
+                {
+                    TrackedPacket* packet = pipe.take_free();
+                    if (packet == nullptr || !tracking.next(*packet))
+                    {
+                        break;
+                    }
+                    pipe.push_ready(packet);
+                }
+            }
+            catch (...)
+            {
+                failure = std::current_exception();
+            }
+            pipe.end();
+        });
+    try
+    {
+        while (TrackedPacket* packet = pipe.take_ready())
+        {
+            const bool go_on = animation.consume(*packet, report);
+            pipe.give_back(packet);
+            report_progress(options.progress, "live", report.frames, std::max(total, report.frames));
+            if (!go_on)
+            {
+                break;
+            }
+        }
+    }
+    catch (...)
+    {
+        pipe.close();
+        producer.join();
+        throw;
+    }
+    pipe.close();
+    producer.join();
+    if (failure)
+    {
+        std::rethrow_exception(failure);
+    }
+}
+
+} // namespace
+
+bool is_camera_input(const std::string& input)
+{
+    return input.rfind("camera:", 0) == 0;
+}
+
+LiveReport run_live(const LiveOptions& options)
+{
+    if (options.supersample < 1 || options.supersample > 4)
+    {
+        throw Error("--supersample: expected 1 to 4, got " + std::to_string(options.supersample));
+    }
+    const auto start = Clock::now();
+    track::FrameSource source(options.input); // first: a bad input fails before the models load
+    if (source.independent_frames())
+    {
+        throw Error("--input " + options.input + ": live needs a video file or camera:N, not still images");
+    }
+    const aam::AamModel aam = aam::load_model(options.model);
+    const candide::Model candide = candide::load_default_model();
+    if (aam.vertex_count() != candide.vertex_count())
+    {
+        throw Error(options.model.string() + ": the model has " + std::to_string(aam.vertex_count()) +
+                    " vertices; live tracking needs a Candide-3 model (" +
+                    std::to_string(candide.vertex_count()) + ")");
+    }
+    const candide::FdpMap fdp_map = candide::load_default_fdp_map();
+    const afm::FaceModel head = afm::read_face_model_glb(options.head);
+
+    LiveReport report;
+    report.frame_rate = source.frame_rate() > 0 ? source.frame_rate() : 25.0;
+    report.pipelined = options.pipelined;
+    std::size_t total = source.frame_count_hint();
+    if (options.max_frames > 0 && (total == 0 || total > options.max_frames))
+    {
+        total = options.max_frames;
+    }
+    TrackStage tracking(options, aam, candide, fdp_map, source);
+    AnimateStage animation(options, head, report.frame_rate);
+    if (options.pipelined)
+    {
+        run_pipelined(tracking, animation, options, report, total);
+    }
+    else
+    {
+        run_sequential(tracking, animation, options, report, total);
+    }
+    if (report.frames == 0)
+    {
+        throw Error("--input " + options.input + ": no frame could be read");
+    }
+    animation.finish(report);
+    report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return report;
+}
+
+} // namespace facedrive::app
