@@ -37,7 +37,9 @@ fs::path self_executable()
 // The running binary's identity: a rebuilt facedrive recomputes every stage.
 std::string program_identity(const fs::path& exe)
 {
-    struct stat info{};
+    struct stat info
+    {
+    };
     if (::stat(exe.c_str(), &info) != 0)
     {
         return "unknown";
@@ -46,54 +48,43 @@ std::string program_identity(const fs::path& exe)
            std::to_string(info.st_mtim.tv_nsec);
 }
 
-fs::path head_description_path()
-{
-    // The head description for the ICT head ships in the repository's data/ folder.
-    const fs::path exe = self_executable();
-    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path())
-    {
-        const auto candidate = dir / "data/heads/ict.head.json";
-        if (fs::exists(candidate))
-        {
-            return candidate;
-        }
-    }
-    throw Error("cannot find data/heads/ict.head.json above " + exe.string());
-}
-
 std::vector<Stage> demo_stages(const DemoOptions& options, const fs::path& exe)
 {
     const auto video = asset_path("video/franck.webm");
-    const auto head_json = head_description_path();
+    const auto head_json = data_path("heads/ict.head.json");
     const auto& d = options.out_dir;
     const std::string facedrive = exe.string();
     auto path = [&](const char* name) { return (d / name).string(); };
     return {
         {"train",
-         {facedrive, "train", "--video", video.string(), "--auto", "--frames", std::to_string(options.train_frames),
-          "--out", path("franck.aam")},
+         {facedrive, "train", "--video", video.string(), "--auto", "--frames",
+          std::to_string(options.train_frames), "--out", path("franck.aam")},
          {video},
          {d / "franck.aam"}},
         {"track",
          {facedrive, "track", "--model", path("franck.aam"), "--input", video.string(), "--points",
-          path("franck.jsonl"), "--fap", path("franck.fap"), "--overlay", path("tracking.mp4")},
+          path("franck.jsonl"), "--fap", path("franck.fap"), "--neutral", "auto", "--overlay", path("tracking.mp4")},
          {video, d / "franck.aam"},
          {d / "franck.jsonl", d / "franck.fap", d / "tracking.mp4"}},
-        {"fap-plot", {facedrive, "fap-plot", path("franck.fap"), "--out", path("fap_plot.png")}, {d / "franck.fap"},
+        {"fap-plot",
+         {facedrive, "fap-plot", path("franck.fap"), "--out", path("fap_plot.png")},
+         {d / "franck.fap"},
          {d / "fap_plot.png"}},
-        {"build-head", {facedrive, "build-head", head_json.string(), "--out", path("ict.afm.glb")}, {head_json},
+        {"build-head",
+         {facedrive, "build-head", head_json.string(), "--out", path("ict.afm.glb")},
+         {head_json},
          {d / "ict.afm.glb"}},
         {"play",
          {facedrive, "play", "--head", path("ict.afm.glb"), "--fap", path("franck.fap"), "--out",
-          path("head.mp4"), "--side-by-side", video.string(), "--points", path("franck.jsonl")},
+          path("head.mp4"), "--side-by-side", video.string(), "--points", path("franck.jsonl"),
+          "--contact-sheet", path("contact_sheet.png")},
          {d / "ict.afm.glb", d / "franck.fap", d / "franck.jsonl", video},
-         {d / "head.mp4"}},
-        {"still",
-         {facedrive, "play", "--head", path("ict.afm.glb"), "--fap", path("franck.fap"), "--out",
-          path("frames"), "--side-by-side", video.string(), "--points", path("franck.jsonl"), "--frames",
-          "0:4998:500"},
-         {d / "ict.afm.glb", d / "franck.fap", d / "franck.jsonl", video},
-         {d / "frames"}},
+         {d / "head.mp4", d / "contact_sheet.png"}},
+        {"export-gltf",
+         {facedrive, "play", "--head", path("ict.afm.glb"), "--fap", path("franck.fap"), "--gltf",
+          path("franck_ict.glb")},
+         {d / "ict.afm.glb", d / "franck.fap"},
+         {d / "franck_ict.glb"}},
     };
 }
 
@@ -106,27 +97,41 @@ std::string format_seconds(double seconds)
 
 void write_page(const fs::path& out_dir, const std::vector<StageOutcome>& outcomes, double total_seconds)
 {
-    write_file_atomically(out_dir / "index.html", [&](std::ostream& html) {
-        html << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>facedrive demo</title>\n"
-                "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-                "video,img{max-width:100%;border:1px solid #ccc}table{border-collapse:collapse}"
-                "td,th{padding:4px 12px;border-bottom:1px solid #ddd;text-align:left}</style></head><body>\n"
-                "<h1>facedrive demo</h1>\n<p>The FGNet talking-face video, tracked by a person-specific AAM "
-                "trained automatically from the video itself, encoded as MPEG-4 FAPs and played on the ICT "
-                "head's physically synthesised morph targets.</p>\n"
-                "<h2>Source and animated head</h2>\n<video src=\"head.mp4\" controls muted loop></video>\n"
-                "<h2>Tracking</h2>\n<video src=\"tracking.mp4\" controls muted></video>\n"
-                "<h2>FAP stream</h2>\n<p><a href=\"franck.fap\">franck.fap</a></p><img src=\"fap_plot.png\" "
-                "alt=\"FAP curves\">\n<h2>Stages</h2>\n<table><tr><th>stage</th><th>time</th><th></th></tr>\n";
-        for (const auto& outcome : outcomes)
+    write_file_atomically(
+        out_dir / "index.html",
+        [&](std::ostream& html)
         {
-            html << "<tr><td>" << outcome.name << "</td><td>" << format_seconds(outcome.seconds) << "</td><td>"
-                 << (outcome.reused ? "reused (time of the run that made it)" : "computed now") << "</td></tr>\n";
-        }
-        html << "<tr><th>this run</th><th>" << format_seconds(total_seconds) << "</th><th></th></tr>\n"
-             << "</table>\n<p>Downloads: <a href=\"ict.afm.glb\">animatable ICT head (glTF)</a>, "
-                "<a href=\"franck.aam\">AAM</a>, <a href=\"franck.jsonl\">tracked points</a>.</p>\n</body></html>\n";
-    });
+            html
+                << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>facedrive "
+                   "demo</title>\n"
+                   "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+                   "video,img{max-width:100%;border:1px solid #ccc}table{border-collapse:collapse}"
+                   "td,th{padding:4px 12px;border-bottom:1px solid "
+                   "#ddd;text-align:left}</style></head><body>\n"
+                   "<h1>facedrive demo</h1>\n<p>The FGNet talking-face video, tracked by a person-specific "
+                   "AAM "
+                   "trained automatically from the video itself, encoded as MPEG-4 FAPs and played on the "
+                   "ICT "
+                   "head's physically synthesised morph targets.</p>\n"
+                   "<h2>Source and animated head</h2>\n<video src=\"head.mp4\" controls muted loop></video>\n"
+                "<p><img src=\"contact_sheet.png\" alt=\"frames of the animation\"></p>\n"
+                   "<h2>Tracking</h2>\n<video src=\"tracking.mp4\" controls muted></video>\n"
+                   "<h2>FAP stream</h2>\n<p><a href=\"franck.fap\">franck.fap</a></p><img "
+                   "src=\"fap_plot.png\" "
+                   "alt=\"FAP "
+                   "curves\">\n<h2>Stages</h2>\n<table><tr><th>stage</th><th>time</th><th></th></tr>\n";
+            for (const auto& outcome : outcomes)
+            {
+                html << "<tr><td>" << outcome.name << "</td><td>" << format_seconds(outcome.seconds)
+                     << "</td><td>"
+                     << (outcome.reused ? "reused (time of the run that made it)" : "computed now")
+                     << "</td></tr>\n";
+            }
+            html << "<tr><th>this run</th><th>" << format_seconds(total_seconds) << "</th><th></th></tr>\n"
+                 << "</table>\n<p>Downloads: <a href=\"ict.afm.glb\">animatable ICT head (glTF)</a>, "
+                    "<a href=\"franck_ict.glb\">the animation as glTF (Blender, three.js)</a>, <a href=\"franck.aam\">AAM</a>, <a href=\"franck.jsonl\">tracked "
+                    "points</a>.</p>\n</body></html>\n";
+        });
 }
 
 int run_demo(const DemoOptions& options)
@@ -149,14 +154,15 @@ int run_demo(const DemoOptions& options)
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_page(options.out_dir, outcomes, total);
-    std::cout << "demo finished in " << format_seconds(total) << "; open " << (options.out_dir / "index.html").string()
-              << "\n";
+    std::cout << "demo finished in " << format_seconds(total) << "; open "
+              << (options.out_dir / "index.html").string() << "\n";
     return 0;
 }
 
 const Registration registration{Subcommand{
     "demo", "Run the whole pipeline on the shared default assets and write an HTML page of the results",
-    [](CLI::App& cmd) {
+    [](CLI::App& cmd)
+    {
         auto options = std::make_shared<DemoOptions>();
         cmd.add_option("--out", options->out_dir, "Output folder")->capture_default_str();
         cmd.add_option("--frames", options->train_frames, "Training frames chosen from the video")
