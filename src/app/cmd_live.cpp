@@ -15,6 +15,7 @@
 #include <iostream>
 #include <memory>
 #include <opencv2/highgui.hpp>
+#include <thread>
 #include <utility>
 
 namespace facedrive::app
@@ -85,6 +86,14 @@ void print_report(const LiveReport& r)
                  "(%.0f frames/s)\n",
                  1e3 * track_s / n, track_s > 0 ? n / track_s : 0, 1e3 * animate_s / n,
                  animate_s > 0 ? n / animate_s : 0);
+    // The machine may be shared: processor time says what the chain costs, whatever else runs.
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    std::fprintf(stderr,
+                 "live: processor time %.1f ms/frame over all threads (%.0f%% of %u cores while it ran): "
+                 "at most about %.0f frames/s if the cores were free\n",
+                 1e3 * r.cpu_seconds / n, r.seconds > 0 ? 100 * r.cpu_seconds / (r.seconds * cores) : 0.0,
+                 cores,
+                 r.cpu_seconds > 0 ? n * std::min<double>(cores, r.pipelined ? 2 : 1) / r.cpu_seconds : 0.0);
     if (!r.missing_faps.empty())
     {
         std::cerr << "facedrive: warning: the head has no target for FAP";

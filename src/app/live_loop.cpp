@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <ctime>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -400,6 +401,7 @@ LiveReport run_live(const LiveOptions& options)
         throw Error("--supersample: expected 1 to 4, got " + std::to_string(options.supersample));
     }
     const auto start = Clock::now();
+    const std::clock_t cpu_start = std::clock();
     track::FrameSource source(options.input); // first: a bad input fails before the models load
     if (source.independent_frames())
     {
@@ -440,6 +442,7 @@ LiveReport run_live(const LiveOptions& options)
     }
     animation.finish(report);
     report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
     return report;
 }
 

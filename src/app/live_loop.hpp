@@ -56,6 +56,7 @@ struct LiveReport
 {
     std::size_t frames = 0, tracked = 0, redetected = 0, lost = 0;
     double seconds = 0;      // wall time of the whole chain (first decode to the file's rename)
+    double cpu_seconds = 0;  // processor time of the process meanwhile, all threads (renderer's too)
     LiveStageSeconds stages; // summed per part (the two pipeline threads overlap)
     cv::Size image_size;     // of the composed image
     double frame_rate = 0;   // of the input (and the output video)
