@@ -1,6 +1,5 @@
 #include "app/live_loop.hpp"
 
-#include "aam/model_file.hpp"
 #include "afm/blend.hpp"
 #include "afm/gltf_io.hpp"
 #include "candide/fdp_map.hpp"
@@ -14,6 +13,7 @@
 #include "track/fap_encoder.hpp"
 #include "track/frame_source.hpp"
 #include "track/overlay_video.hpp"
+#include "track/track_run.hpp"
 #include "track/tracker.hpp"
 
 #include <algorithm>
@@ -407,15 +407,7 @@ LiveReport run_live(const LiveOptions& options)
     {
         throw Error("--input " + options.input + ": live needs a video file or camera:N, not still images");
     }
-    const aam::AamModel aam = aam::load_model(options.model);
-    const candide::Model candide = candide::load_default_model();
-    if (aam.vertex_count() != candide.vertex_count())
-    {
-        throw Error(options.model.string() + ": the model has " + std::to_string(aam.vertex_count()) +
-                    " vertices; live tracking needs a Candide-3 model (" +
-                    std::to_string(candide.vertex_count()) + ")");
-    }
-    const candide::FdpMap fdp_map = candide::load_default_fdp_map();
+    const track::TrackingModels models = track::load_tracking_models(options.model);
     const afm::FaceModel head = afm::read_face_model_glb(options.head);
 
     LiveReport report;
@@ -426,7 +418,7 @@ LiveReport run_live(const LiveOptions& options)
     {
         total = options.max_frames;
     }
-    TrackStage tracking(options, aam, candide, fdp_map, source);
+    TrackStage tracking(options, models.aam, models.candide, models.fdp_map, source);
     AnimateStage animation(options, head, report.frame_rate);
     if (options.pipelined)
     {
