@@ -400,8 +400,6 @@ LiveReport run_live(const LiveOptions& options)
     {
         throw Error("--supersample: expected 1 to 4, got " + std::to_string(options.supersample));
     }
-    const auto start = Clock::now();
-    const std::clock_t cpu_start = std::clock();
     track::FrameSource source(options.input); // first: a bad input fails before the models load
     if (source.independent_frames())
     {
@@ -420,6 +418,8 @@ LiveReport run_live(const LiveOptions& options)
     }
     TrackStage tracking(options, models.aam, models.candide, models.fdp_map, source);
     AnimateStage animation(options, head, report.frame_rate);
+    const auto start = Clock::now(); // the frame loop only: loading the models is not part of the rate
+    const std::clock_t cpu_start = std::clock();
     if (options.pipelined)
     {
         run_pipelined(tracking, animation, options, report, total);

@@ -55,7 +55,7 @@ struct LiveStageSeconds
 struct LiveReport
 {
     std::size_t frames = 0, tracked = 0, redetected = 0, lost = 0;
-    double seconds = 0;      // wall time of the whole chain (first decode to the file's rename)
+    double seconds = 0;      // wall time of the frame loop (first decode to the video's rename)
     double cpu_seconds = 0;  // processor time of the process meanwhile, all threads (renderer's too)
     LiveStageSeconds stages; // summed per part (the two pipeline threads overlap)
     cv::Size image_size;     // of the composed image
