@@ -14,8 +14,13 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <netdb.h>
 #include <opencv2/highgui.hpp>
+#include <string>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <thread>
+#include <unistd.h>
 #include <utility>
 
 namespace facedrive::app
@@ -40,15 +45,66 @@ void on_interrupt(int)
 
 constexpr const char* window_name = "facedrive live";
 
+// True when something listens where DISPLAY points (":N", "unix:N" -> the local X socket, "host:N" -> TCP
+// 6000 + N). highgui's Qt backend aborts the process when it cannot connect, so this is checked first.
+bool x_display_reachable(const std::string& display)
+{
+    const auto colon = display.rfind(':');
+    if (colon == std::string::npos)
+    {
+        return false;
+    }
+    const std::string host = display.substr(0, colon);
+    const int number = std::atoi(display.c_str() + colon + 1);
+    if (host.empty() || host == "unix")
+    {
+        const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+        sockaddr_un address{};
+        address.sun_family = AF_UNIX;
+        std::snprintf(address.sun_path, sizeof address.sun_path, "/tmp/.X11-unix/X%d", number);
+        const bool ok = fd >= 0 && ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+        if (fd >= 0)
+        {
+            ::close(fd);
+        }
+        return ok;
+    }
+    addrinfo hints{};
+    hints.ai_socktype = SOCK_STREAM;
+    addrinfo* found = nullptr;
+    if (::getaddrinfo(host.c_str(), std::to_string(6000 + number).c_str(), &hints, &found) != 0)
+    {
+        return false;
+    }
+    bool ok = false;
+    for (const addrinfo* a = found; a != nullptr && !ok; a = a->ai_next)
+    {
+        const int fd = ::socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+        ok = fd >= 0 && ::connect(fd, a->ai_addr, a->ai_addrlen) == 0;
+        if (fd >= 0)
+        {
+            ::close(fd);
+        }
+    }
+    ::freeaddrinfo(found);
+    return ok;
+}
+
 // Fails early and clearly when highgui has nowhere to draw.
 void open_window()
 {
     const char* x11 = std::getenv("DISPLAY");
     const char* wayland = std::getenv("WAYLAND_DISPLAY");
-    if ((x11 == nullptr || *x11 == '\0') && (wayland == nullptr || *wayland == '\0'))
+    const bool has_x11 = x11 != nullptr && *x11 != '\0';
+    if (!has_x11 && (wayland == nullptr || *wayland == '\0'))
     {
         throw Error("--window: there is no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
                     "use --out OUT.mp4 to write the video instead");
+    }
+    if (has_x11 && !x_display_reachable(x11))
+    {
+        throw Error(std::string("--window: cannot connect to the display DISPLAY=") + x11 +
+                    " (no X server there); use --out OUT.mp4 to write the video instead");
     }
     try
     {

@@ -111,11 +111,16 @@ TEST_F(LiveIntegration, BadInputFailsNamingIt)
 
 TEST_F(LiveIntegration, WindowWithoutDisplayFailsClearly)
 {
-    const CliResult r = run_live("--window " + common() + " --input '" +
-                                     asset_path("video/franck.webm").string() + "' --max-frames 2",
-                                 "env -u DISPLAY -u WAYLAND_DISPLAY");
-    EXPECT_NE(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.output.find("no display"), std::string::npos) << r.output;
+    const std::string args =
+        "--window " + common() + " --input '" + asset_path("video/franck.webm").string() + "' --max-frames 2";
+    const CliResult unset = run_live(args, "env -u DISPLAY -u WAYLAND_DISPLAY");
+    EXPECT_NE(unset.exit_code, 0) << unset.output;
+    EXPECT_NE(unset.output.find("no display"), std::string::npos) << unset.output;
+    // A display nobody serves: highgui would abort the process, live must fail with a message instead.
+    const CliResult unreachable = run_live(args, "env -u WAYLAND_DISPLAY DISPLAY=:87");
+    EXPECT_EQ(unreachable.exit_code, 1) << unreachable.output;
+    EXPECT_NE(unreachable.output.find("cannot connect to the display DISPLAY=:87"), std::string::npos)
+        << unreachable.output;
 }
 
 } // namespace
