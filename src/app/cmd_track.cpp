@@ -54,8 +54,9 @@ const Registration registration{Subcommand{
                        "Video (.mp4, H.264) with the tracked wireframe and status");
         app.add_option("--fap", args->fap, "MPEG-4 FAP stream (.fap) at the input frame rate");
         app.add_option("--neutral", run.neutral,
-                       "Neutral reference for the FAPs: a frame number, or 'auto' (the most relaxed frame); "
-                       "default: the model's mean shape");
+                       "Neutral face for the FAPs: 'auto' (default: the person's relaxed face from the whole "
+                       "sequence, docs/fap-encoding.md), 'mean' (the Candide-3 mean shape) or a frame number")
+            ->capture_default_str();
         app.add_flag("--smooth", run.smooth, "One Euro filter on the tracked vertices (adds little lag)");
         app.add_option("--max-frames", run.max_frames, "Stop after this many frames (0: all)");
         app.add_option("--min-quality", run.tracker.min_quality,

@@ -73,6 +73,79 @@ std::bitset<mpeg4::fap_count> observable(const candide::FdpMap& fdp_map)
 
 constexpr mpeg4::FapId head_pitch{48}, head_yaw{49}, head_roll{50};
 
+std::vector<int> all_vertices(int vertex_count)
+{
+    std::vector<int> v(static_cast<std::size_t>(vertex_count));
+    for (std::size_t i = 0; i < v.size(); ++i)
+    {
+        v[i] = static_cast<int>(i);
+    }
+    return v;
+}
+
+// Vertices the model's jaw, chin and lip FAP units move (from the model file, not a vertex list).
+std::vector<bool> mouth_vertices(const candide::Model& model)
+{
+    std::vector<bool> mouth(static_cast<std::size_t>(model.vertex_count()), false);
+    for (const auto& unit : model.animation_units)
+    {
+        if (!unit.fap)
+        {
+            continue;
+        }
+        const auto group = mpeg4::fap_info(*unit.fap).group;
+        if (group != mpeg4::FapGroup::JawChinInnerLips && group != mpeg4::FapGroup::OuterLips)
+        {
+            continue;
+        }
+        for (std::size_t r = 0; r < unit.vertices.size(); ++r)
+        {
+            if (unit.displacements.col(static_cast<Eigen::Index>(r)).squaredNorm() > 0)
+            {
+                mouth[static_cast<std::size_t>(unit.vertices[r])] = true;
+            }
+        }
+    }
+    return mouth;
+}
+
+// Median of the values (reordered); the mean of the two middle ones for an even count.
+template <typename T>
+T median_in_place(std::vector<T>& values)
+{
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    if (values.size() % 2 == 1)
+    {
+        return *mid;
+    }
+    return (*mid + *std::max_element(values.begin(), mid)) / T(2);
+}
+
+// How open the mouth is in a pose-free model-frame shape (model units, up to a constant): the chin's
+// drop along open_jaw's direction plus the inner lip gap (the upper lip moving against
+// lower_t_midlip's direction and the lower lip against raise_b_midlip's). Terms whose feature point the
+// FDP map lacks are left out.
+struct OpeningTerm
+{
+    const candide::SurfacePoint* point;
+    Eigen::Vector3f direction; // signed so that a larger projection is a wider opening
+};
+
+std::vector<OpeningTerm> opening_terms(const candide::FdpMap& fdp_map)
+{
+    std::vector<OpeningTerm> terms;
+    for (const auto& [number, sign] : {std::pair{3, 1.0}, std::pair{4, -1.0}, std::pair{5, -1.0}})
+    {
+        const auto& info = mpeg4::fap_info(mpeg4::FapId{number});
+        if (const auto* point = fdp_map.find(info.feature_point))
+        {
+            terms.push_back({point, (sign * info.direction).cast<float>()});
+        }
+    }
+    return terms;
+}
+
 } // namespace
 
 struct FapEncoder::Impl
@@ -117,6 +190,24 @@ struct FapEncoder::Impl
         }
         set_shape(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.shape_units.size())));
         set_neutral_face(deformation.base().cast<float>(), Eigen::Vector3d::Zero());
+    }
+
+    // Shape units fitted to one frame (pose and expression units free, so they do not bend the shape).
+    Eigen::VectorXd fit_person_shape(const Eigen::Matrix2Xf& shape_2d) const
+    {
+        return candide::fit_to_landmarks(
+                   *model, vertex_scheme(model->vertex_count(), all_vertices(model->vertex_count())),
+                   shape_2d)
+            .shape_params;
+    }
+
+    void check_shape(const Eigen::Matrix2Xf& shape_2d, const std::string& what) const
+    {
+        if (shape_2d.cols() != model->vertex_count())
+        {
+            throw Error("FAP encoder: " + what + " has " + std::to_string(shape_2d.cols()) +
+                        " points, Candide has " + std::to_string(model->vertex_count()));
+        }
     }
 
     // The person's shape (shape units) the pose is fitted with.
@@ -178,38 +269,118 @@ Eigen::Matrix3Xf FapEncoder::lift(const Eigen::Matrix2Xf& shape_2d, const candid
 void FapEncoder::set_neutral(const Eigen::Matrix2Xf& shape_2d)
 {
     Impl& s = *impl_;
-    if (shape_2d.cols() != s.model->vertex_count())
-    {
-        throw Error("FAP encoder: the neutral shape has " + std::to_string(shape_2d.cols()) +
-                    " points, Candide has " + std::to_string(s.model->vertex_count()));
-    }
-    // Shape units and pose from all vertices, expression units free so they do not bend the shape.
-    const auto all = [&]
-    {
-        std::vector<int> v(static_cast<std::size_t>(s.model->vertex_count()));
-        for (std::size_t i = 0; i < v.size(); ++i)
-        {
-            v[i] = static_cast<int>(i);
-        }
-        return v;
-    }();
-    const candide::FitResult fit =
-        candide::fit_to_landmarks(*s.model, vertex_scheme(s.model->vertex_count(), all), shape_2d);
-    s.set_shape(fit.shape_params);
+    s.check_shape(shape_2d, "the neutral shape");
+    s.set_shape(s.fit_person_shape(shape_2d));
     // The neutral's pose as every frame's: from the rigid vertices with the person's shape.
     const candide::FitResult pose = s.pose_fitter->fit(shape_2d);
     s.set_neutral_face(lift(shape_2d, pose.pose, s.rigid_reference), pose.pose.rotation_rad);
 }
 
+SequenceNeutralSummary FapEncoder::set_neutral_from_sequence(std::span<const Eigen::Matrix2Xf> shapes,
+                                                             const SequenceNeutralOptions& options)
+{
+    Impl& s = *impl_;
+    if (shapes.empty())
+    {
+        throw Error("FAP encoder: no tracked frame to estimate the neutral face from");
+    }
+    for (std::size_t f = 0; f < shapes.size(); ++f)
+    {
+        s.check_shape(shapes[f], "sequence shape " + std::to_string(f));
+    }
+    const std::size_t n = shapes.size();
+
+    // The person's shape: per-unit median of the shape-unit fits to evenly spread frames.
+    const std::size_t fits = std::clamp<std::size_t>(options.max_shape_fits, 1, n);
+    std::vector<Eigen::VectorXd> sigmas;
+    for (std::size_t k = 0; k < fits; ++k)
+    {
+        sigmas.push_back(s.fit_person_shape(shapes[k * n / fits]));
+    }
+    Eigen::VectorXd sigma(sigmas.front().size());
+    std::vector<double> values(fits);
+    for (Eigen::Index u = 0; u < sigma.size(); ++u)
+    {
+        for (std::size_t k = 0; k < fits; ++k)
+        {
+            values[k] = sigmas[k](u);
+        }
+        sigma(u) = median_in_place(values);
+    }
+    s.set_shape(sigma);
+
+    // Every frame without its pose, in the model frame, and how open its mouth is.
+    std::vector<Eigen::Matrix3Xf> lifted(n);
+    std::vector<Eigen::Vector3d> rotations(n);
+    std::vector<float> opening(n, 0.0f);
+    const std::vector<OpeningTerm> terms = opening_terms(s.fdp_map);
+    for (std::size_t f = 0; f < n; ++f)
+    {
+        const candide::Pose pose = s.pose_fitter->fit(shapes[f]).pose;
+        rotations[f] = pose.rotation_rad;
+        lifted[f] = lift(shapes[f], pose, s.rigid_reference);
+        for (const auto& term : terms)
+        {
+            opening[f] += term.direction.dot(term.point->on(lifted[f]));
+        }
+    }
+    // The mouth-closed set: frames at or below the opening percentile (all frames without the points).
+    std::vector<float> sorted = opening;
+    std::sort(sorted.begin(), sorted.end());
+    const double rank = std::clamp(options.closed_mouth_percentile, 0.0, 100.0) / 100.0 * (n - 1);
+    const float threshold = sorted[static_cast<std::size_t>(std::floor(rank))];
+    std::vector<std::size_t> all(n), closed;
+    for (std::size_t f = 0; f < n; ++f)
+    {
+        all[f] = f;
+        if (opening[f] <= threshold)
+        {
+            closed.push_back(f);
+        }
+    }
+
+    const std::vector<bool> mouth =
+        terms.empty() ? std::vector<bool>(static_cast<std::size_t>(s.model->vertex_count()), false)
+                      : mouth_vertices(*s.model);
+    SequenceNeutralSummary summary;
+    summary.frames = n;
+    summary.closed_mouth_frames = terms.empty() ? n : closed.size();
+    Eigen::Matrix3Xf neutral(3, s.model->vertex_count());
+    std::vector<float> buffer;
+    buffer.reserve(n);
+    for (Eigen::Index v = 0; v < neutral.cols(); ++v)
+    {
+        const bool in_mouth = mouth[static_cast<std::size_t>(v)];
+        summary.mouth_vertices += in_mouth ? 1 : 0;
+        const auto& frames = in_mouth ? closed : all;
+        for (Eigen::Index c = 0; c < 3; ++c)
+        {
+            buffer.clear();
+            for (const std::size_t f : frames)
+            {
+                buffer.push_back(lifted[f](c, v));
+            }
+            neutral(c, v) = median_in_place(buffer);
+        }
+    }
+    Eigen::Vector3d rotation;
+    std::vector<double> angles(n);
+    for (int k = 0; k < 3; ++k)
+    {
+        for (std::size_t f = 0; f < n; ++f)
+        {
+            angles[f] = rotations[f](k);
+        }
+        rotation(k) = median_in_place(angles);
+    }
+    s.set_neutral_face(neutral, rotation);
+    return summary;
+}
+
 mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_number)
 {
     Impl& s = *impl_;
-    if (shape_2d.cols() != s.model->vertex_count())
-    {
-        throw Error("FAP encoder: frame " + std::to_string(frame_number) + " has " +
-                    std::to_string(shape_2d.cols()) + " points, Candide has " +
-                    std::to_string(s.model->vertex_count()));
-    }
+    s.check_shape(shape_2d, "frame " + std::to_string(frame_number));
     const candide::FitResult fit = s.pose_fitter->fit(shape_2d);
     s.pose = fit.pose;
     const Eigen::Matrix3Xf lifted = lift(shape_2d, fit.pose, s.rigid_reference);
@@ -286,11 +457,7 @@ std::optional<std::size_t> choose_neutral_frame(const candide::Model& model, con
     }
     // Fit pose, shape units and the action units to every vertex; the relaxed face is the one whose
     // action units are smallest (Candide's own neutral expression), whatever the person's shape.
-    std::vector<int> all(static_cast<std::size_t>(model.vertex_count()));
-    for (std::size_t i = 0; i < all.size(); ++i)
-    {
-        all[i] = static_cast<int>(i);
-    }
+    const std::vector<int> all = all_vertices(model.vertex_count());
     // The free animation units are Candide's MPEG-4 FAP units (not the action units, which lack e.g. the lip
     // corner puller, so a smile would look relaxed).
     candide::FitOptions options;

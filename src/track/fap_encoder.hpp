@@ -33,6 +33,22 @@ struct FapEncoderOptions
     OneEuroOptions filter_options{1.0, 0.02, 1.0}; // beta per FAP unit/s
 };
 
+// `--neutral auto`: the neutral estimated from a whole tracked sequence (set_neutral_from_sequence).
+struct SequenceNeutralOptions
+{
+    // The mouth and jaw rest on the frames whose mouth opening is at most this percentile (talking people
+    // close their mouth between syllables; a median would sit half-open).
+    double closed_mouth_percentile = 10;
+    std::size_t max_shape_fits = 60; // frames (evenly spread) whose shape-unit fits give the person's shape
+};
+
+struct SequenceNeutralSummary
+{
+    std::size_t frames = 0;              // shapes the statistics used
+    std::size_t closed_mouth_frames = 0; // of those, the mouth-closed set the mouth and jaw come from
+    std::size_t mouth_vertices = 0;      // vertices taken from the mouth-closed set
+};
+
 // Thread safety: an encoder keeps per-stream state (neutral, filter); use one per stream.
 class FapEncoder
 {
@@ -47,6 +63,18 @@ public:
     // Uses a tracked frame (2 x 113 image points) as the neutral face: fits pose and shape units to it and
     // keeps the lifted shape as the reference; FAPUs and the neutral head pose are measured on it.
     void set_neutral(const Eigen::Matrix2Xf& shape_2d);
+
+    // Estimates the person's relaxed face from a whole sequence of tracked frames (pass only good frames)
+    // and uses it as the neutral. Shape units: per-unit median of fits to up to max_shape_fits frames.
+    // Every frame is then lifted into the model frame with its pose removed, and the neutral is, per
+    // vertex and coordinate, the median over all frames (eyelids, brows, cheeks, nose: the eyes are open
+    // and the brows relaxed most of the time, blinks and raises are short), except for the mouth and jaw
+    // vertices (those the model's jaw and lip FAP units move), which take the median over the frames whose
+    // mouth opening (jaw drop + inner lip gap) is at most closed_mouth_percentile: a closed relaxed
+    // mouth, so open_jaw is ~0 at rest and positive in speech. The head rotation is the per-axis median
+    // (the person's habitual pose); FAPUs are measured on the result. Throws Error for an empty sequence.
+    SequenceNeutralSummary set_neutral_from_sequence(std::span<const Eigen::Matrix2Xf> shapes,
+                                                     const SequenceNeutralOptions& options = {});
 
     // Encodes one tracked frame. The mask has the observable FAPs (observable_faps()) and 48-50.
     [[nodiscard]] mpeg4::FapFrame encode(const Eigen::Matrix2Xf& shape_2d, int frame_number);

@@ -9,39 +9,29 @@ namespace facedrive::track
 {
 namespace
 {
-const RecordedFrame& neutral_frame(const std::vector<RecordedFrame>& frames, const candide::Model& model,
-                                   const candide::FdpMap& fdp_map, const std::string& neutral)
+bool usable(const RecordedFrame& f)
 {
-    if (neutral == "auto")
-    {
-        std::vector<Eigen::Matrix2Xf> shapes;
-        std::vector<std::size_t> which;
-        for (std::size_t i = 0; i < frames.size(); ++i)
-        {
-            if (frames[i].status != FrameStatus::Lost && frames[i].shape.cols() > 0)
-            {
-                shapes.push_back(frames[i].shape);
-                which.push_back(i);
-            }
-        }
-        const auto chosen = choose_neutral_frame(model, fdp_map, shapes);
-        if (!chosen)
-        {
-            throw Error("--neutral auto: no frame was tracked, so there is no neutral face to choose");
-        }
-        return frames[which[*chosen]];
-    }
+    return f.status != FrameStatus::Lost && f.shape.cols() > 0;
+}
+
+bool is_frame_number(const std::string& neutral)
+{
+    return !neutral.empty() && neutral.find_first_not_of("0123456789") == std::string::npos;
+}
+
+const RecordedFrame& neutral_frame(const std::vector<RecordedFrame>& frames, const std::string& neutral)
+{
     int number = -1;
     const auto [end, ec] = std::from_chars(neutral.data(), neutral.data() + neutral.size(), number);
     if (ec != std::errc() || end != neutral.data() + neutral.size() || number < 0)
     {
-        throw Error("--neutral " + neutral + ": expected a frame number or 'auto'");
+        throw Error("--neutral " + neutral + ": expected 'auto', 'mean' or a frame number");
     }
     for (const auto& f : frames)
     {
         if (f.index == number)
         {
-            if (f.status == FrameStatus::Lost || f.shape.cols() == 0)
+            if (!usable(f))
             {
                 throw Error("--neutral " + neutral + ": frame " + neutral +
                             " was lost; choose a tracked frame");
@@ -53,6 +43,14 @@ const RecordedFrame& neutral_frame(const std::vector<RecordedFrame>& frames, con
                 std::to_string(frames.size()) + ")");
 }
 } // namespace
+
+void check_neutral_option(const std::string& neutral)
+{
+    if (neutral != "auto" && !neutral.empty() && neutral != "mean" && !is_frame_number(neutral))
+    {
+        throw Error("--neutral " + neutral + ": expected 'auto', 'mean' or a frame number");
+    }
+}
 
 std::string frame_ranges(const std::vector<int>& frames)
 {
@@ -84,17 +82,36 @@ mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, c
     sequence.name = options.name;
     sequence.frame_rate = options.frame_rate;
     sequence.comments = options.comments;
-    if (options.neutral.empty())
+    check_neutral_option(options.neutral);
+    if (options.neutral == "mean")
     {
         sequence.comments.push_back("neutral: the Candide-3 mean shape");
     }
+    else if (options.neutral == "auto" || options.neutral.empty())
+    {
+        std::vector<Eigen::Matrix2Xf> shapes;
+        for (const auto& f : frames)
+        {
+            if (usable(f))
+            {
+                shapes.push_back(f.shape);
+            }
+        }
+        if (shapes.empty())
+        {
+            throw Error("--neutral auto: no frame was tracked, so there is no neutral face to estimate");
+        }
+        const SequenceNeutralSummary summary = encoder.set_neutral_from_sequence(shapes);
+        sequence.comments.push_back(
+            "neutral: auto, the median pose-free face of " + std::to_string(summary.frames) +
+            " tracked frames; mouth and jaw from the " + std::to_string(summary.closed_mouth_frames) +
+            " frames with the most closed mouth");
+    }
     else
     {
-        const RecordedFrame& neutral = neutral_frame(frames, model, fdp_map, options.neutral);
+        const RecordedFrame& neutral = neutral_frame(frames, options.neutral);
         encoder.set_neutral(neutral.shape);
-        sequence.comments.push_back(
-            "neutral: frame " + std::to_string(neutral.index) +
-            (options.neutral == "auto" ? " (auto: the most relaxed tracked frame)" : ""));
+        sequence.comments.push_back("neutral: frame " + std::to_string(neutral.index));
     }
 
     mpeg4::FapFrame held;
@@ -107,7 +124,7 @@ mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, c
     sequence.frames.reserve(frames.size());
     for (const auto& f : frames)
     {
-        if (f.status == FrameStatus::Lost || f.shape.cols() == 0)
+        if (!usable(f))
         {
             lost.push_back(f.index);
             held.frame_number = f.index;

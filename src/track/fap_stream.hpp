@@ -1,7 +1,9 @@
 // The `track --fap` stream: the tracked sequence encoded frame by frame with the FAP encoder
-// (fap_encoder.hpp) at the input frame rate, against the chosen neutral reference (the Candide-3 mean
-// shape, a given frame, or the most relaxed frame). Lost frames hold the previous frame's values (the
-// neutral face before the first good frame) and the header comments say which frames those are.
+// (fap_encoder.hpp) at the input frame rate, against the chosen neutral reference: by default ("auto") the
+// person's relaxed face estimated from the statistics of all tracked frames (two passes: estimate, then
+// encode; lost frames are left out), or the Candide-3 mean shape ("mean", the paper's choice), or a given
+// frame. Lost frames hold the previous frame's values (the neutral face before the first good frame) and
+// the header comments say which frames those are. docs/fap-encoding.md explains the choice.
 #pragma once
 
 #include "candide/fdp_map.hpp"
@@ -17,13 +19,16 @@ namespace facedrive::track
 
 struct FapStreamOptions
 {
-    std::string neutral; // "" (model mean shape), "auto", or a frame number (must not be lost)
+    std::string neutral = "auto"; // "auto" (or ""), "mean", or a frame number (must not be lost)
     double frame_rate = 25;
     std::string name = "facedrive";
     std::vector<std::string> comments; // extra header comments (e.g. input and model)
 };
 
-// Throws Error when `neutral` is not "", "auto" or the number of a frame that was tracked.
+// Throws Error when `neutral` is not "auto", "", "mean" or a frame number (before any work is done).
+void check_neutral_option(const std::string& neutral);
+
+// Throws Error when `neutral` is not valid or names a frame that was lost or is not in `frames`.
 [[nodiscard]] mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames,
                                                    const candide::Model& model,
                                                    const candide::FdpMap& fdp_map,

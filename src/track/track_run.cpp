@@ -31,11 +31,7 @@ TrackingModels load_tracking_models(const std::filesystem::path& aam_model)
 
 TrackRunSummary run_track(const TrackRunOptions& options)
 {
-    if (!options.neutral.empty() && options.neutral != "auto" &&
-        options.neutral.find_first_not_of("0123456789") != std::string::npos)
-    {
-        throw Error("--neutral " + options.neutral + ": expected a frame number or 'auto'");
-    }
+    check_neutral_option(options.neutral);
     FrameSource source(options.input); // first: a bad input fails before the models load
     const TrackingModels models = load_tracking_models(options.model);
     const aam::AamModel& model = models.aam;

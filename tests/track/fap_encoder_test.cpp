@@ -13,6 +13,7 @@
 #include "candide/deformation.hpp"
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
+#include "core/error.hpp"
 #include "mpeg4/fapu.hpp"
 #include "track/fap_encoder.hpp"
 
@@ -232,6 +233,104 @@ TEST(FapEncoderIntegration, AutoNeutralPicksTheRelaxedFrame)
     }
     EXPECT_EQ(choose_neutral_frame(s.model, s.fdp, shapes), 9u);
     EXPECT_FALSE(choose_neutral_frame(s.model, s.fdp, {}).has_value());
+}
+
+// `--neutral auto` over a talking sequence. The person (non-mean shape units) rests with a slightly open
+// jaw, lowered lids and raised brows (the "rest" FAPs, which the neutral must absorb); on top, each frame
+// adds speech (jaw and lips open on 3 frames out of 4, never closing them further), blinks (3 frames in
+// 40, lids to +900), brow raises and frowns and lip-corner stretches in both directions, each on well under
+// half of the frames, and 0.1 px Gaussian tracking noise on every point. Frame 7 (a blink) is "lost" and
+// carries a wide-open jaw: the caller passes only good frames. Expected: noise-free frames encode to their
+// own expression (minus rest) in the person's FAPUs. Tolerance 4 FAP units: the noise is 0.1 px on
+// ~200 px faces, i.e. ~1.5 units of MNS0/1024 and ~5 of IRISD0/1024 per point per frame; the neutral is a
+// median over >= 30 frames per point (error ~1.25 sigma / sqrt(n) < 1.5 units) and the pose fit on the
+// noise-free frame is exact, so 4 units leaves margin while a mean-shape or mid-speech neutral is off by
+// 40-300 units.
+TEST(FapEncoderIntegration, SequenceNeutralRecoversTheRelaxedFace)
+{
+    const Scene s;
+    FapEncoderOptions options;
+    options.round_to_integers = false;
+    FapEncoder encoder(s.model, s.fdp, options);
+    Eigen::VectorXd sigma = Eigen::VectorXd::Zero(s.deformation.shape_unit_count());
+    sigma(*s.model.find_shape_unit("Mouth width")) = 0.3;
+    sigma(*s.model.find_shape_unit("Eyebrows vertical position")) = 0.2;
+    const auto at = [](int fap) { return static_cast<std::size_t>(fap - 1); };
+    std::array<double, mpeg4::fap_count> rest{};
+    rest[at(3)] = 40;
+    rest[at(19)] = rest[at(20)] = 150;
+    rest[at(31)] = rest[at(32)] = 80;
+
+    const int n = 240;
+    std::mt19937 rng(11);
+    std::normal_distribution<float> noise(0.0f, 0.1f);
+    std::vector<std::array<double, mpeg4::fap_count>> expressions(n);
+    std::vector<Eigen::Matrix2Xf> clean, noisy;
+    for (int f = 0; f < n; ++f)
+    {
+        auto& e = expressions[static_cast<std::size_t>(f)];
+        if (f % 4 != 0) // speech
+        {
+            const double open = 150 + 150 * std::sin(0.7 * f);
+            e[at(3)] = open;
+            e[at(4)] = -0.2 * open; // the upper lip rises a little (negative: up)
+            e[at(5)] = -0.3 * open; // the lower lip drops with the jaw
+        }
+        if (f % 40 < 3) // blinks
+        {
+            e[at(19)] = e[at(20)] = 900;
+        }
+        const double brow = f % 10 == 3 ? 200 : f % 10 == 6 ? -120 : 0; // raises and frowns
+        for (const int b : {31, 32, 33, 34, 35, 36})
+        {
+            e[at(b)] = brow;
+        }
+        const double corner = f % 5 == 1 ? 120 : f % 5 == 2 ? -60 : 0;
+        e[at(6)] = e[at(7)] = corner;
+        std::array<double, mpeg4::fap_count> total = rest;
+        for (std::size_t i = 0; i < total.size(); ++i)
+        {
+            total[i] += e[i];
+        }
+        const Eigen::Matrix2Xf shape =
+            candide::project(random_in_plane_pose(rng), shape_from_faps(s, total, sigma)).cast<float>();
+        clean.push_back(shape);
+        Eigen::Matrix2Xf jittered = shape;
+        for (Eigen::Index k = 0; k < jittered.size(); ++k)
+        {
+            jittered.data()[k] += noise(rng);
+        }
+        if (f != 7)
+        {
+            noisy.push_back(jittered);
+        }
+    }
+    const SequenceNeutralSummary summary = encoder.set_neutral_from_sequence(noisy);
+    EXPECT_EQ(summary.frames, static_cast<std::size_t>(n - 1));
+    EXPECT_GE(summary.closed_mouth_frames, 20u);
+    EXPECT_GT(summary.mouth_vertices, 10u);
+
+    double worst = 0;
+    for (int f = 0; f < n; ++f)
+    {
+        const mpeg4::FapFrame frame = encoder.encode(clean[static_cast<std::size_t>(f)], f);
+        for (const auto& info : mpeg4::fap_table())
+        {
+            const auto i = static_cast<std::size_t>(info.id.index());
+            if (!encoder.observable_faps().test(i))
+            {
+                continue;
+            }
+            const double scale = s.fapu.unit_size(info.unit) / encoder.fapu().unit_size(info.unit);
+            const double expected =
+                expressions[static_cast<std::size_t>(f)][i] * scale * unit_sign(s, info.id);
+            const double error = std::abs(frame.value(info.id) - expected);
+            worst = std::max(worst, error);
+            ASSERT_LT(error, 4.0) << "frame " << f << " FAP " << info.id.number << " " << info.name;
+        }
+    }
+    RecordProperty("worst_error_fap_units", std::to_string(worst));
+    EXPECT_THROW(encoder.set_neutral_from_sequence({}), Error);
 }
 
 TEST(FapEncoderIntegration, FilterKeepsAStillFaceStill)

@@ -75,4 +75,45 @@ TEST(FapStream, IntegrationLostFramesHoldPreviousValues)
     EXPECT_THROW((void)encode_fap_stream(frames, model, fdp, options), Error);
     options.neutral = "auto";
     EXPECT_NO_THROW((void)encode_fap_stream(frames, model, fdp, options));
+    options.neutral = "first";
+    EXPECT_THROW((void)encode_fap_stream(frames, model, fdp, options), Error);
+    EXPECT_THROW(check_neutral_option("-3"), Error);
+    EXPECT_NO_THROW(check_neutral_option("mean"));
+    EXPECT_NO_THROW(check_neutral_option(""));
+}
+
+// The default neutral (auto) comes from the tracked frames only: a lost frame that still carries a wide
+// open jaw does not move it, and a face whose mouth is closed most of the time encodes to ~0 at rest and
+// > 0 when the jaw drops. With the mean shape the same person at rest is not at 0 (a face 100 px wide
+// drawn from the mean shape is the mean shape, so here only the jaw drop shows; the offset on real faces
+// is the person's anatomy, docs/fap-encoding.md).
+TEST(FapStream, IntegrationAutoNeutralIgnoresLostFrames)
+{
+    const auto model = candide::load_default_model();
+    const auto fdp = candide::load_default_fdp_map();
+    std::vector<RecordedFrame> frames;
+    const float jaw[] = {3, 3, 3, 9, 3, 3, 3, 3, 9, 3};
+    for (int i = 0; i < 10; ++i)
+    {
+        frames.push_back({i, FrameStatus::Tracked, 0.9, face(model, jaw[i])});
+    }
+    frames.push_back({10, FrameStatus::Lost, 0.1, face(model, 30)});
+    const FapStreamOptions options; // default: auto
+    EXPECT_EQ(options.neutral, "auto");
+    const mpeg4::FapSequence seq = encode_fap_stream(frames, model, fdp, options);
+    const mpeg4::FapId open_jaw{3};
+    EXPECT_NEAR(seq.frames[0].value(open_jaw), 0.0, 2.0) << "the usual (closed) jaw is the neutral";
+    EXPECT_GT(seq.frames[3].value(open_jaw), 50.0);
+    EXPECT_EQ(seq.frames[10].value(open_jaw), seq.frames[9].value(open_jaw)) << "lost: held, not used";
+    bool said = false;
+    for (const auto& c : seq.comments)
+    {
+        said = said || c.find("neutral: auto") != std::string::npos;
+    }
+    EXPECT_TRUE(said);
+
+    FapStreamOptions mean = options;
+    mean.neutral = "mean";
+    const mpeg4::FapSequence against_mean = encode_fap_stream(frames, model, fdp, mean);
+    EXPECT_GT(against_mean.frames[0].value(open_jaw), 20.0) << "3 px below the mean shape's jaw";
 }
