@@ -10,10 +10,14 @@ namespace facedrive::app
 namespace
 {
 const char* const known_assets[] = {
-    "candide/candide3.wfm",        "faces/cootes",
-    "faces/others",                "video/franck.webm",
-    "heads/ict/generic_neutral_mesh.obj", "heads/leeperrysmith/LeePerrySmith.glb",
-    "fap/anger.fap",               "fap/joy.fap",
+    "candide/candide3.wfm",
+    "faces/cootes",
+    "faces/others",
+    "video/franck.webm",
+    "heads/ict/generic_neutral_mesh.obj",
+    "heads/leeperrysmith/LeePerrySmith.glb",
+    "fap/anger.fap",
+    "fap/joy.fap",
 };
 
 int list_assets()
@@ -30,8 +34,8 @@ int list_assets()
     return missing == 0 ? 0 : 1;
 }
 
-const Registration registration{Subcommand{
-    "assets", "Show where the shared assets are looked for and which are present",
-    [](CLI::App&) { return std::function<int()>(list_assets); }, 900}};
+const Registration registration{
+    Subcommand{"assets", "Show where the shared assets are looked for and which are present",
+               [](CLI::App&) { return std::function<int()>(list_assets); }, 900}};
 } // namespace
 } // namespace facedrive::app

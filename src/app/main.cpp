@@ -25,9 +25,9 @@ int run(int argc, char** argv)
     cli.require_subcommand(1);
     cli.set_version_flag("--version", "facedrive 0.1.0");
     auto& commands = subcommands();
-    std::sort(commands.begin(), commands.end(), [](const Subcommand& a, const Subcommand& b) {
-        return a.order != b.order ? a.order < b.order : a.name < b.name;
-    });
+    std::sort(commands.begin(), commands.end(),
+              [](const Subcommand& a, const Subcommand& b)
+              { return a.order != b.order ? a.order < b.order : a.name < b.name; });
     std::function<int()> action;
     for (auto& command : commands)
     {

@@ -32,7 +32,8 @@ std::string format_duration(double seconds)
 ProgressCallback stderr_progress()
 {
     auto state = std::make_shared<ProgressState>();
-    return [state](std::string_view stage, std::size_t done, std::size_t total) {
+    return [state](std::string_view stage, std::size_t done, std::size_t total)
+    {
         const auto now = Clock::now();
         if (stage != state->stage)
         {
