@@ -3,6 +3,7 @@
 // whole chain and of each part on stderr.
 #include "app/live_loop.hpp"
 #include "app/progress_line.hpp"
+#include "app/missing_faps.hpp"
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
 #include "mpeg4/fap_table.hpp"
@@ -150,15 +151,7 @@ void print_report(const LiveReport& r)
                  1e3 * r.cpu_seconds / n, r.seconds > 0 ? 100 * r.cpu_seconds / (r.seconds * cores) : 0.0,
                  cores,
                  r.cpu_seconds > 0 ? n * std::min<double>(cores, r.pipelined ? 2 : 1) / r.cpu_seconds : 0.0);
-    if (!r.missing_faps.empty())
-    {
-        std::cerr << "facedrive: warning: the head has no target for FAP";
-        for (const int f : r.missing_faps)
-        {
-            std::cerr << " " << f << " (" << mpeg4::fap_info(mpeg4::FapId{f}).name << ")";
-        }
-        std::cerr << "; those values were ignored\n";
-    }
+    warn_missing_faps(r.missing_faps);
 }
 
 int run(const LiveArgs& args)

@@ -2,6 +2,7 @@
 // beside the tracked source video) or baked into an animated glTF.
 #include "afm/gltf_io.hpp"
 #include "app/progress_line.hpp"
+#include "app/missing_faps.hpp"
 #include "app/subcommand.hpp"
 #include "candide/model.hpp"
 #include "core/error.hpp"
@@ -34,15 +35,7 @@ void print_report(const render::PlayReport& report)
         std::cout << ", render " << static_cast<long>(report.frames / report.render_seconds) << " frames/s";
     }
     std::cout << "\n";
-    if (!report.missing_faps.empty())
-    {
-        std::cerr << "facedrive: warning: the head has no target for FAP";
-        for (const int f : report.missing_faps)
-        {
-            std::cerr << " " << f << " (" << mpeg4::fap_info(mpeg4::FapId{f}).name << ")";
-        }
-        std::cerr << "; those values were ignored\n";
-    }
+    warn_missing_faps(report.missing_faps);
 }
 
 int run_play(const PlayArgs& args)

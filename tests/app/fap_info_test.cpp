@@ -1,4 +1,5 @@
 // End-to-end test of `facedrive fap-info` through the built CLI.
+#include "cli_run.hpp"
 #include "core/assets.hpp"
 
 #include <array>
@@ -13,30 +14,11 @@ namespace facedrive
 {
 namespace
 {
-struct CliResult
-{
-    int exit_code = -1;
-    std::string output; // stdout and stderr together
-};
+using test_util::CliResult;
 
 CliResult run_fap_info(const std::string& arguments)
 {
-    const std::string command = std::string("'") + FACEDRIVE_CLI + "' fap-info " + arguments + " 2>&1";
-    CliResult result;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (pipe == nullptr)
-    {
-        ADD_FAILURE() << "cannot run " << command;
-        return result;
-    }
-    std::array<char, 4096> buffer{};
-    while (const std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe))
-    {
-        result.output.append(buffer.data(), n);
-    }
-    const int status = ::pclose(pipe);
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return result;
+    return test_util::run_cli("fap-info " + arguments);
 }
 
 TEST(FapInfoCliIntegration, SummarisesJoy)

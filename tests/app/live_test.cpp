@@ -5,6 +5,7 @@
 #include "aam/training_pipeline.hpp"
 #include "afm/gltf_io.hpp"
 #include "afm/synthetic.hpp"
+#include "cli_run.hpp"
 #include "core/assets.hpp"
 
 #include <array>
@@ -20,31 +21,12 @@ namespace
 {
 namespace fs = std::filesystem;
 
-struct CliResult
-{
-    int exit_code = -1;
-    std::string output; // stdout and stderr together
-};
+using test_util::CliResult;
 
 // `environment`: e.g. "env -u DISPLAY" in front of the command.
 CliResult run_live(const std::string& arguments, const std::string& environment = "")
 {
-    const std::string command = environment + " '" + FACEDRIVE_CLI + "' live " + arguments + " 2>&1";
-    CliResult result;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (pipe == nullptr)
-    {
-        ADD_FAILURE() << "cannot run " << command;
-        return result;
-    }
-    std::array<char, 4096> buffer{};
-    while (const std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe))
-    {
-        result.output.append(buffer.data(), n);
-    }
-    const int status = ::pclose(pipe);
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return result;
+    return test_util::run_cli("live " + arguments, environment);
 }
 
 class LiveIntegration : public ::testing::Test
