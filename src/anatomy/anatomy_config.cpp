@@ -200,6 +200,10 @@ TissueSpec read_tissue(const std::filesystem::path& path)
         }
         t.jaw_band_es0 = number(r, jaw, "jaw", "band_es0", t.jaw_band_es0);
     }
+    for (const auto& c : j.value("head_pivot", json::array()))
+    {
+        t.head_pivot.push_back(point_spec(r, c, "head_pivot"));
+    }
     if (t.condyle.empty())
     {
         r.fail("jaw", "needs at least one 'condyle' point");

@@ -56,6 +56,7 @@ struct TissueSpec
     std::vector<TissueRegion> regions;
     std::vector<PointSpec> condyle; // left condyle, first spec whose FDPs exist wins (right: mirrored)
     std::vector<PointSpec> condyle_right;
+    std::vector<PointSpec> head_pivot; // top of the spine (FAPs 48-50), first spec whose FDPs exist wins
     double jaw_band_es0 = 0.05;
     double skull_min_gap_surface = 0.3, skull_min_gap_intermediate = 0.1; // fractions of the thickness
     double teeth_contact_radius_es0 = 0.12;

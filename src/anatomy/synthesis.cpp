@@ -572,6 +572,12 @@ Synthesis synthesise_targets(const AnatomyInput& input, const AnatomyConfig& con
             try
             {
                 results[k] = synthesise_one(context, *todo[k], reasons[k]);
+                // No facial motion moves a vertex by more than the pupil distance: larger means divergence.
+                if (reasons[k].empty() && (!results[k].deltas.allFinite() ||
+                                           results[k].deltas.cwiseAbs().maxCoeff() > out.tissue.es0))
+                {
+                    errors[k] = "displacements beyond ES0 or not finite (the tissue solver diverged)";
+                }
             }
             catch (const std::exception& e)
             {
@@ -593,11 +599,14 @@ Synthesis synthesise_targets(const AnatomyInput& input, const AnatomyConfig& con
     }
     for (std::size_t k = 0; k < todo.size(); ++k)
     {
+        const std::string name(mpeg4::fap_info(mpeg4::FapId{todo[k]->fap}).name);
         if (!errors[k].empty())
         {
-            throw Error("anatomy: FAP " + std::to_string(todo[k]->fap) + ": " + errors[k]);
+            // One target failing (e.g. the solver diverging) must not lose the others: it is left out and
+            // reported like a FAP the head cannot show.
+            out.skipped.push_back("FAP " + std::to_string(todo[k]->fap) + " " + name + ": failed: " + errors[k]);
+            continue;
         }
-        const std::string name(mpeg4::fap_info(mpeg4::FapId{todo[k]->fap}).name);
         if (!reasons[k].empty())
         {
             out.skipped.push_back("FAP " + std::to_string(todo[k]->fap) + " " + name + ": " + reasons[k]);

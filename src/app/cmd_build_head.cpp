@@ -1,0 +1,90 @@
+// facedrive build-head: synthesise one morph target per FAP on a head description with the anatomical
+// model (src/anatomy) and write the animatable face model as glTF 2.0 (docs/afm-format.md).
+#include "afm/gltf_io.hpp"
+#include "anatomy/anatomy_config.hpp"
+#include "anatomy/face_model_builder.hpp"
+#include "app/progress_line.hpp"
+#include "app/subcommand.hpp"
+#include "core/error.hpp"
+#include "head/head_description.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+namespace facedrive::app
+{
+namespace
+{
+struct BuildHeadArgs
+{
+    std::string head, out, data;
+    int threads = 0;
+    std::vector<int> faps;
+    bool quiet = false;
+};
+
+void print_report(const anatomy::BuildReport& report)
+{
+    std::printf("%-4s %-24s %-16s %9s %9s %7s %5s %s\n", "FAP", "name", "generator", "reference", "reached",
+                "offaxis", "iter", "notes");
+    for (const auto& t : report.targets)
+    {
+        std::string notes = t.warning;
+        if (!t.converged)
+        {
+            notes += std::string(notes.empty() ? "" : "; ") + "residual " + std::to_string(t.residual) +
+                     " above " + std::to_string(t.residual_limit);
+        }
+        std::printf("%-4d %-24s %-16s %9.0f %9.1f %7.2f %5d %s\n", t.fap, t.name.c_str(), t.generator.c_str(),
+                    t.reference_value, t.achieved_value, t.off_axis, t.iterations, notes.c_str());
+    }
+    for (const auto& s : report.skipped)
+    {
+        std::printf("skipped %s\n", s.c_str());
+    }
+    std::printf("tissue: %zu nodes, %zu unknowns, %zu springs; head pivot: %s\n", report.tissue_nodes,
+                report.unknowns, report.springs, report.head_pivot_source.c_str());
+}
+
+int run_build_head(const BuildHeadArgs& args)
+{
+    const auto start = std::chrono::steady_clock::now();
+    const auto description = head::load_head_description(args.head);
+    const auto mesh = head::load_head_mesh(description);
+    const auto config =
+        args.data.empty() ? anatomy::load_anatomy_config() : anatomy::load_anatomy_config(args.data);
+    anatomy::BuildOptions options;
+    options.progress = stderr_progress();
+    options.threads = args.threads;
+    options.faps = args.faps;
+    anatomy::BuildReport report;
+    const afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
+    afm::write_face_model_glb(args.out, model);
+    if (!args.quiet)
+    {
+        print_report(report);
+    }
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("wrote %s: %zu vertices, %zu targets; synthesis %.1f s, total %.1f s\n", args.out.c_str(),
+                model.neutral.vertex_count(), model.targets.size(), report.synthesis_seconds, total);
+    return 0;
+}
+
+const Registration registration{Subcommand{
+    "build-head", "Synthesise the FAP morph targets of a head description and write an AFM (glTF 2.0)",
+    [](CLI::App& app)
+    {
+        auto args = std::make_shared<BuildHeadArgs>();
+        app.add_option("head", args->head, "head description (JSON)")->required()->check(CLI::ExistingFile);
+        app.add_option("--out", args->out, "animatable face model to write (.afm.glb)")->required();
+        app.add_option("--threads", args->threads, "solver threads (default: tissue_layers.json)");
+        app.add_option("--faps", args->faps, "only these FAP numbers (default: every FAP the head can show)")
+            ->delimiter(',');
+        app.add_option("--data", args->data, "anatomy data folder (default: data/anatomy)");
+        app.add_flag("--quiet", args->quiet, "do not print the per-target table");
+        return std::function<int()>([args] { return run_build_head(*args); });
+    },
+    340}};
+} // namespace
+} // namespace facedrive::app
