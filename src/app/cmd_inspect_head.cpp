@@ -94,6 +94,7 @@ int run_inspect_head(const InspectHeadArgs& args)
     const afm::FaceModel model = afm::read_face_model_glb(args.model);
     const std::filesystem::path dir(args.out);
     std::filesystem::create_directories(dir / "heat");
+    std::filesystem::create_directories(dir / "targets");
     render::RenderOptions options;
     options.width = options.height = args.cell;
     options.hidden_parts = model.hidden_parts;
@@ -135,6 +136,7 @@ int run_inspect_head(const InspectHeadArgs& args)
         char file[96];
         std::snprintf(file, sizeof file, "%02d_%s.png", t.fap, t.name.c_str());
         render::write_image(dir / "heat" / file, heats.back());
+        render::write_image(dir / "targets" / file, cells.back());
         progress("inspect", k + 1, model.targets.size());
     }
     render::write_image(dir / "contact_sheet.png", tile(cells, args.columns));
@@ -155,7 +157,7 @@ const Registration registration{Subcommand{
         app.add_option("model", args->model, "animatable face model (.afm.glb)")
             ->required()
             ->check(CLI::ExistingFile);
-        app.add_option("--out", args->out, "folder for contact_sheet.png, heat_sheet.png, heat/*.png")
+        app.add_option("--out", args->out, "folder for contact_sheet.png, heat_sheet.png, heat/*.png, targets/*.png")
             ->required();
         app.add_option("--cell", args->cell, "size of one picture in pixels (default 256)");
         app.add_option("--columns", args->columns, "pictures per row (default 8)");
