@@ -2,12 +2,15 @@
 #include "anatomy/face_model_builder.hpp"
 
 #include "anatomy/anatomy_input.hpp"
+#include "anatomy/displacement_smoothing.hpp"
 #include "anatomy/tissue_model.hpp"
 #include "core/error.hpp"
 #include "head/mesh_geometry.hpp"
 #include "mpeg4/fap_table.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <map>
 #include <cmath>
 
 namespace facedrive::anatomy
@@ -33,6 +36,40 @@ void clean(Eigen::Matrix3Xf& deltas, float epsilon)
         if (deltas.col(v).cwiseAbs().maxCoeff() < epsilon)
         {
             deltas.col(v).setZero();
+        }
+    }
+}
+// The mesh vertex nearest to a feature point (where the target's reference motion is measured).
+Eigen::Index nearest_vertex(const Eigen::Matrix3Xf& positions, const Eigen::Vector3f& point)
+{
+    Eigen::Index best = 0;
+    (positions.colwise() - point).colwise().squaredNorm().minCoeff(&best);
+    return best;
+}
+
+// Smooths the target, then scales it so the feature point's motion along the FAP direction is what the
+// synthesis calibrated it to be (smoothing only shrinks a peak, so the scale is >= 1; it is capped so a
+// point the smoothing nearly cancelled cannot blow the field up).
+void smooth_target(const VertexGraph& graph, int iterations, const Eigen::Matrix3Xf& neutral,
+                   const std::map<std::string, Eigen::Vector3f>& fdps, int fap, Eigen::Matrix3Xf& deltas)
+{
+    const auto& info = mpeg4::fap_info(mpeg4::FapId{fap});
+    const auto fdp = fdps.find(std::string(info.feature_point));
+    const Eigen::Vector3f direction = info.direction.cast<float>();
+    float before = 0;
+    Eigen::Index vertex = -1;
+    if (!info.is_rotation && fdp != fdps.end() && direction.squaredNorm() > 0)
+    {
+        vertex = nearest_vertex(neutral, fdp->second);
+        before = deltas.col(vertex).dot(direction);
+    }
+    smooth_displacements(graph, iterations, deltas);
+    if (vertex >= 0 && std::abs(before) > 0)
+    {
+        const float after = deltas.col(vertex).dot(direction);
+        if (after * before > 0)
+        {
+            deltas *= std::clamp(before / after, 1.0f, 3.0f);
         }
     }
 }
@@ -117,6 +154,7 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
 
     const float epsilon = static_cast<float>(1e-6 * tissue.es0);
     Eigen::Matrix3Xf moved, normals;
+    const VertexGraph graph = vertex_graph(model.neutral.triangles, model.neutral.vertex_count());
     for (auto& t : synthesis.targets)
     {
         afm::MorphTarget target;
@@ -124,6 +162,11 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
         target.name = std::string(mpeg4::fap_info(mpeg4::FapId{t.fap}).name);
         target.reference_value = t.reference_value;
         target.position_deltas = t.deltas.cast<float>();
+        if (options.smoothing_iterations > 0)
+        {
+            smooth_target(graph, options.smoothing_iterations, model.neutral.positions, model.fdp_positions, t.fap,
+                          target.position_deltas);
+        }
         clean(target.position_deltas, epsilon);
         if (options.normal_deltas)
         {

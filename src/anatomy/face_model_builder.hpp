@@ -25,6 +25,8 @@ struct BuildOptions
     int threads = 0;       // 0: tissue_layers.json solver.threads
     std::vector<int> faps; // only these FAPs (empty: all the head can show)
     bool normal_deltas = true;
+    // Laplacian smoothing steps on each target's displacement (see displacement_smoothing.hpp); 0: off.
+    int smoothing_iterations = 40;
 };
 
 struct BuildReport

@@ -20,6 +20,7 @@ struct BuildHeadArgs
 {
     std::string head, out, data;
     int threads = 0;
+    int smooth = anatomy::BuildOptions{}.smoothing_iterations;
     std::vector<int> faps;
     bool quiet = false;
 };
@@ -58,6 +59,7 @@ int run_build_head(const BuildHeadArgs& args)
     options.progress = stderr_progress();
     options.threads = args.threads;
     options.faps = args.faps;
+    options.smoothing_iterations = args.smooth;
     anatomy::BuildReport report;
     const afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
     afm::write_face_model_glb(args.out, model);
@@ -81,6 +83,10 @@ const Registration registration{Subcommand{
         app.add_option("--threads", args->threads, "solver threads (default: tissue_layers.json)");
         app.add_option("--faps", args->faps, "only these FAP numbers (default: every FAP the head can show)")
             ->delimiter(',');
+        app.add_option("--smooth", args->smooth,
+                       "Laplacian smoothing steps on each target's displacement (0: off)")
+            ->capture_default_str()
+            ->check(CLI::Range(0, 200));
         app.add_option("--data", args->data, "anatomy data folder (default: data/anatomy)");
         app.add_flag("--quiet", args->quiet, "do not print the per-target table");
         return std::function<int()>([args] { return run_build_head(*args); });
