@@ -3,6 +3,7 @@
 #include "afm/gltf_io.hpp"
 #include "afm/gltf_validator.hpp"
 #include "afm/synthetic.hpp"
+#include "temp_file.hpp"
 
 #include <Eigen/Geometry>
 #include <functional>
@@ -12,13 +13,6 @@ namespace facedrive::afm
 {
 namespace
 {
-
-std::filesystem::path temp_file(const std::string& name)
-{
-    const auto dir = std::filesystem::temp_directory_path() / "facedrive_afm_tests";
-    std::filesystem::create_directories(dir);
-    return dir / name;
-}
 
 // A short performance: jaw and lip FAPs ramping, head and eyes turning.
 FaceAnimation performance(const FaceModel& model, FapBlender& blender)

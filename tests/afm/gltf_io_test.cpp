@@ -1,6 +1,7 @@
 #include "afm/gltf_io.hpp"
 #include "afm/gltf_validator.hpp"
 #include "afm/synthetic.hpp"
+#include "temp_file.hpp"
 #include "core/error.hpp"
 
 #include <fstream>
@@ -10,13 +11,6 @@ namespace facedrive::afm
 {
 namespace
 {
-
-std::filesystem::path temp_file(const std::string& name)
-{
-    const auto dir = std::filesystem::temp_directory_path() / "facedrive_afm_tests";
-    std::filesystem::create_directories(dir);
-    return dir / name;
-}
 
 void expect_same_model(const FaceModel& a, const FaceModel& b)
 {
