@@ -10,8 +10,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <map>
 #include <cmath>
+#include <map>
 
 namespace facedrive::anatomy
 {
@@ -164,8 +164,8 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
         target.position_deltas = t.deltas.cast<float>();
         if (options.smoothing_iterations > 0)
         {
-            smooth_target(graph, options.smoothing_iterations, model.neutral.positions, model.fdp_positions, t.fap,
-                          target.position_deltas);
+            smooth_target(graph, options.smoothing_iterations, model.neutral.positions, model.fdp_positions,
+                          t.fap, target.position_deltas);
         }
         clean(target.position_deltas, epsilon);
         if (options.normal_deltas)

@@ -604,7 +604,8 @@ Synthesis synthesise_targets(const AnatomyInput& input, const AnatomyConfig& con
         {
             // One target failing (e.g. the solver diverging) must not lose the others: it is left out and
             // reported like a FAP the head cannot show.
-            out.skipped.push_back("FAP " + std::to_string(todo[k]->fap) + " " + name + ": failed: " + errors[k]);
+            out.skipped.push_back("FAP " + std::to_string(todo[k]->fap) + " " + name +
+                                  ": failed: " + errors[k]);
             continue;
         }
         if (!reasons[k].empty())

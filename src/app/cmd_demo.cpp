@@ -63,7 +63,8 @@ std::vector<Stage> demo_stages(const DemoOptions& options, const fs::path& exe)
          {d / "franck.aam"}},
         {"track",
          {facedrive, "track", "--model", path("franck.aam"), "--input", video.string(), "--points",
-          path("franck.jsonl"), "--fap", path("franck.fap"), "--neutral", "auto", "--overlay", path("tracking.mp4")},
+          path("franck.jsonl"), "--fap", path("franck.fap"), "--neutral", "auto", "--overlay",
+          path("tracking.mp4")},
          {video, d / "franck.aam"},
          {d / "franck.jsonl", d / "franck.fap", d / "tracking.mp4"}},
         {"fap-plot",
@@ -114,7 +115,7 @@ void write_page(const fs::path& out_dir, const std::vector<StageOutcome>& outcom
                    "ICT "
                    "head's physically synthesised morph targets.</p>\n"
                    "<h2>Source and animated head</h2>\n<video src=\"head.mp4\" controls muted loop></video>\n"
-                "<p><img src=\"contact_sheet.png\" alt=\"frames of the animation\"></p>\n"
+                   "<p><img src=\"contact_sheet.png\" alt=\"frames of the animation\"></p>\n"
                    "<h2>Tracking</h2>\n<video src=\"tracking.mp4\" controls muted></video>\n"
                    "<h2>FAP stream</h2>\n<p><a href=\"franck.fap\">franck.fap</a></p><img "
                    "src=\"fap_plot.png\" "
@@ -129,7 +130,8 @@ void write_page(const fs::path& out_dir, const std::vector<StageOutcome>& outcom
             }
             html << "<tr><th>this run</th><th>" << format_seconds(total_seconds) << "</th><th></th></tr>\n"
                  << "</table>\n<p>Downloads: <a href=\"ict.afm.glb\">animatable ICT head (glTF)</a>, "
-                    "<a href=\"franck_ict.glb\">the animation as glTF (Blender, three.js)</a>, <a href=\"franck.aam\">AAM</a>, <a href=\"franck.jsonl\">tracked "
+                    "<a href=\"franck_ict.glb\">the animation as glTF (Blender, three.js)</a>, <a "
+                    "href=\"franck.aam\">AAM</a>, <a href=\"franck.jsonl\">tracked "
                     "points</a>.</p>\n</body></html>\n";
         });
 }

@@ -149,20 +149,21 @@ int run_inspect_head(const InspectHeadArgs& args)
     return 0;
 }
 
-const Registration registration{Subcommand{
-    "inspect-head", "Contact sheet and displacement heat maps of every morph target of an AFM",
-    [](CLI::App& app)
-    {
-        auto args = std::make_shared<InspectHeadArgs>();
-        app.add_option("model", args->model, "animatable face model (.afm.glb)")
-            ->required()
-            ->check(CLI::ExistingFile);
-        app.add_option("--out", args->out, "folder for contact_sheet.png, heat_sheet.png, heat/*.png, targets/*.png")
-            ->required();
-        app.add_option("--cell", args->cell, "size of one picture in pixels (default 256)");
-        app.add_option("--columns", args->columns, "pictures per row (default 8)");
-        return std::function<int()>([args] { return run_inspect_head(*args); });
-    },
-    345}};
+const Registration registration{
+    Subcommand{"inspect-head", "Contact sheet and displacement heat maps of every morph target of an AFM",
+               [](CLI::App& app)
+               {
+                   auto args = std::make_shared<InspectHeadArgs>();
+                   app.add_option("model", args->model, "animatable face model (.afm.glb)")
+                       ->required()
+                       ->check(CLI::ExistingFile);
+                   app.add_option("--out", args->out,
+                                  "folder for contact_sheet.png, heat_sheet.png, heat/*.png, targets/*.png")
+                       ->required();
+                   app.add_option("--cell", args->cell, "size of one picture in pixels (default 256)");
+                   app.add_option("--columns", args->columns, "pictures per row (default 8)");
+                   return std::function<int()>([args] { return run_inspect_head(*args); });
+               },
+               345}};
 } // namespace
 } // namespace facedrive::app

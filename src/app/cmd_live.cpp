@@ -2,8 +2,8 @@
 // rate, shown in a window (OpenCV highgui) and/or written as a side-by-side MP4; prints frames/s of the
 // whole chain and of each part on stderr.
 #include "app/live_loop.hpp"
-#include "app/progress_line.hpp"
 #include "app/missing_faps.hpp"
+#include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
 #include "mpeg4/fap_table.hpp"

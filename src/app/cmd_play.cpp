@@ -1,8 +1,8 @@
 // facedrive play: an MPEG-4 FAP stream on an animatable face model, rendered to MP4 / PNG frames (optionally
 // beside the tracked source video) or baked into an animated glTF.
 #include "afm/gltf_io.hpp"
-#include "app/progress_line.hpp"
 #include "app/missing_faps.hpp"
+#include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "candide/model.hpp"
 #include "core/error.hpp"

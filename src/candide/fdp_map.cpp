@@ -1,8 +1,8 @@
 #include "candide/fdp_map.hpp"
-#include "core/assets.hpp"
 
 #include "candide/detail/json_io.hpp"
 #include "candide/landmark_scheme.hpp"
+#include "core/assets.hpp"
 #include "core/error.hpp"
 #include "mpeg4/fdp_table.hpp"
 

@@ -3,9 +3,8 @@
 // (PTS landmark files are read by core/pts_file.hpp.)
 #pragma once
 
-#include "core/pts_file.hpp"
-
 #include "candide/surface_point.hpp"
+#include "core/pts_file.hpp"
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -36,7 +35,5 @@ struct LandmarkScheme
 // Loads a scheme file and validates it against a model with `vertex_count` vertices (ids in range,
 // weights summing to 1, landmark indices unique and < landmark_count). Throws Error "FILE: entry K: ...".
 [[nodiscard]] LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count = 113);
-
-
 
 } // namespace facedrive::candide

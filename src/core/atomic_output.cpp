@@ -22,8 +22,8 @@ AtomicOutput::AtomicOutput(std::filesystem::path target) : target_(std::move(tar
                         ec.message());
         }
     }
-    const auto name = "." + target_.stem().string() + ".tmp-" + std::to_string(::getpid()) +
-                      target_.extension().string();
+    const auto name =
+        "." + target_.stem().string() + ".tmp-" + std::to_string(::getpid()) + target_.extension().string();
     temp_ = dir.empty() ? std::filesystem::path(name) : dir / name;
 }
 
@@ -51,7 +51,8 @@ void AtomicOutput::commit()
     committed_ = true;
 }
 
-void write_file_atomically(const std::filesystem::path& target, const std::function<void(std::ostream&)>& write)
+void write_file_atomically(const std::filesystem::path& target,
+                           const std::function<void(std::ostream&)>& write)
 {
     AtomicOutput out(target);
     {

@@ -32,6 +32,7 @@ private:
 };
 
 // Writes a file atomically through a stream (binary mode); throws Error naming the file on failure.
-void write_file_atomically(const std::filesystem::path& target, const std::function<void(std::ostream&)>& write);
+void write_file_atomically(const std::filesystem::path& target,
+                           const std::function<void(std::ostream&)>& write);
 
 } // namespace facedrive

@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <spawn.h>
+#include <sstream>
 #include <sys/wait.h>
 
 extern char** environ;
@@ -134,8 +134,8 @@ StageOutcome StageRunner::run(const Stage& stage)
 {
     const auto stamp_path = stamp_dir_ / (stage.name + ".stamp");
     const auto key = stage_key(stage);
-    const bool outputs_present =
-        std::all_of(stage.outputs.begin(), stage.outputs.end(), [](const fs::path& p) { return fs::exists(p); });
+    const bool outputs_present = std::all_of(stage.outputs.begin(), stage.outputs.end(),
+                                             [](const fs::path& p) { return fs::exists(p); });
     if (outputs_present)
     {
         std::ifstream stamp(stamp_path);

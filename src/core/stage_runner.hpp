@@ -15,10 +15,10 @@ namespace facedrive
 
 struct Stage
 {
-    std::string name;                            // "track", also the stamp file name
-    std::vector<std::string> command;            // argv; command[0] is the program
-    std::vector<std::filesystem::path> inputs;   // files (or folders, hashed recursively) it reads
-    std::vector<std::filesystem::path> outputs;  // files it writes; all must exist after success
+    std::string name;                           // "track", also the stamp file name
+    std::vector<std::string> command;           // argv; command[0] is the program
+    std::vector<std::filesystem::path> inputs;  // files (or folders, hashed recursively) it reads
+    std::vector<std::filesystem::path> outputs; // files it writes; all must exist after success
 };
 
 struct StageOutcome

@@ -5,6 +5,6 @@
 // (re)initialise; dlib is confined to this module's .cpp files.
 #pragma once
 
+#include "core/pts_file.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
-#include "core/pts_file.hpp"

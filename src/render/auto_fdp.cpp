@@ -2,8 +2,8 @@
 // frontal render and face box, a zoomed render of the face, dlib landmarks, lifting, parts from mesh part
 // names (data/heads/mesh_part_keywords.json), then the FDP rules (data/heads/ibug68_to_fdp.json).
 #include "render/auto_fdp.hpp"
-#include "core/assets.hpp"
 
+#include "core/assets.hpp"
 #include "core/error.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
@@ -19,7 +19,6 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
-
 
 namespace facedrive::render
 {

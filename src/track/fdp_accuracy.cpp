@@ -1,7 +1,7 @@
 #include "track/fdp_accuracy.hpp"
-#include "core/assets.hpp"
 
 #include "candide/landmark_scheme.hpp"
+#include "core/assets.hpp"
 #include "core/error.hpp"
 
 #include <fstream>
@@ -75,7 +75,8 @@ FdpLandmarkTable load_fdp_landmark_table(const std::filesystem::path& path, cons
 
 FdpLandmarkTable load_scheme_fdp_table(std::string_view scheme, const candide::FdpMap& fdp_map)
 {
-    return load_fdp_landmark_table(facedrive::data_path("track/" + std::string(scheme) + "_fdp.json"), fdp_map);
+    return load_fdp_landmark_table(facedrive::data_path("track/" + std::string(scheme) + "_fdp.json"),
+                                   fdp_map);
 }
 
 FdpError fdp_error(const Eigen::Matrix2Xf& shape, const Eigen::Matrix2Xf& landmarks,

@@ -24,9 +24,9 @@ struct TrackRunOptions
     std::filesystem::path points;                 // OUT.jsonl
     std::optional<std::filesystem::path> overlay; // OUT.mp4
     std::optional<std::filesystem::path> fap;     // OUT.fap
-    std::string neutral = "auto"; // for the FAPs: "auto" (or ""), "mean" or a frame number
-    bool smooth = false;        // One Euro filter on the tracked vertices
-    std::size_t max_frames = 0; // stop after this many frames (0: all)
+    std::string neutral = "auto";                 // for the FAPs: "auto" (or ""), "mean" or a frame number
+    bool smooth = false;                          // One Euro filter on the tracked vertices
+    std::size_t max_frames = 0;                   // stop after this many frames (0: all)
     TrackerOptions tracker;
     ProgressCallback progress;
 };

@@ -1,8 +1,8 @@
 #include "afm/gltf_io.hpp"
 #include "afm/gltf_validator.hpp"
 #include "afm/synthetic.hpp"
-#include "temp_file.hpp"
 #include "core/error.hpp"
+#include "temp_file.hpp"
 
 #include <fstream>
 #include <gtest/gtest.h>

@@ -2,10 +2,9 @@
 // end-to-end tests of tests/app.
 #pragma once
 
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cstdio>
+#include <gtest/gtest.h>
 #include <string>
 #include <sys/wait.h>
 

@@ -2,11 +2,10 @@
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <gtest/gtest.h>
 
 namespace fs = std::filesystem;
 using namespace facedrive;
@@ -37,7 +36,8 @@ TEST(Error, KeepsMessageAndThrowSite)
 
 TEST(Error, FileLineFormat)
 {
-    EXPECT_EQ(at_file_line("a/b.fap", 12, "expected 68 mask entries"), "a/b.fap:12: expected 68 mask entries");
+    EXPECT_EQ(at_file_line("a/b.fap", 12, "expected 68 mask entries"),
+              "a/b.fap:12: expected 68 mask entries");
     EXPECT_EQ(at_file_line("a/b.fap", 0, "empty"), "a/b.fap: empty");
 }
 
@@ -74,7 +74,8 @@ TEST(AtomicOutput, CommitRenamesAndAbortLeavesNothing)
 
     const auto aborted = dir / "aborted.txt";
     EXPECT_THROW(write_file_atomically(aborted,
-                                       [](std::ostream& s) {
+                                       [](std::ostream& s)
+                                       {
                                            s << "partial";
                                            throw Error("writer failed");
                                        }),

@@ -3,10 +3,9 @@
 #include "head/head_description.hpp"
 #include "head/mesh_io.hpp"
 
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
+#include <gtest/gtest.h>
 
 using namespace facedrive;
 
@@ -82,7 +81,8 @@ TEST(HeadDescription, FdpPositionsInTheFaceFrame)
 TEST(HeadDescription, RejectsBadEntries)
 {
     const auto path = temp / "facedrive_head_bad.head.json";
-    auto expect_error = [&](const std::string& text, const std::string& fragment) {
+    auto expect_error = [&](const std::string& text, const std::string& fragment)
+    {
         std::ofstream(path) << text;
         try
         {
@@ -108,15 +108,16 @@ TEST(HeadDescription, PortablePaths)
     const auto mesh = assets_root() / "heads" / "ict" / "generic_neutral_mesh.obj";
     EXPECT_EQ(head::portable_path(mesh, "/tmp/x.head.json").generic_string(),
               "assets:heads/ict/generic_neutral_mesh.obj");
-    EXPECT_EQ(head::portable_path("/tmp/meshes/a.obj", "/tmp/heads/a.head.json").generic_string(), "../meshes/a.obj");
+    EXPECT_EQ(head::portable_path("/tmp/meshes/a.obj", "/tmp/heads/a.head.json").generic_string(),
+              "../meshes/a.obj");
 }
 
 TEST(HeadDescriptionIntegration, CommittedHeadsLoadAndMeasure)
 {
     for (const char* name : {"ict", "leeperrysmith"})
     {
-        const auto d = head::load_head_description(std::filesystem::path(FACEDRIVE_SOURCE_DIR) / "data" / "heads" /
-                                                   (std::string(name) + ".head.json"));
+        const auto d = head::load_head_description(std::filesystem::path(FACEDRIVE_SOURCE_DIR) / "data" /
+                                                   "heads" / (std::string(name) + ".head.json"));
         const auto mesh = head::load_head_mesh(d);
         const auto fapu = head::measure_head_fapu(d, mesh);
         const double mm = d.frame.metres_per_unit * 1000.0;

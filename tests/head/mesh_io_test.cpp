@@ -3,9 +3,8 @@
 #include "head/mesh_geometry.hpp"
 #include "head/mesh_io.hpp"
 
-#include <gtest/gtest.h>
-
 #include <filesystem>
+#include <gtest/gtest.h>
 
 using namespace facedrive;
 

@@ -3,11 +3,10 @@
 #include "head/mesh_io.hpp"
 #include "render/auto_fdp.hpp"
 
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
 #include <fstream>
+#include <gtest/gtest.h>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 using namespace facedrive;
 
@@ -39,8 +38,9 @@ TEST(AutoFdpIntegration, IctLandmarksMatchTheShippedLandmarkVertices)
         }
     }
     const double mm = result.description.frame.metres_per_unit * 1000.0;
-    std::cout << "ICT landmark distance to vertex_indices.json: mean " << sum / 68 * mm << " mm, inner (17-67) "
-              << inner_sum / 51 * mm << " mm, worst " << worst * mm << " mm (ibug " << worst_index << ")\n";
+    std::cout << "ICT landmark distance to vertex_indices.json: mean " << sum / 68 * mm
+              << " mm, inner (17-67) " << inner_sum / 51 * mm << " mm, worst " << worst * mm << " mm (ibug "
+              << worst_index << ")\n";
     EXPECT_NEAR(result.description.frame.metres_per_unit, 0.01, 1e-12); // centimetres
     EXPECT_TRUE(result.description.frame.rotation.isIdentity());
     EXPECT_LT(inner_sum / 51 * mm, 6.0);

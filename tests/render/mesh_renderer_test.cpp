@@ -5,11 +5,10 @@
 #include "render/surface_lift.hpp"
 #include "render/video_sink.hpp"
 
-#include <gtest/gtest.h>
-#include <opencv2/videoio.hpp>
-
 #include <cmath>
 #include <filesystem>
+#include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
 
 using namespace facedrive;
 
@@ -48,7 +47,8 @@ head::Mesh sphere(int rings = 24, int segments = 48)
             }
         }
     }
-    m.triangles = Eigen::Map<Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic>>(t.data(), 3, Eigen::Index(t.size() / 3));
+    m.triangles =
+        Eigen::Map<Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic>>(t.data(), 3, Eigen::Index(t.size() / 3));
     head::compute_normals(m);
     return m;
 }
@@ -111,7 +111,8 @@ TEST(SurfaceLift, RecoversKnownSurfacePoints)
     const auto camera = render::frame_face(head::bounds(mesh.positions), 200, 200, 0.8f);
     renderer.set_camera(camera);
     const auto buffers = renderer.render_buffers();
-    for (const Eigen::Vector3f target : {Eigen::Vector3f(0.3f, 0.2f, 0.f), Eigen::Vector3f(-0.5f, -0.4f, 0.f)})
+    for (const Eigen::Vector3f target :
+         {Eigen::Vector3f(0.3f, 0.2f, 0.f), Eigen::Vector3f(-0.5f, -0.4f, 0.f)})
     {
         Eigen::Vector3f on_sphere = target;
         on_sphere.z() = std::sqrt(1.f - target.squaredNorm()); // visible front point
