@@ -155,6 +155,7 @@ TissueSpec read_tissue(const std::filesystem::path& path)
         w.vertical = number(r, s, "springs", "vertical", w.vertical);
         w.attachment = number(r, s, "springs", "attachment", w.attachment);
         w.attachment_shear = number(r, s, "springs", "attachment_shear", w.attachment_shear);
+        w.tension = number(r, s, "springs", "tension", w.tension);
         if (w.vertical <= 0 || w.attachment <= 0 || w.surface_structural <= 0)
         {
             r.fail("springs", "vertical, attachment and surface_structural must be positive");
@@ -229,6 +230,10 @@ TissueSpec read_tissue(const std::filesystem::path& path)
         v.calibration_rounds =
             static_cast<int>(number(r, s, "solver", "calibration_rounds", v.calibration_rounds));
         v.threads = static_cast<int>(number(r, s, "solver", "threads", v.threads));
+        v.contact_stiffness = number(r, s, "solver", "contact_stiffness", v.contact_stiffness);
+        v.region_margin_es0 = number(r, s, "solver", "region_margin_es0", v.region_margin_es0);
+        v.contact_refactor_after =
+            static_cast<int>(number(r, s, "solver", "contact_refactor_after", v.contact_refactor_after));
         if (v.max_iterations < 1 || !(v.residual_tolerance > 0) || v.threads < 1)
         {
             r.fail("solver", "max_iterations and threads must be >= 1, residual_tolerance > 0");

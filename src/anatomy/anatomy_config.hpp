@@ -37,6 +37,9 @@ struct SpringWeights
 {
     double surface_structural = 1.0, surface_bending = 0.25, intermediate_structural = 0.6, shear = 0.3;
     double vertical = 1.5, attachment = 0.25, attachment_shear = 0.1;
+    // Skin pre-tension: every spring also resists the relative displacement of its ends isotropically with
+    // tension x its weight, the transverse stiffness that stretched skin has and a bare spring at rest lacks.
+    double tension = 0.05;
 };
 
 struct SolverSpec
@@ -46,6 +49,10 @@ struct SolverSpec
     double calibration_tolerance = 0.02; // relative error of the FAP value reached
     int calibration_rounds = 5;
     int threads = 2;
+    double contact_stiffness = 20; // contact penalty, times the point's own stiffness
+    int contact_refactor_after = 6;
+    double region_margin_es0 = 0.35; // a muscle target simulates the skin this far around its force fields //
+                                     // iterations before the stiffness of the active contacts is factored in
 };
 
 struct TissueSpec

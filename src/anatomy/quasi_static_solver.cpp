@@ -1,4 +1,4 @@
-// Projective-Dynamics quasi-static solver for the spring tissue model.
+// Semi-implicit quasi-static solver for the spring tissue model.
 #include "anatomy/quasi_static_solver.hpp"
 
 #include "core/error.hpp"
@@ -12,58 +12,81 @@
 
 namespace facedrive::anatomy
 {
-
-QuasiStaticSolver::QuasiStaticSolver(const TissueModel& model, const SolverSpec& spec)
-    : model_(model), spec_(spec),
-      factor_(std::make_unique<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>())
+namespace
 {
-    const auto n = static_cast<Eigen::Index>(model.unknown_count());
-    if (n == 0)
+// Root mean square of the per-point residual forces.
+double rms(const Eigen::MatrixX3d& gradient)
+{
+    return gradient.rows() > 0 ? std::sqrt(gradient.squaredNorm() / static_cast<double>(gradient.rows()))
+                               : 0.0;
+}
+} // namespace
+
+QuasiStaticSolver::QuasiStaticSolver(const TissueModel& model, const SolverSpec& spec,
+                                     const std::vector<char>* region)
+    : model_(model), spec_(spec)
+{
+    unknown_of_point_.assign(model.unknown_of_point.size(), -1);
+    for (const auto p : model.point_of_unknown)
+    {
+        if (region == nullptr || (*region)[p % model.node_count] != 0)
+        {
+            unknown_of_point_[p] = static_cast<std::int32_t>(point_of_unknown_.size());
+            point_of_unknown_.push_back(p);
+        }
+    }
+    if (point_of_unknown_.empty())
     {
         throw Error("anatomy: no skin node is near a facial feature point, nothing to simulate");
     }
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(model.springs.size() * 4);
-    Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
-    for (const auto& s : model.springs)
+    stiffness_ = rest_stiffness();
+    point_stiffness_ = stiffness_.diagonal();
+    factor_ = std::make_unique<detail::SparseCholesky>(stiffness_);
+}
+
+Eigen::SparseMatrix<double> QuasiStaticSolver::rest_stiffness() const
+{
+    // w (1 + tension) I per spring bounds the spring's Hessian w (a a^T + tension I + (1 - L/|d|)(I - a a^T))
+    // from above for any stretch, so a full step never raises the energy (as in Projective Dynamics), and
+    // the matrix is the same for x, y and z.
+    const auto& m = model_;
+    const auto nu = static_cast<Eigen::Index>(point_of_unknown_.size());
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(m.springs.size() * 3 + static_cast<std::size_t>(nu));
+    Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(nu);
+    for (const auto& s : m.springs)
     {
-        const auto ua = model.unknown_of_point[s.a], ub = model.unknown_of_point[s.b];
+        const double w = s.weight * (1.0 + m.tension);
+        const auto ua = unknown_of_point_[s.a], ub = unknown_of_point_[s.b];
         if (ua >= 0)
         {
-            diagonal[ua] += s.weight;
+            diagonal[ua] += w;
         }
         if (ub >= 0)
         {
-            diagonal[ub] += s.weight;
+            diagonal[ub] += w;
         }
         if (ua >= 0 && ub >= 0)
         {
-            triplets.emplace_back(ua, ub, -s.weight);
-            triplets.emplace_back(ub, ua, -s.weight);
+            t.emplace_back(std::max(ua, ub), std::min(ua, ub), -w);
         }
     }
-    const auto nodes = static_cast<Eigen::Index>(model.node_count);
+    const auto nodes = static_cast<Eigen::Index>(m.node_count);
     for (Eigen::Index i = 0; i < nodes; ++i)
     {
-        const auto u = model.unknown_of_point[static_cast<std::size_t>(nodes + i)];
+        const auto u = unknown_of_point_[static_cast<std::size_t>(nodes + i)];
         if (u >= 0)
         {
-            diagonal[u] += model.anchor_weight[i];
+            diagonal[u] += m.anchor_weight[i];
         }
     }
-    const double regulariser = 1e-10 * diagonal.maxCoeff();
-    for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index u = 0; u < nu; ++u)
     {
-        triplets.emplace_back(i, i, diagonal[i] + regulariser);
+        t.emplace_back(u, u, diagonal[u]);
     }
-    Eigen::SparseMatrix<double> a(n, n);
-    a.setFromTriplets(triplets.begin(), triplets.end());
-    factor_->compute(a);
-    if (factor_->info() != Eigen::Success)
-    {
-        throw Error(
-            "anatomy: the tissue system is not positive definite (a skin region without attachment?)");
-    }
+    Eigen::SparseMatrix<double> k(nu, nu);
+    k.setFromTriplets(t.begin(), t.end());
+    return k;
 }
 
 Eigen::Vector3d QuasiStaticSolver::bone_position(std::size_t node, const JawPose& jaw) const
@@ -74,83 +97,134 @@ Eigen::Vector3d QuasiStaticSolver::bone_position(std::size_t node, const JawPose
     return w > 0 ? Eigen::Vector3d(b + w * (jaw.apply(b) - b)) : b;
 }
 
-void QuasiStaticSolver::fixed_points(const JawPose& jaw, Eigen::Matrix3Xd& points) const
+Eigen::MatrixX3d QuasiStaticSolver::to_model(const Eigen::MatrixX3d& local) const
 {
-    points = model_.points;
-    if (jaw.is_identity())
+    Eigen::MatrixX3d out = Eigen::MatrixX3d::Zero(static_cast<Eigen::Index>(model_.unknown_count()), 3);
+    for (std::size_t u = 0; u < point_of_unknown_.size(); ++u)
     {
-        return;
+        out.row(model_.unknown_of_point[point_of_unknown_[u]]) = local.row(static_cast<Eigen::Index>(u));
     }
-    const auto n = static_cast<Eigen::Index>(model_.node_count);
-    for (Eigen::Index i = 0; i < n; ++i)
+    return out;
+}
+
+Eigen::MatrixX3d QuasiStaticSolver::carried_displacement(const Eigen::Matrix3Xd& carried) const
+{
+    Eigen::MatrixX3d d(static_cast<Eigen::Index>(point_of_unknown_.size()), 3);
+    for (std::size_t u = 0; u < point_of_unknown_.size(); ++u)
     {
-        if (model_.jaw_weight[i] > 0)
-        {
-            points.col(2 * n + i) = bone_position(static_cast<std::size_t>(i), jaw);
-        }
+        const auto p = point_of_unknown_[u];
+        d.row(static_cast<Eigen::Index>(u)) = (carried.col(p) - model_.points.col(p)).transpose();
+    }
+    return d;
+}
+
+void QuasiStaticSolver::place(const Eigen::MatrixX3d& displacement, Eigen::Matrix3Xd& points) const
+{
+    const auto nu = static_cast<Eigen::Index>(point_of_unknown_.size());
+    for (Eigen::Index u = 0; u < nu; ++u)
+    {
+        const auto p = point_of_unknown_[static_cast<std::size_t>(u)];
+        points.col(p) = model_.points.col(p) + displacement.row(u).transpose();
     }
 }
 
-void QuasiStaticSolver::residual(const Eigen::Matrix3Xd& points, const Load& load, Eigen::MatrixX3d& r) const
+Eigen::Matrix3Xd QuasiStaticSolver::carried_rest(const JawPose& jaw) const
 {
-    if (load.forces.rows() == static_cast<Eigen::Index>(model_.unknown_count()))
+    Eigen::Matrix3Xd carried = model_.points;
+    if (jaw.is_identity())
     {
-        r = load.forces;
-    }
-    else
-    {
-        r.setZero(static_cast<Eigen::Index>(model_.unknown_count()), 3);
+        return carried;
     }
     const auto n = static_cast<Eigen::Index>(model_.node_count);
-    const bool moved = !load.jaw.is_identity();
-    for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index p = 0; p < carried.cols(); ++p)
     {
-        const auto u = model_.unknown_of_point[static_cast<std::size_t>(n + i)];
-        if (u >= 0 && model_.anchor_weight[i] > 0)
+        const double w = model_.jaw_weight[p % n];
+        if (w > 0)
         {
-            // The anchor: the neutral intermediate point carried by the skull / jaw.
-            const Eigen::Vector3d rest = model_.points.col(n + i);
-            const double w = model_.jaw_weight[i];
-            const Eigen::Vector3d anchor =
-                (moved && w > 0) ? Eigen::Vector3d(rest + w * (load.jaw.apply(rest) - rest)) : rest;
-            r.row(u) += model_.anchor_weight[i] * (anchor - points.col(n + i)).transpose();
+            const Eigen::Vector3d rest = carried.col(p);
+            carried.col(p) = rest + w * (jaw.apply(rest) - rest);
         }
     }
-    for (const auto& s : model_.springs)
+    return carried;
+}
+
+void QuasiStaticSolver::evaluate(const Load& load, State& state) const
+{
+    const auto& m = model_;
+    const auto nu = static_cast<Eigen::Index>(point_of_unknown_.size());
+    const auto n = static_cast<Eigen::Index>(m.node_count);
+    const Eigen::Matrix3Xd& x = state.points;
+    Eigen::MatrixX3d& g = state.gradient;
+    g.setZero(nu, 3);
+    double energy = 0;
+    for (Eigen::Index i = 0; i < n; ++i)
     {
-        const Eigen::Vector3d d = points.col(s.a) - points.col(s.b);
+        const auto u = unknown_of_point_[static_cast<std::size_t>(n + i)];
+        if (u >= 0 && m.anchor_weight[i] > 0)
+        {
+            // The anchor: the neutral intermediate point carried by the skull / jaw.
+            const Eigen::Vector3d d = x.col(n + i) - state.carried->col(n + i);
+            energy += 0.5 * m.anchor_weight[i] * d.squaredNorm();
+            g.row(u) += m.anchor_weight[i] * d.transpose();
+        }
+    }
+    for (const auto& s : m.springs)
+    {
+        const Eigen::Vector3d d = x.col(s.a) - x.col(s.b);
+        // Pre-tension acts in the frame the bone carries the skin in: a rigid jaw rotation costs nothing.
+        const Eigen::Vector3d shift = d - (state.carried->col(s.a) - state.carried->col(s.b));
         const double len = d.norm();
-        // Gradient of w/2 (|d| - L)^2: w (d - L d/|d|), the PD projection's residual.
-        const Eigen::Vector3d g =
-            len > 1e-300 ? Eigen::Vector3d(s.weight * (1.0 - s.rest / len) * d) : Eigen::Vector3d::Zero();
-        const auto ua = model_.unknown_of_point[s.a], ub = model_.unknown_of_point[s.b];
+        const double stretch = len - s.rest;
+        energy += 0.5 * s.weight * (stretch * stretch + m.tension * shift.squaredNorm());
+        Eigen::Vector3d grad = s.weight * m.tension * shift;
+        if (len > 1e-300)
+        {
+            grad += s.weight * (stretch / len) * d;
+        }
+        const auto ua = unknown_of_point_[s.a], ub = unknown_of_point_[s.b];
         if (ua >= 0)
         {
-            r.row(ua) -= g.transpose();
+            g.row(ua) += grad.transpose();
         }
         if (ub >= 0)
         {
-            r.row(ub) += g.transpose();
+            g.row(ub) -= grad.transpose();
         }
     }
+    if (load.forces.rows() == static_cast<Eigen::Index>(m.unknown_count()))
+    {
+        // Loads are indexed by the model's unknowns.
+        for (Eigen::Index u = 0; u < nu; ++u)
+        {
+            const auto p = point_of_unknown_[static_cast<std::size_t>(u)];
+            const Eigen::RowVector3d f = load.forces.row(m.unknown_of_point[p]);
+            energy -= f.dot((x.col(p) - m.points.col(p)).transpose());
+            g.row(u) -= f;
+        }
+    }
+    state.energy = energy;
+    add_contacts(load.jaw, state);
 }
 
-int QuasiStaticSolver::project(const JawPose& jaw, Eigen::Matrix3Xd& points, Eigen::MatrixX3d& contact) const
+void QuasiStaticSolver::add_contacts(const JawPose& jaw, State& state) const
 {
     const auto& m = model_;
     const auto n = static_cast<Eigen::Index>(m.node_count);
-    contact.setZero(static_cast<Eigen::Index>(m.unknown_count()), 3);
-    int count = 0;
-    auto push = [&](Eigen::Index point, const Eigen::Vector3d& normal, double amount)
+    const Eigen::Matrix3Xd& x = state.points;
+    state.contacts.clear();
+    // A one-sided quadratic penalty on `shortfall` = required - actual gap along `normal`.
+    auto penalise = [&](Eigen::Index point, const Eigen::Vector3d& normal, double shortfall)
     {
-        points.col(point) += amount * normal;
-        contact.row(m.unknown_of_point[static_cast<std::size_t>(point)]) = normal.transpose();
-        ++count;
+        const auto u = unknown_of_point_[static_cast<std::size_t>(point)];
+        const double k = spec_.contact_stiffness * point_stiffness_[u];
+        state.energy += 0.5 * k * shortfall * shortfall;
+        state.gradient.row(u) -= k * shortfall * normal.transpose();
+        state.contacts.push_back(Contact{u, normal, k});
     };
     const bool moved = !jaw.is_identity();
-    for (std::size_t u = 0; u < m.unknown_count(); ++u)
+    for (std::size_t u = 0; u < point_of_unknown_.size(); ++u)
     {
-        const Eigen::Index p = m.point_of_unknown[u];
+        const Eigen::Index p = point_of_unknown_[u];
         const bool surface = p < n;
         const Eigen::Index i = surface ? p : p - n;
         Eigen::Vector3d normal = m.normals.col(i);
@@ -160,117 +234,145 @@ int QuasiStaticSolver::project(const JawPose& jaw, Eigen::Matrix3Xd& points, Eig
             normal = (normal + w * (jaw.rotation * normal - normal)).normalized();
         }
         const Eigen::Vector3d bone = bone_position(static_cast<std::size_t>(i), jaw);
-        const double gap = (points.col(p) - bone).dot(normal);
+        const double gap = (x.col(p) - bone).dot(normal);
         const double min_gap = m.thickness[i] * (surface ? m.skull_gap_surface : m.skull_gap_intermediate);
         if (gap < min_gap)
         {
-            push(p, normal, min_gap - gap);
+            penalise(p, normal, min_gap - gap);
         }
     }
     for (std::size_t k = 0; k < m.eyeball_nodes.size(); ++k)
     {
         const Eyeball& e = m.eyeball_side[k] == 0 ? m.left_eye : m.right_eye;
         const Eigen::Index i = m.eyeball_nodes[k];
+        if (unknown_of_point_[static_cast<std::size_t>(i)] < 0)
+        {
+            continue;
+        }
         const double min_distance = m.eyeball_min_distance * (m.points.col(i) - e.centre).norm();
-        const Eigen::Vector3d d = points.col(i) - e.centre;
+        const Eigen::Vector3d d = x.col(i) - e.centre;
         const double len = d.norm();
         if (len < min_distance && len > 0)
         {
-            push(i, d / len, min_distance - len);
+            penalise(i, d / len, min_distance - len);
         }
     }
     for (const auto& c : m.teeth_contacts)
     {
+        if (unknown_of_point_[c.node] < 0)
+        {
+            continue;
+        }
         const Eigen::Vector3d t = c.lower ? jaw.apply(c.teeth_point) : c.teeth_point;
         const Eigen::Vector3d normal = c.lower ? Eigen::Vector3d(jaw.rotation * c.normal) : c.normal;
-        const double offset = (points.col(c.node) - t).dot(normal);
+        const double offset = (x.col(c.node) - t).dot(normal);
         if (offset < c.min_offset)
         {
-            push(c.node, normal, c.min_offset - offset);
+            penalise(c.node, normal, c.min_offset - offset);
         }
     }
-    return count;
+}
+
+Eigen::MatrixX3d QuasiStaticSolver::solve_step(const detail::SparseCholesky& factor,
+                                               const Eigen::MatrixX3d& gradient) const
+{
+    Eigen::MatrixX3d step(gradient.rows(), 3);
+    for (int k = 0; k < 3; ++k)
+    {
+        step.col(k) = factor.solve(-gradient.col(k));
+    }
+    return step;
 }
 
 Eigen::MatrixX3d QuasiStaticSolver::linear_response(const Load& load) const
 {
-    Eigen::Matrix3Xd points;
-    fixed_points(load.jaw, points);
-    Eigen::MatrixX3d r;
-    residual(points, load, r);
-    return factor_->solve(r);
+    const Eigen::Matrix3Xd carried = carried_rest(load.jaw);
+    State state;
+    state.carried = &carried;
+    state.points = carried;
+    evaluate(load, state);
+    return to_model(carried_displacement(carried) + solve_step(*factor_, state.gradient));
 }
 
 SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* warm_start) const
 {
-    const auto& m = model_;
-    const auto nu = static_cast<Eigen::Index>(m.unknown_count());
+    const auto nu = static_cast<Eigen::Index>(point_of_unknown_.size());
     SolveResult result;
-    Eigen::Matrix3Xd points;
-    fixed_points(load.jaw, points);
-    Eigen::MatrixX3d r;
-    residual(points, load, r);
-    const double initial = r.rowwise().norm().maxCoeff();
+    const Eigen::Matrix3Xd carried = carried_rest(load.jaw);
+    State state;
+    state.carried = &carried;
+    state.points = carried; // what is not simulated stays where the bone carries it
+    evaluate(load, state);
+    const double initial = rms(state.gradient);
     result.residual_limit = spec_.residual_tolerance * initial;
-    result.displacement.setZero(nu, 3);
-    auto write = [&]()
+    result.displacement = carried_displacement(carried);
+    if (warm_start != nullptr && warm_start->rows() == static_cast<Eigen::Index>(model_.unknown_count()) &&
+        warm_start->allFinite())
     {
+        Eigen::MatrixX3d start(nu, 3);
         for (Eigen::Index u = 0; u < nu; ++u)
         {
-            const auto p = m.point_of_unknown[static_cast<std::size_t>(u)];
-            points.col(p) = m.points.col(p) + result.displacement.row(u).transpose();
+            start.row(u) =
+                warm_start->row(model_.unknown_of_point[point_of_unknown_[static_cast<std::size_t>(u)]]);
         }
-    };
-    Eigen::MatrixX3d contact = Eigen::MatrixX3d::Zero(nu, 3);
-    auto step_constraints = [&]()
+        State warm = state;
+        place(start, warm.points);
+        evaluate(load, warm);
+        if (warm.energy < state.energy)
+        {
+            state = std::move(warm);
+            result.displacement = start;
+        }
+    }
+    // The contact penalties' stiffness is not in the rest matrix: once contacts persist, it is factored in
+    // (isotropically, so the matrix still bounds the Hessian and full steps still lower the energy).
+    std::unique_ptr<detail::SparseCholesky> with_contacts;
+    const detail::SparseCholesky* factor = factor_.get();
+    Eigen::VectorXd contact_stiffness = Eigen::VectorXd::Zero(nu);
+    auto refactor = [&](const State& at)
     {
-        result.contacts = project(load.jaw, points, contact);
+        bool grew = false;
+        for (const auto& c : at.contacts)
+        {
+            if (contact_stiffness[c.unknown] < c.stiffness)
+            {
+                contact_stiffness[c.unknown] = c.stiffness;
+                grew = true;
+            }
+        }
+        if (!grew)
+        {
+            return false;
+        }
+        Eigen::SparseMatrix<double> k = stiffness_;
         for (Eigen::Index u = 0; u < nu; ++u)
         {
-            const auto p = m.point_of_unknown[static_cast<std::size_t>(u)];
-            result.displacement.row(u) = (points.col(p) - m.points.col(p)).transpose();
+            k.coeffRef(u, u) += contact_stiffness[u];
         }
+        with_contacts = std::make_unique<detail::SparseCholesky>(k);
+        factor = with_contacts.get();
+        result.refactored = true;
+        return true;
     };
-    if (warm_start != nullptr && warm_start->rows() == nu)
-    {
-        result.displacement = *warm_start;
-        write();
-        step_constraints();
-    }
-    if (!(initial > 0))
-    {
-        result.converged = true;
-        return result;
-    }
-    // Anderson acceleration (type II, window m) of the projected PD fixed-point map g(u); reset when the
-    // residual grows, so the plain PD step is the fallback.
-    constexpr int window = 6;
+
+    // Anderson acceleration (type II, Peng et al. 2018) of the fixed-point map x -> x + step(x), safeguarded
+    // by the energy: the accelerated point is taken only when it is lower than the plain step's.
+    constexpr int window = 5;
     const Eigen::Index dim = nu * 3;
     std::vector<Eigen::VectorXd> d_f, d_g;
     Eigen::VectorXd f_prev, g_prev;
-    double best = std::numeric_limits<double>::infinity();
-    for (int it = 0; it <= spec_.max_iterations; ++it)
+    State plain, accelerated;
+    plain.carried = accelerated.carried = &carried;
+    for (int it = 0;; ++it)
     {
-        residual(points, load, r);
-        for (Eigen::Index u = 0; u < nu; ++u)
-        {
-            const Eigen::RowVector3d c = contact.row(u);
-            if (!c.isZero())
-            {
-                const double into = r.row(u).dot(c);
-                if (into < 0)
-                {
-                    r.row(u) -= into * c; // the contact's reaction force
-                }
-            }
-        }
-        result.residual = r.rowwise().norm().maxCoeff();
+        result.residual = rms(state.gradient);
         result.iterations = it;
+        result.contacts = static_cast<int>(state.contacts.size());
         if (!std::isfinite(result.residual))
         {
             throw Error("anatomy: the tissue solver diverged (non-finite residual)");
         }
-        if (result.residual <= result.residual_limit)
+        if (result.residual <= result.residual_limit || !(initial > 0))
         {
             result.converged = true;
             break;
@@ -279,19 +381,43 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
         {
             break;
         }
-        if (result.residual > 4 * best)
+        if (!state.contacts.empty() && it >= spec_.contact_refactor_after && refactor(state))
         {
             d_f.clear();
             d_g.clear();
             f_prev.resize(0);
         }
-        best = std::min(best, result.residual);
-        const Eigen::MatrixX3d current = result.displacement;
-        result.displacement += factor_->solve(r);
-        write();
-        step_constraints();
-        const Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(result.displacement.data(), dim);
-        const Eigen::VectorXd f = g - Eigen::Map<const Eigen::VectorXd>(current.data(), dim);
+        Eigen::MatrixX3d step = solve_step(*factor, state.gradient);
+        Eigen::MatrixX3d next = result.displacement + step;
+        plain.points = state.points;
+        place(next, plain.points);
+        evaluate(load, plain);
+        if (!(plain.energy <= state.energy))
+        {
+            // The step ran into contacts the matrix does not know yet: factor them in, and halve the step if
+            // that is not enough.
+            if (refactor(plain))
+            {
+                d_f.clear();
+                d_g.clear();
+                f_prev.resize(0);
+                step = solve_step(*factor, state.gradient);
+            }
+            for (int halving = 0; halving < 30; ++halving, step *= 0.5)
+            {
+                next = result.displacement + step;
+                plain.points = state.points;
+                place(next, plain.points);
+                evaluate(load, plain);
+                if (plain.energy <= state.energy)
+                {
+                    break;
+                }
+            }
+        }
+
+        const Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(next.data(), dim);
+        const Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(step.data(), dim);
         if (f_prev.size() == dim)
         {
             d_f.push_back(f - f_prev);
@@ -304,6 +430,7 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
         }
         f_prev = f;
         g_prev = g;
+        bool took_accelerated = false;
         if (!d_f.empty())
         {
             const auto k = static_cast<Eigen::Index>(d_f.size());
@@ -322,17 +449,37 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
             const Eigen::VectorXd gamma = normal.ldlt().solve(rhs);
             if (gamma.allFinite())
             {
-                Eigen::VectorXd next = g;
+                Eigen::VectorXd candidate = g;
                 for (Eigen::Index a = 0; a < k; ++a)
                 {
-                    next -= gamma[a] * d_g[static_cast<std::size_t>(a)];
+                    candidate -= gamma[a] * d_g[static_cast<std::size_t>(a)];
                 }
-                result.displacement = Eigen::Map<const Eigen::MatrixX3d>(next.data(), nu, 3);
-                write();
-                step_constraints();
+                const Eigen::MatrixX3d x = Eigen::Map<const Eigen::MatrixX3d>(candidate.data(), nu, 3);
+                accelerated.points = state.points;
+                place(x, accelerated.points);
+                evaluate(load, accelerated);
+                if (accelerated.energy < plain.energy)
+                {
+                    result.displacement = x;
+                    std::swap(state, accelerated);
+                    took_accelerated = true;
+                }
             }
         }
+        if (!took_accelerated)
+        {
+            if (!(plain.energy <= state.energy))
+            {
+                break; // no decrease left at floating-point precision
+            }
+            result.displacement = next;
+            std::swap(state, plain);
+            d_f.clear();
+            d_g.clear();
+            f_prev.resize(0);
+        }
     }
+    result.displacement = to_model(result.displacement);
     return result;
 }
 

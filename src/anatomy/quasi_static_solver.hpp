@@ -1,19 +1,23 @@
-// Quasi-static equilibrium of the tissue model by Projective Dynamics (Bouaziz et al. 2014, ANATOMY.md 2.7,
-// 5.3) for springs: the global matrix (N x N over the free points, the same for x, y and z) is assembled and
-// factored once (Eigen::SimplicialLDLT); every iteration projects each spring onto its rest length (local
-// step) and back-substitutes the residual force for three right-hand sides at once (global step), then
-// projects the contact constraints (skin outside the bone, eyelids outside the eyeball, lips in front of the
-// teeth). Unconditionally stable for any stiffness; converged when the largest residual force falls below
-// the tolerance times that of the load on the undeformed tissue. Loads change only the right-hand side, so
-// one factorisation serves every FAP. solve() is const and thread-safe; results do not depend on threads.
+// Quasi-static equilibrium of the tissue model (ANATOMY.md 2.7, 5.3) by semi-implicit steps: the
+// stiffness of the tissue at rest (springs along their axis plus the skin's pre-tension, bone attachment) is
+// assembled once as a 3N x 3N matrix over the free points and factored once (CHOLMOD, supernodal); every
+// step solves it against the current residual force and takes the largest fraction of that step that
+// lowers the total energy (springs, attachment, contact penalties, minus the work of the muscle forces), so
+// the iteration is unconditionally stable however stiff the springs. Contacts (skin outside the bone,
+// eyelids outside the eyeball, lips in front of the teeth) are one-sided penalties; when they stay active the
+// solve factors their stiffness in once more. Converged when the largest residual force falls below the
+// tolerance times that of the load on the undeformed tissue. Loads change only the right-hand side, so one
+// factorisation serves every FAP. solve() is const and thread-safe; results do not depend on threads.
 #pragma once
 
 #include "anatomy/anatomy_config.hpp"
+#include "anatomy/detail/sparse_cholesky.hpp"
 #include "anatomy/tissue_model.hpp"
 
 #include <Eigen/Core>
-#include <Eigen/SparseCholesky>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace facedrive::anatomy
 {
@@ -33,7 +37,7 @@ struct JawPose
 
 struct Load
 {
-    Eigen::MatrixX3d forces; // unknown_count x 3 (empty: none)
+    Eigen::MatrixX3d forces; // TissueModel::unknown_count() x 3 (empty: none)
     JawPose jaw;
 };
 
@@ -44,13 +48,17 @@ struct SolveResult
     double residual = 0;       // largest residual force at the end (free directions)
     double residual_limit = 0; // the convergence threshold it was compared with
     bool converged = false;
-    int contacts = 0; // constrained points at the end
+    int contacts = 0;        // active contact penalties at the end
+    bool refactored = false; // the contacts' stiffness was factored in
 };
 
 class QuasiStaticSolver
 {
 public:
-    QuasiStaticSolver(const TissueModel& model, const SolverSpec& spec);
+    // region (per skin node, optional): simulate only these nodes' columns, the rest stays at rest (carried
+    // by the jaw). Displacements are always indexed by the model's unknowns (zero outside the region).
+    QuasiStaticSolver(const TissueModel& model, const SolverSpec& spec,
+                      const std::vector<char>* region = nullptr);
 
     // Equilibrium under `load`, starting from `warm_start` displacements when given (unknown_count x 3).
     [[nodiscard]] SolveResult solve(const Load& load, const Eigen::MatrixX3d* warm_start = nullptr) const;
@@ -62,13 +70,38 @@ public:
     [[nodiscard]] const TissueModel& model() const noexcept { return model_; }
 
 private:
-    void residual(const Eigen::Matrix3Xd& points, const Load& load, Eigen::MatrixX3d& r) const;
-    void fixed_points(const JawPose& jaw, Eigen::Matrix3Xd& points) const;
-    int project(const JawPose& jaw, Eigen::Matrix3Xd& points, Eigen::MatrixX3d& contact_normals) const;
+    struct Contact
+    {
+        Eigen::Index unknown = 0;
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        double stiffness = 0;
+    };
+    struct State
+    {
+        const Eigen::Matrix3Xd* carried = nullptr; // every point at rest, carried by the jaw
+        Eigen::Matrix3Xd points;                   // every point, current positions
+        Eigen::MatrixX3d gradient;                 // unknown_count x 3: dE/dx
+        double energy = 0;
+        std::vector<Contact> contacts;
+    };
+
+    [[nodiscard]] Eigen::SparseMatrix<double> rest_stiffness() const;
+    [[nodiscard]] Eigen::Matrix3Xd carried_rest(const JawPose& jaw) const;
+    void place(const Eigen::MatrixX3d& displacement, Eigen::Matrix3Xd& points) const;
+    void evaluate(const Load& load, State& state) const;
+    void add_contacts(const JawPose& jaw, State& state) const;
+    [[nodiscard]] Eigen::MatrixX3d carried_displacement(const Eigen::Matrix3Xd& carried) const;
+    [[nodiscard]] Eigen::MatrixX3d to_model(const Eigen::MatrixX3d& local) const;
+    [[nodiscard]] Eigen::MatrixX3d solve_step(const detail::SparseCholesky& factor,
+                                              const Eigen::MatrixX3d& gradient) const;
 
     const TissueModel& model_;
     SolverSpec spec_;
-    std::unique_ptr<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>> factor_;
+    std::vector<std::int32_t> unknown_of_point_; // this solver's unknowns (a region of the model's)
+    std::vector<std::uint32_t> point_of_unknown_;
+    Eigen::SparseMatrix<double> stiffness_; // lower triangle of the rest stiffness
+    Eigen::VectorXd point_stiffness_;       // per unknown: mean diagonal of its 3x3 block
+    std::unique_ptr<detail::SparseCholesky> factor_;
 };
 
 } // namespace facedrive::anatomy

@@ -271,7 +271,8 @@ struct Calibrated
     int iterations = 0;
 };
 
-Calibrated calibrate(const Context& c, const mpeg4::FapId id, double reference, std::uint32_t node, double s0,
+Calibrated calibrate(const Context& c, const QuasiStaticSolver& solver, const mpeg4::FapId id,
+                     double reference, std::uint32_t node, double s0,
                      const std::function<Load(double)>& load_at)
 {
     const auto& solver_spec = c.config.tissue.solver;
@@ -288,7 +289,7 @@ Calibrated calibrate(const Context& c, const mpeg4::FapId id, double reference, 
         {
             start = warm * (s / warm_scale);
         }
-        SolveResult r = c.solver.solve(load_at(s), warm_scale != 0 ? &start : nullptr);
+        SolveResult r = solver.solve(load_at(s), warm_scale != 0 ? &start : nullptr);
         out.iterations += r.iterations;
         const double v =
             mpeg4::fap_value_from_displacement(id, node_displacement(c.tissue, r.displacement, node), fapu);
@@ -324,6 +325,32 @@ Calibrated calibrate(const Context& c, const mpeg4::FapId id, double reference, 
         s = std::min(next, s * 8);
     }
     return out;
+}
+
+// Skin nodes within `margin_es0` of a node the muscles pull on, or of the feature point.
+std::vector<char> muscle_region(const TissueModel& tissue, const std::vector<const Muscle*>& muscles,
+                                std::uint32_t feature_node, double margin_es0)
+{
+    const auto n = static_cast<Eigen::Index>(tissue.node_count);
+    const Eigen::Matrix3Xd surface = tissue.points.leftCols(n);
+    std::vector<std::uint32_t> seeds{feature_node};
+    for (const Muscle* m : muscles)
+    {
+        seeds.insert(seeds.end(), m->nodes.begin(), m->nodes.end());
+    }
+    std::sort(seeds.begin(), seeds.end());
+    seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+    const double margin = margin_es0 * tissue.es0;
+    const detail::PointGrid grid(surface, {}, std::max(margin, tissue.mean_edge * 2));
+    std::vector<char> region(tissue.node_count, 0);
+    for (const auto s : seeds)
+    {
+        for (const auto i : grid.within(surface.col(s), margin))
+        {
+            region[i] = 1;
+        }
+    }
+    return region;
 }
 
 SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, std::string& skip_reason)
@@ -428,13 +455,13 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
         {
             // Negative scales: calibrate on |s| with the sign folded into the load.
             auto flipped = [&](double s) { return load_at(-s); };
-            cal = calibrate(c, id, spec.reference_value, node, -s0, flipped);
+            cal = calibrate(c, c.solver, id, spec.reference_value, node, -s0, flipped);
             final_jaw = flipped(cal.scale).jaw;
             cal.scale = -cal.scale;
         }
         else
         {
-            cal = calibrate(c, id, spec.reference_value, node, s0, load_at);
+            cal = calibrate(c, c.solver, id, spec.reference_value, node, s0, load_at);
             final_jaw = load_at(cal.scale).jaw;
         }
         report.activations.emplace_back(rotation ? "angle_rad" : "shift",
@@ -466,6 +493,16 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
             skip_reason = "none of its muscles could be placed on this head";
             return target;
         }
+        // Muscles act locally: simulate the skin within reach of their force fields and the feature point,
+        // which makes each solve a fraction of the whole face.
+        std::vector<const Muscle*> used;
+        for (const auto& g : groups)
+        {
+            used.insert(used.end(), g.begin(), g.end());
+        }
+        const std::vector<char> region =
+            muscle_region(c.tissue, used, node, c.config.tissue.solver.region_margin_es0);
+        const QuasiStaticSolver solver(c.tissue, c.config.tissue.solver, &region);
         std::vector<Eigen::MatrixX3d> fields;
         Eigen::MatrixXd response(3, static_cast<Eigen::Index>(groups.size()));
         for (std::size_t g = 0; g < groups.size(); ++g)
@@ -474,7 +511,7 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
             Load load;
             load.forces = fields.back();
             response.col(static_cast<Eigen::Index>(g)) =
-                node_displacement(c.tissue, c.solver.linear_response(load), node);
+                node_displacement(c.tissue, solver.linear_response(load), node);
         }
         const Eigen::VectorXd a = nnls(response, goal);
         if (!(a.sum() > 0))
@@ -494,7 +531,7 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
             load.forces = base * s;
             return load;
         };
-        cal = calibrate(c, id, spec.reference_value, node, 1.0, load_at);
+        cal = calibrate(c, solver, id, spec.reference_value, node, 1.0, load_at);
         for (std::size_t g = 0; g < groups.size(); ++g)
         {
             report.activations.emplace_back(names[g], a[static_cast<Eigen::Index>(g)] * cal.scale);

@@ -449,6 +449,7 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
     }
 
     // Constraints.
+    m.tension = spec.springs.tension;
     m.skull_gap_surface = spec.skull_min_gap_surface;
     m.skull_gap_intermediate = spec.skull_min_gap_intermediate;
     m.eyeball_min_distance = spec.eyeball_min_distance;
@@ -470,13 +471,15 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
             }
         }
     }
-    std::vector<std::uint32_t> teeth = in.upper_teeth;
-    teeth.insert(teeth.end(), in.lower_teeth.begin(), in.lower_teeth.end());
-    if (!teeth.empty())
+    if (!in.upper_teeth.empty() || !in.lower_teeth.empty())
     {
         const Eigen::Matrix3Xd normals = input_normals(in);
         const double radius = spec.teeth_contact_radius_es0 * m.es0;
-        const detail::PointGrid grid(in.positions, teeth, std::max(radius, 2 * m.mean_edge));
+        // A lip rests on the teeth of its own jaw: the lower lip (carried by the jaw) on the lower teeth, the
+        // upper lip on the upper ones, so opening the mouth never drags one lip along the other's teeth.
+        const double cell = std::max(radius, 2 * m.mean_edge);
+        const detail::PointGrid upper_grid(in.positions, in.upper_teeth, cell);
+        const detail::PointGrid lower_grid(in.positions, in.lower_teeth, cell);
         std::vector<char> lower(static_cast<std::size_t>(in.positions.cols()), 0);
         for (const auto v : in.lower_teeth)
         {
@@ -488,7 +491,13 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
             {
                 continue;
             }
-            const auto t = grid.nearest(surface.col(i));
+            const bool on_jaw = m.jaw_weight[i] >= 0.5;
+            const auto& own = on_jaw ? in.lower_teeth : in.upper_teeth;
+            if (own.empty())
+            {
+                continue;
+            }
+            const auto t = (on_jaw ? lower_grid : upper_grid).nearest(surface.col(i));
             const Eigen::Vector3d d = surface.col(i) - in.positions.col(t);
             if (d.norm() > radius)
             {

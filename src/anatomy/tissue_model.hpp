@@ -80,6 +80,7 @@ struct TissueModel
     std::vector<char> eyeball_side;           // per entry: 0 left, 1 right
     std::vector<TeethContact> teeth_contacts;
 
+    double tension = 0.05; // skin pre-tension (SpringWeights::tension)
     double skull_gap_surface = 0.3, skull_gap_intermediate = 0.1, eyeball_min_distance = 0.97;
 
     [[nodiscard]] std::size_t unknown_count() const noexcept { return point_of_unknown.size(); }
