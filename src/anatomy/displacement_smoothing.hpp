@@ -1,8 +1,7 @@
 // Surface smoothing of a morph target's displacement field, applied after synthesis.
-// Why: on dense meshes the quasi-static solve stops short of equilibrium (the iteration cap in
-// data/anatomy/tissue_layers.json), which leaves high-frequency folds in the displacement -- spikes and
-// thin stretched bands between neighbouring vertices. Relaxed Laplacian smoothing of the displacement on
-// the mesh's vertex graph removes those folds; the field is then rescaled so that the FAP's feature point
+// Why: on dense scanned meshes a few neighbouring vertices of a converged equilibrium still differ sharply
+// where the skin creases (sliver triangles at the lip slit and the eyelids); a few relaxed Laplacian steps
+// on the mesh's vertex graph soften those creases. The field is then rescaled so that the FAP's feature point
 // again moves by the target's reference value along the FAP direction.
 #pragma once
 
