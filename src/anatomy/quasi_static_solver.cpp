@@ -219,7 +219,7 @@ void QuasiStaticSolver::add_contacts(const JawPose& jaw, State& state) const
         const double k = spec_.contact_stiffness * point_stiffness_[u];
         state.energy += 0.5 * k * shortfall * shortfall;
         state.gradient.row(u) -= k * shortfall * normal.transpose();
-        state.contacts.push_back(Contact{u, normal, k});
+        state.contacts.push_back(Contact{u, k});
     };
     const bool moved = !jaw.is_identity();
     for (std::size_t u = 0; u < point_of_unknown_.size(); ++u)

@@ -73,7 +73,6 @@ private:
     struct Contact
     {
         Eigen::Index unknown = 0;
-        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
         double stiffness = 0;
     };
     struct State

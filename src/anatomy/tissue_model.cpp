@@ -480,11 +480,6 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
         const double cell = std::max(radius, 2 * m.mean_edge);
         const detail::PointGrid upper_grid(in.positions, in.upper_teeth, cell);
         const detail::PointGrid lower_grid(in.positions, in.lower_teeth, cell);
-        std::vector<char> lower(static_cast<std::size_t>(in.positions.cols()), 0);
-        for (const auto v : in.lower_teeth)
-        {
-            lower[v] = 1;
-        }
         for (Eigen::Index i = 0; i < n; ++i)
         {
             if (m.active[static_cast<std::size_t>(i)] == 0)
@@ -508,7 +503,7 @@ TissueModel build_tissue_model(const AnatomyInput& in, const TissueSpec& spec)
             c.teeth_vertex = t;
             c.teeth_point = in.positions.col(t);
             c.normal = normals.col(t);
-            c.lower = lower[t] != 0;
+            c.lower = on_jaw;
             c.min_offset = std::min(0.0, d.dot(c.normal));
             // Only lips in front of the teeth (skin facing away from the teeth surface).
             if (d.dot(c.normal) >= 0)
