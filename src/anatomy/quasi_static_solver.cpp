@@ -39,6 +39,23 @@ QuasiStaticSolver::QuasiStaticSolver(const TissueModel& model, const SolverSpec&
     {
         throw Error("anatomy: no skin node is near a facial feature point, nothing to simulate");
     }
+    for (const auto& spring : model.springs)
+    {
+        const auto ua = unknown_of_point_[spring.a], ub = unknown_of_point_[spring.b];
+        if (ua >= 0 || ub >= 0)
+        {
+            springs_.push_back(LocalSpring{spring.a, spring.b, ua, ub, spring.rest, spring.weight});
+        }
+    }
+    const auto nodes = static_cast<std::uint32_t>(model.node_count);
+    for (std::uint32_t i = 0; i < nodes; ++i)
+    {
+        const auto u = unknown_of_point_[nodes + i];
+        if (u >= 0 && model.anchor_weight[i] > 0)
+        {
+            anchors_.push_back(Anchor{nodes + i, u, model.anchor_weight[i]});
+        }
+    }
     stiffness_ = rest_stiffness();
     point_stiffness_ = stiffness_.diagonal();
     factor_ = std::make_unique<detail::SparseCholesky>(stiffness_);
@@ -52,12 +69,12 @@ Eigen::SparseMatrix<double> QuasiStaticSolver::rest_stiffness() const
     const auto& m = model_;
     const auto nu = static_cast<Eigen::Index>(point_of_unknown_.size());
     std::vector<Eigen::Triplet<double>> t;
-    t.reserve(m.springs.size() * 3 + static_cast<std::size_t>(nu));
+    t.reserve(springs_.size() + static_cast<std::size_t>(nu));
     Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(nu);
-    for (const auto& s : m.springs)
+    for (const auto& s : springs_)
     {
         const double w = s.weight * (1.0 + m.tension);
-        const auto ua = unknown_of_point_[s.a], ub = unknown_of_point_[s.b];
+        const auto ua = s.ua, ub = s.ub;
         if (ua >= 0)
         {
             diagonal[ua] += w;
@@ -71,14 +88,9 @@ Eigen::SparseMatrix<double> QuasiStaticSolver::rest_stiffness() const
             t.emplace_back(std::max(ua, ub), std::min(ua, ub), -w);
         }
     }
-    const auto nodes = static_cast<Eigen::Index>(m.node_count);
-    for (Eigen::Index i = 0; i < nodes; ++i)
+    for (const auto& anchor : anchors_)
     {
-        const auto u = unknown_of_point_[static_cast<std::size_t>(nodes + i)];
-        if (u >= 0)
-        {
-            diagonal[u] += m.anchor_weight[i];
-        }
+        diagonal[anchor.unknown] += anchor.weight;
     }
     for (Eigen::Index u = 0; u < nu; ++u)
     {
@@ -152,23 +164,18 @@ void QuasiStaticSolver::evaluate(const Load& load, State& state) const
 {
     const auto& m = model_;
     const auto nu = static_cast<Eigen::Index>(point_of_unknown_.size());
-    const auto n = static_cast<Eigen::Index>(m.node_count);
     const Eigen::Matrix3Xd& x = state.points;
     Eigen::MatrixX3d& g = state.gradient;
     g.setZero(nu, 3);
     double energy = 0;
-    for (Eigen::Index i = 0; i < n; ++i)
+    for (const auto& anchor : anchors_)
     {
-        const auto u = unknown_of_point_[static_cast<std::size_t>(n + i)];
-        if (u >= 0 && m.anchor_weight[i] > 0)
-        {
-            // The anchor: the neutral intermediate point carried by the skull / jaw.
-            const Eigen::Vector3d d = x.col(n + i) - state.carried->col(n + i);
-            energy += 0.5 * m.anchor_weight[i] * d.squaredNorm();
-            g.row(u) += m.anchor_weight[i] * d.transpose();
-        }
+        // The anchor: the neutral intermediate point carried by the skull / jaw.
+        const Eigen::Vector3d d = x.col(anchor.point) - state.carried->col(anchor.point);
+        energy += 0.5 * anchor.weight * d.squaredNorm();
+        g.row(anchor.unknown) += anchor.weight * d.transpose();
     }
-    for (const auto& s : m.springs)
+    for (const auto& s : springs_)
     {
         const Eigen::Vector3d d = x.col(s.a) - x.col(s.b);
         // Pre-tension acts in the frame the bone carries the skin in: a rigid jaw rotation costs nothing.
@@ -181,14 +188,13 @@ void QuasiStaticSolver::evaluate(const Load& load, State& state) const
         {
             grad += s.weight * (stretch / len) * d;
         }
-        const auto ua = unknown_of_point_[s.a], ub = unknown_of_point_[s.b];
-        if (ua >= 0)
+        if (s.ua >= 0)
         {
-            g.row(ua) += grad.transpose();
+            g.row(s.ua) += grad.transpose();
         }
-        if (ub >= 0)
+        if (s.ub >= 0)
         {
-            g.row(ub) -= grad.transpose();
+            g.row(s.ub) -= grad.transpose();
         }
     }
     if (load.forces.rows() == static_cast<Eigen::Index>(m.unknown_count()))
@@ -276,12 +282,7 @@ void QuasiStaticSolver::add_contacts(const JawPose& jaw, State& state) const
 Eigen::MatrixX3d QuasiStaticSolver::solve_step(const detail::SparseCholesky& factor,
                                                const Eigen::MatrixX3d& gradient) const
 {
-    Eigen::MatrixX3d step(gradient.rows(), 3);
-    for (int k = 0; k < 3; ++k)
-    {
-        step.col(k) = factor.solve(-gradient.col(k));
-    }
-    return step;
+    return factor.solve(-gradient);
 }
 
 Eigen::MatrixX3d QuasiStaticSolver::linear_response(const Load& load) const
@@ -474,9 +475,6 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
             }
             result.displacement = next;
             std::swap(state, plain);
-            d_f.clear();
-            d_g.clear();
-            f_prev.resize(0);
         }
     }
     result.displacement = to_model(result.displacement);

@@ -94,8 +94,25 @@ private:
     [[nodiscard]] Eigen::MatrixX3d solve_step(const detail::SparseCholesky& factor,
                                               const Eigen::MatrixX3d& gradient) const;
 
+    // A spring with at least one end in this solver's region, with its ends' unknowns (-1: held at rest).
+    struct LocalSpring
+    {
+        std::uint32_t a = 0, b = 0;
+        std::int32_t ua = -1, ub = -1;
+        double rest = 0, weight = 0;
+    };
+    // An intermediate point attached to the bone.
+    struct Anchor
+    {
+        std::uint32_t point = 0;
+        std::int32_t unknown = 0;
+        double weight = 0;
+    };
+
     const TissueModel& model_;
     SolverSpec spec_;
+    std::vector<LocalSpring> springs_;
+    std::vector<Anchor> anchors_;
     std::vector<std::int32_t> unknown_of_point_; // this solver's unknowns (a region of the model's)
     std::vector<std::uint32_t> point_of_unknown_;
     Eigen::SparseMatrix<double> stiffness_; // lower triangle of the rest stiffness

@@ -17,14 +17,24 @@ public:
     // when it is not positive definite.
     explicit SparseCholesky(const Eigen::SparseMatrix<double>& lower);
 
-    // Solves A x = b.
-    [[nodiscard]] Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
-    [[nodiscard]] Eigen::Index size() const noexcept { return factor_.rows(); }
-    [[nodiscard]] Eigen::Index factor_nonzeros() const noexcept { return factor_.nonZeros(); }
+    // Solves A X = B for the three columns of B at once: one pass over the factor serves x, y and z, which
+    // matters because the solve is bound by reading the factor from memory.
+    [[nodiscard]] Eigen::MatrixX3d solve(const Eigen::MatrixX3d& b) const;
+    [[nodiscard]] Eigen::Index size() const noexcept
+    {
+        return static_cast<Eigen::Index>(permutation_.size());
+    }
+    [[nodiscard]] Eigen::Index factor_nonzeros() const noexcept
+    {
+        return static_cast<Eigen::Index>(values_.size());
+    }
 
 private:
-    Eigen::SparseMatrix<double> factor_; // L with P A P^T = L L^T
-    std::vector<int> permutation_;       // row k of P A is row permutation_[k] of A
+    // L with P A P^T = L L^T, compressed by columns; each column's diagonal entry comes first.
+    std::vector<int> column_start_;
+    std::vector<int> row_;
+    std::vector<double> values_;
+    std::vector<int> permutation_; // row k of P A is row permutation_[k] of A
 };
 
 } // namespace facedrive::anatomy::detail
