@@ -75,7 +75,7 @@ void axpy(float* __restrict dst, const float* __restrict src, float w, std::uint
 
 FapBlender::FapBlender(const FaceModel& model, BlendOptions options)
     : model_(model), options_(options), target_of_fap_(mpeg4::fap_count + 1, -1),
-      values_(mpeg4::fap_count + 1, 0.0)
+      negative_target_of_fap_(mpeg4::fap_count + 1, -1), values_(mpeg4::fap_count + 1, 0.0)
 {
     const auto v = static_cast<std::size_t>(model.neutral.positions.cols());
     const bool with_normals = model.neutral.normals.cols() != 0 &&
@@ -86,7 +86,9 @@ FapBlender::FapBlender(const FaceModel& model, BlendOptions options)
         const auto& target = model.targets[t];
         if (target.fap >= 1 && target.fap <= mpeg4::fap_count)
         {
-            target_of_fap_[static_cast<std::size_t>(target.fap)] = static_cast<int>(t);
+            target_of_fap_[static_cast<std::size_t>(target.fap)] = model.find_target(target.fap, 1.0);
+            negative_target_of_fap_[static_cast<std::size_t>(target.fap)] =
+                model.find_target(target.fap, -1.0);
         }
         PackedTarget packed;
         packed.first_run = static_cast<std::uint32_t>(runs_.size());
@@ -215,7 +217,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
     for (int f = 3; f <= mpeg4::fap_count; ++f)
     {
         const double value = values_[static_cast<std::size_t>(f)];
-        const int t = target_of_fap_[static_cast<std::size_t>(f)];
+        const int t = (value < 0 ? negative_target_of_fap_ : target_of_fap_)[static_cast<std::size_t>(f)];
         if (value == 0.0 || (t < 0 && (f == head_pitch || f == head_yaw || f == head_roll ||
                                        (f >= yaw_l_eyeball && f <= pitch_r_eyeball))))
         {

@@ -75,7 +75,10 @@ private:
 
     const FaceModel& model_;
     BlendOptions options_;
-    std::vector<int> target_of_fap_; // FAP number -> target index or -1
+    // FAP number -> index of the target for positive / negative values (its own direction's, else the other
+    // direction's; -1: none).
+    std::vector<int> target_of_fap_;
+    std::vector<int> negative_target_of_fap_;
     std::vector<Run> runs_;
     std::vector<PackedTarget> packed_;
     std::vector<float> position_pool_;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "head/mesh.hpp"
+#include "mpeg4/fap_table.hpp"
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -16,7 +17,9 @@
 namespace facedrive::afm
 {
 
-// One morph target: the displacement of every vertex when FAP `fap` has value `reference_value`.
+// One morph target: the displacement of every vertex when FAP `fap` has value `reference_value`. A FAP may
+// have one target per direction (e.g. the lower lip raised by the orbicularis oris, lowered by the depressor
+// labii inferioris): a value uses the target of its own sign, else extrapolates the other one.
 struct MorphTarget
 {
     int fap = 0;                      // MPEG-4 FAP number, 3..68 (1-based, as the standard numbers them)
@@ -25,6 +28,13 @@ struct MorphTarget
     Eigen::Matrix3Xf position_deltas; // 3 x V
     Eigen::Matrix3Xf normal_deltas;   // 3 x V (may be empty)
 };
+
+// A target's name: the FAP's, with "_neg" when it was made for a negative value (glTF target names must be
+// unique, and a FAP may have a target per direction).
+[[nodiscard]] inline std::string target_name(int fap, double reference_value)
+{
+    return std::string(mpeg4::fap_info(mpeg4::FapId{fap}).name) + (reference_value < 0 ? "_neg" : "");
+}
 
 // A viseme (FAP 1) or expression (FAP 2) defined as a vector of low-level FAP values (MPEG4_FBA.md 1.3,
 // 1.4): at full intensity it shows as if each listed FAP had the given value. Rotation FAPs are allowed.
@@ -58,17 +68,23 @@ struct FaceModel
     EyeRig right_eye;
     std::vector<std::string> hidden_parts; // mesh parts not to draw (e.g. transparent eye-occlusion shells)
 
-    // The target index for a FAP number, or -1.
-    [[nodiscard]] int find_target(int fap) const noexcept
+    // The index of the target that a value of FAP `fap` with the sign of `value` uses (its own direction's,
+    // else the other direction's), or -1.
+    [[nodiscard]] int find_target(int fap, double value = 1.0) const noexcept
     {
+        int any = -1;
         for (std::size_t i = 0; i < targets.size(); ++i)
         {
             if (targets[i].fap == fap)
             {
-                return static_cast<int>(i);
+                if ((targets[i].reference_value < 0) == (value < 0))
+                {
+                    return static_cast<int>(i);
+                }
+                any = static_cast<int>(i);
             }
         }
-        return -1;
+        return any;
     }
 };
 

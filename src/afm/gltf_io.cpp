@@ -19,7 +19,7 @@ namespace
 
 using nlohmann::json;
 
-constexpr int format_version = 1;
+constexpr int format_version = 2; // 2: a FAP may have a target per direction
 
 tinygltf::Value to_value(const json& j)
 {
@@ -304,7 +304,7 @@ void validate_face_model(const FaceModel& model, const std::string& what)
     {
         throw Error(what + ": a triangle index is out of range (" + std::to_string(v) + " vertices)");
     }
-    std::set<int> seen;
+    std::set<std::pair<int, bool>> seen; // (FAP, negative direction)
     for (const auto& t : model.targets)
     {
         const std::string name = what + ": target " + std::to_string(t.fap) + " (" + t.name + ")";
@@ -312,13 +312,13 @@ void validate_face_model(const FaceModel& model, const std::string& what)
         {
             throw Error(name + ": FAP number must be 3..68 (FAP 1 and 2 are combinations)");
         }
-        if (!seen.insert(t.fap).second)
-        {
-            throw Error(name + ": more than one target for this FAP");
-        }
         if (!std::isfinite(t.reference_value) || t.reference_value == 0.0)
         {
             throw Error(name + ": reference value must be finite and nonzero");
+        }
+        if (!seen.insert({t.fap, t.reference_value < 0}).second)
+        {
+            throw Error(name + ": more than one target for this FAP in this direction");
         }
         if (t.position_deltas.cols() != v || !t.position_deltas.allFinite())
         {

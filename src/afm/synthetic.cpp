@@ -87,12 +87,21 @@ FaceModel make_synthetic_face_model(const SyntheticModelOptions& options)
     std::mt19937 rng(options.seed);
     std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
     const float radius2 = options.bump_radius * options.bump_radius;
+    std::vector<std::pair<int, double>> made; // (FAP, reference value)
     for (const int fap : options.faps)
+    {
+        made.emplace_back(fap, options.reference_value);
+    }
+    for (const int fap : options.negative_faps)
+    {
+        made.emplace_back(fap, -options.reference_value);
+    }
+    for (const auto& [fap, reference] : made)
     {
         MorphTarget t;
         t.fap = fap;
-        t.name = "fap_" + std::to_string(fap);
-        t.reference_value = options.reference_value;
+        t.name = target_name(fap, reference);
+        t.reference_value = reference;
         const Eigen::Vector3f centre = Eigen::Vector3f(unit(rng) * 0.6f, unit(rng) * 0.6f, 1.0f).normalized();
         const Eigen::Vector3f push = (centre * 0.1f + Eigen::Vector3f(unit(rng), unit(rng), 0.0f) * 0.05f);
         t.position_deltas = Eigen::Matrix3Xf::Zero(3, v);

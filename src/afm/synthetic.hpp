@@ -17,8 +17,9 @@ struct SyntheticModelOptions
     int rings = 16;    // latitude rings (vertices ~ rings * segments)
     int segments = 24; // longitude segments
     std::vector<int> faps = {3, 4, 5, 12, 13, 19, 20, 31, 32, 33, 34, 53, 54, 59, 60};
-    double reference_value = 512.0; // every target's FAP reference value
-    float bump_radius = 0.35f;      // target influence radius (sphere radius 1)
+    std::vector<int> negative_faps = {5, 59}; // these also get a target for negative values
+    double reference_value = 512.0;           // every target's FAP reference value (negated for those)
+    float bump_radius = 0.35f;                // target influence radius (sphere radius 1)
     bool with_texture = true;
     bool with_normal_deltas = true;
     std::uint32_t seed = 1;

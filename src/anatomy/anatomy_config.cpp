@@ -346,20 +346,21 @@ std::vector<FapTargetSpec> read_targets(const std::filesystem::path& path,
         known.insert(m.name);
     }
     std::vector<FapTargetSpec> out;
-    std::set<int> seen;
+    std::set<std::pair<int, bool>> seen; // (FAP, negative direction)
     for (const auto& t : j.at("targets"))
     {
         FapTargetSpec s;
         s.fap = t.at("fap").get<int>();
         const std::string entry = "target for FAP " + std::to_string(s.fap);
-        if (s.fap < 3 || s.fap > mpeg4::fap_count || !seen.insert(s.fap).second)
-        {
-            r.fail(entry, "FAP must be 3..68 and appear once");
-        }
         s.reference_value = number(r, t, entry, "reference_value", s.reference_value);
         if (s.reference_value == 0.0)
         {
             r.fail(entry, "reference_value must not be 0");
+        }
+        if (s.fap < 3 || s.fap > mpeg4::fap_count || !seen.insert({s.fap, s.reference_value < 0}).second)
+        {
+            r.fail(entry,
+                   "FAP must be 3..68 and appear at most once per direction (sign of reference_value)");
         }
         if (t.contains("jaw"))
         {

@@ -159,7 +159,7 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
     {
         afm::MorphTarget target;
         target.fap = t.fap;
-        target.name = std::string(mpeg4::fap_info(mpeg4::FapId{t.fap}).name);
+        target.name = afm::target_name(t.fap, t.reference_value);
         target.reference_value = t.reference_value;
         target.position_deltas = t.deltas.cast<float>();
         if (options.smoothing_iterations > 0)

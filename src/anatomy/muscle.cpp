@@ -135,7 +135,11 @@ struct Builder
         muscle.origin = *c;
         muscle.insertion_node = grid.nearest(sector_point);
         muscle.insertion = surface.col(muscle.insertion_node);
-        muscle.rest_length = std::max((muscle.insertion - *c).norm(), m.mean_edge);
+        // The ring's radius where the insertion sits: a contraction of 1 would close the ring there.
+        const double theta =
+            std::atan2((muscle.insertion.y() - c->y()) / sy, (muscle.insertion.x() - c->x()) / sx);
+        muscle.rest_length =
+            std::max(s.band_centre * std::hypot(sx * std::cos(theta), sy * std::sin(theta)), m.mean_edge);
         const double reach = (s.band_centre + s.band_width) * std::max(sx, sy);
         for (const auto i : grid.within(*c, reach))
         {

@@ -24,7 +24,8 @@ struct Muscle
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();    // linear: bony attachment; others: centre
     Eigen::Vector3d insertion = Eigen::Vector3d::Zero(); // skin point the muscle acts on most
     std::uint32_t insertion_node = 0;
-    double rest_length = 0;           // |insertion - origin|, or the influence size for the others
+    double rest_length =
+        0; // |insertion - origin|; a sphincter's ring radius at the insertion; a pressure's influence radius
     double max_contraction = 0;       // fraction of rest_length
     std::vector<std::uint32_t> nodes; // surface nodes with force, ascending
     Eigen::Matrix3Xd force;           // 3 x nodes.size(), per unit activation

@@ -1,6 +1,7 @@
 // Per-FAP calibration of muscle activations / jaw pose and assembly of the vertex displacements.
 #include "anatomy/synthesis.hpp"
 
+#include "afm/face_model.hpp"
 #include "anatomy/detail/point_grid.hpp"
 #include "anatomy/quasi_static_solver.hpp"
 #include "core/error.hpp"
@@ -362,7 +363,7 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
     target.reference_value = spec.reference_value;
     TargetReport& report = target.report;
     report.fap = spec.fap;
-    report.name = std::string(info.name);
+    report.name = afm::target_name(spec.fap, spec.reference_value);
     report.reference_value = spec.reference_value;
     const mpeg4::FapuSet& fapu = c.tissue.fapu;
     const Eigen::Vector3d goal = mpeg4::fap_displacement(id, spec.reference_value, fapu);
@@ -636,7 +637,7 @@ Synthesis synthesise_targets(const AnatomyInput& input, const AnatomyConfig& con
     }
     for (std::size_t k = 0; k < todo.size(); ++k)
     {
-        const std::string name(mpeg4::fap_info(mpeg4::FapId{todo[k]->fap}).name);
+        const std::string name = afm::target_name(todo[k]->fap, todo[k]->reference_value);
         if (!errors[k].empty())
         {
             // One target failing (e.g. the solver diverging) must not lose the others: it is left out and

@@ -45,6 +45,28 @@ TEST(AfmBlend, SingleFapAtReferenceValueReproducesTheTarget)
     }
 }
 
+TEST(AfmBlend, AValueUsesTheTargetOfItsSignElseExtrapolatesTheOther)
+{
+    const FaceModel model = make_synthetic_face_model(); // FAPs 5 and 59 have a target per direction
+    const int raise = model.find_target(5, 1.0), lower = model.find_target(5, -1.0);
+    ASSERT_GE(raise, 0);
+    ASSERT_GE(lower, 0);
+    ASSERT_NE(raise, lower);
+    EXPECT_LT(model.targets[static_cast<std::size_t>(lower)].reference_value, 0.0);
+    FapBlender blender(model, BlendOptions{.fill_lip_pairs = false});
+    const FramePose up = blender.pose(frame_with({{5, 256.0}}));
+    EXPECT_FLOAT_EQ(up.weights[static_cast<std::size_t>(raise)], 0.5f);
+    EXPECT_EQ(up.weights[static_cast<std::size_t>(lower)], 0.0f);
+    const FramePose down = blender.pose(frame_with({{5, -256.0}}));
+    EXPECT_EQ(down.weights[static_cast<std::size_t>(raise)], 0.0f);
+    EXPECT_FLOAT_EQ(down.weights[static_cast<std::size_t>(lower)], 0.5f);
+    // FAP 3 has one direction only: a negative value runs its target backwards.
+    const FramePose back = blender.pose(frame_with({{3, -256.0}}));
+    EXPECT_FLOAT_EQ(back.weights[static_cast<std::size_t>(model.find_target(3, -1.0))], -0.5f);
+    EXPECT_EQ(model.find_target(3, -1.0), model.find_target(3, 1.0));
+    EXPECT_EQ(model.targets[static_cast<std::size_t>(lower)].name, "raise_b_midlip_neg");
+}
+
 TEST(AfmBlend, IsLinearAndMatchesTheAllTargetsLoop)
 {
     const FaceModel model = make_synthetic_face_model();

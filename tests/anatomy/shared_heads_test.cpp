@@ -54,7 +54,7 @@ int flipped_triangles(const afm::FaceModel& model, const afm::MorphTarget& t)
 void check(const Built& b, std::size_t min_targets)
 {
     ASSERT_GE(b.model.targets.size(), min_targets);
-    std::map<int, double> reached;
+    std::map<std::pair<int, bool>, double> reached; // (FAP, negative direction) -> value reached
     for (std::size_t k = 0; k < b.model.targets.size(); ++k)
     {
         const auto& t = b.model.targets[k];
@@ -70,14 +70,28 @@ void check(const Built& b, std::size_t min_targets)
         EXPECT_LE(flipped, static_cast<int>(0.015 * b.model.neutral.triangles.cols()))
             << "FAP " << t.fap << ": " << flipped << " of " << b.model.neutral.triangles.cols()
             << " triangles turn over";
-        reached[t.fap] = r.achieved_value;
+        reached[{t.fap, t.reference_value < 0}] = r.achieved_value;
     }
-    for (const auto& [l, r] :
-         std::map<int, int>{{6, 7}, {12, 13}, {31, 32}, {33, 34}, {35, 36}, {37, 38}, {53, 54}})
+    for (const auto& [l, r] : std::map<int, int>{{6, 7},
+                                                 {8, 9},
+                                                 {10, 11},
+                                                 {12, 13},
+                                                 {31, 32},
+                                                 {33, 34},
+                                                 {35, 36},
+                                                 {37, 38},
+                                                 {53, 54},
+                                                 {55, 56},
+                                                 {57, 58},
+                                                 {59, 60}})
     {
-        if (reached.contains(l) && reached.contains(r))
+        for (const bool negative : {false, true})
         {
-            EXPECT_NEAR(reached[l], reached[r], 0.1 * std::abs(reached[l])) << l << "/" << r;
+            const std::pair<int, bool> left{l, negative}, right{r, negative};
+            if (reached.contains(left) && reached.contains(right))
+            {
+                EXPECT_NEAR(reached[left], reached[right], 0.1 * std::abs(reached[left])) << l << "/" << r;
+            }
         }
     }
 }

@@ -119,32 +119,40 @@ TEST(AnatomySynthesis, LeftAndRightTargetsMirror)
     const std::vector<std::pair<int, int>> pairs = {
         {6, 7},   {12, 13}, {19, 20}, {21, 22}, {31, 32}, {33, 34}, {35, 36}, {37, 38},
         {39, 40}, {41, 42}, {53, 54}, {55, 56}, {57, 58}, {59, 60}, {61, 62}, {8, 9}};
-    auto find = [&](int fap) -> const SynthesisedTarget*
+    auto find = [&](int fap, bool negative) -> const SynthesisedTarget*
     {
         for (const auto& t : f.synthesis.targets)
         {
-            if (t.fap == fap)
+            if (t.fap == fap && (t.reference_value < 0) == negative)
             {
                 return &t;
             }
         }
         return nullptr;
     };
+    int compared = 0;
     for (const auto& [l, r] : pairs)
-    {
-        const auto* a = find(l);
-        const auto* b = find(r);
-        ASSERT_TRUE(a != nullptr && b != nullptr) << l << "/" << r;
-        double err2 = 0;
-        for (Eigen::Index v = 0; v < a->deltas.cols(); ++v)
+        for (const bool negative : {false, true})
         {
-            Eigen::Vector3d m = a->deltas.col(v);
-            m.x() = -m.x();
-            err2 += (m - b->deltas.col(f.head.mirror[static_cast<std::size_t>(v)])).squaredNorm();
+            const auto* a = find(l, negative);
+            const auto* b = find(r, negative);
+            if (a == nullptr && b == nullptr)
+            {
+                continue; // this pair has no target in this direction
+            }
+            ASSERT_TRUE(a != nullptr && b != nullptr) << l << "/" << r << (negative ? " (negative)" : "");
+            ++compared;
+            double err2 = 0;
+            for (Eigen::Index v = 0; v < a->deltas.cols(); ++v)
+            {
+                Eigen::Vector3d m = a->deltas.col(v);
+                m.x() = -m.x();
+                err2 += (m - b->deltas.col(f.head.mirror[static_cast<std::size_t>(v)])).squaredNorm();
+            }
+            const double rms = std::sqrt(err2 / static_cast<double>(a->deltas.cols()));
+            EXPECT_LT(rms, 0.02 * a->deltas.colwise().norm().maxCoeff()) << l << "/" << r;
         }
-        const double rms = std::sqrt(err2 / static_cast<double>(a->deltas.cols()));
-        EXPECT_LT(rms, 0.02 * a->deltas.colwise().norm().maxCoeff()) << l << "/" << r;
-    }
+    EXPECT_GE(compared, static_cast<int>(pairs.size()));
 }
 
 TEST(AnatomySynthesis, TargetsAreValid)
@@ -229,15 +237,15 @@ TEST(AnatomySynthesis, RunsAreIdenticalWhateverTheThreadCount)
     two.threads = 2;
     const Synthesis a = synthesise_targets(f.head.input, f.config, one);
     const Synthesis b = synthesise_targets(f.head.input, f.config, two);
-    ASSERT_EQ(a.targets.size(), 3u);
-    ASSERT_EQ(b.targets.size(), 3u);
+    ASSERT_EQ(a.targets.size(), 4u); // FAP 12 has a target per direction
+    ASSERT_EQ(b.targets.size(), 4u);
     for (std::size_t k = 0; k < a.targets.size(); ++k)
     {
         EXPECT_EQ(a.targets[k].deltas, b.targets[k].deltas);
         // And the same as inside the full run.
         for (const auto& t : f.synthesis.targets)
         {
-            if (t.fap == a.targets[k].fap)
+            if (t.fap == a.targets[k].fap && t.reference_value == a.targets[k].reference_value)
             {
                 EXPECT_EQ(t.deltas, a.targets[k].deltas);
             }
