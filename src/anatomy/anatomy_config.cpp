@@ -402,6 +402,29 @@ std::vector<FapTargetSpec> read_targets(const std::filesystem::path& path,
     return out;
 }
 
+std::vector<std::vector<int>> read_decoupled_groups(const std::filesystem::path& path)
+{
+    const Reader r{path};
+    const json j = read_json(path);
+    std::vector<std::vector<int>> out;
+    std::set<int> seen;
+    for (const auto& g : j.value("decoupled_groups", json::array()))
+    {
+        std::vector<int> group = g.get<std::vector<int>>();
+        for (const int fap : group)
+        {
+            if (fap < 3 || fap > mpeg4::fap_count || !seen.insert(fap).second ||
+                mpeg4::fap_info(mpeg4::FapId{fap}).is_rotation)
+            {
+                r.fail("decoupled_groups",
+                       "FAP " + std::to_string(fap) + " must be a translation FAP 3..68 in one group only");
+            }
+        }
+        out.push_back(std::move(group));
+    }
+    return out;
+}
+
 std::vector<afm::FapCombination> read_combinations(const std::filesystem::path& path, const char* key,
                                                    int max_index)
 {
@@ -456,6 +479,7 @@ AnatomyConfig load_anatomy_config(const std::filesystem::path& dir)
         config.muscles = read_muscles(current);
         current = dir / "fap_targets.json";
         config.targets = read_targets(current, config.muscles);
+        config.decoupled_groups = read_decoupled_groups(current);
         current = dir / "visemes.json";
         config.visemes = read_combinations(current, "visemes", 14);
         current = dir / "expressions.json";

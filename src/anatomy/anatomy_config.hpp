@@ -118,6 +118,9 @@ struct AnatomyConfig
     TissueSpec tissue;
     std::vector<MuscleSpec> muscles;
     std::vector<FapTargetSpec> targets;
+    // FAPs whose targets overlap (the lower lip's six): decoupled so that each moves only its own feature
+    // point (target_decoupling.hpp).
+    std::vector<std::vector<int>> decoupled_groups;
     std::vector<afm::FapCombination> visemes, expressions;
 };
 

@@ -167,6 +167,31 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
             smooth_target(graph, options.smoothing_iterations, model.neutral.positions, model.fdp_positions,
                           t.fap, target.position_deltas);
         }
+        model.targets.push_back(std::move(target));
+        if (report != nullptr)
+        {
+            report->targets.push_back(t.report);
+        }
+    }
+    std::vector<DecouplingReport> decoupling;
+    if (options.decouple)
+    {
+        std::map<int, FeaturePoint> feature_points;
+        for (const auto& target : model.targets)
+        {
+            const auto fdp = model.fdp_positions.find(
+                std::string(mpeg4::fap_info(mpeg4::FapId{target.fap}).feature_point));
+            if (fdp != model.fdp_positions.end())
+            {
+                feature_points[target.fap] =
+                    FeaturePoint{fdp->second, nearest_vertex(model.neutral.positions, fdp->second)};
+            }
+        }
+        decoupling = decouple_targets(model.targets, config.decoupled_groups, model.neutral.positions,
+                                      feature_points, tissue.fapu);
+    }
+    for (auto& target : model.targets)
+    {
         clean(target.position_deltas, epsilon);
         if (options.normal_deltas)
         {
@@ -175,14 +200,10 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
             target.normal_deltas = normals - computed_neutral;
             clean(target.normal_deltas, 1e-5f);
         }
-        model.targets.push_back(std::move(target));
-        if (report != nullptr)
-        {
-            report->targets.push_back(t.report);
-        }
     }
     if (report != nullptr)
     {
+        report->decoupling = std::move(decoupling);
         report->skipped = synthesis.skipped;
         report->head_pivot_source = pivot_source;
         report->tissue_nodes = tissue.node_count;

@@ -9,6 +9,7 @@
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/anatomy_input.hpp"
 #include "anatomy/synthesis.hpp"
+#include "anatomy/target_decoupling.hpp"
 #include "core/progress.hpp"
 #include "head/head_description.hpp"
 #include "head/mesh.hpp"
@@ -27,6 +28,8 @@ struct BuildOptions
     bool normal_deltas = true;
     // Laplacian smoothing steps on each target's displacement (see displacement_smoothing.hpp); 0: off.
     int smoothing_iterations = 40;
+    // Decouple the overlapping targets of fap_targets.json's decoupled_groups (target_decoupling.hpp).
+    bool decouple = true;
 };
 
 struct BuildReport
@@ -36,6 +39,7 @@ struct BuildReport
     std::string head_pivot_source;     // "FDP 7.1" or the FDPs it was estimated from
     std::size_t tissue_nodes = 0, unknowns = 0, springs = 0;
     double synthesis_seconds = 0;
+    std::vector<DecouplingReport> decoupling;
 };
 
 // Throws Error when the head cannot be simulated (no skin, FAPUs not measurable, no condyle, ...).

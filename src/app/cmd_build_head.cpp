@@ -23,6 +23,7 @@ struct BuildHeadArgs
     int smooth = anatomy::BuildOptions{}.smoothing_iterations;
     std::vector<int> faps;
     bool quiet = false;
+    bool no_decouple = false;
 };
 
 void print_report(const anatomy::BuildReport& report)
@@ -44,6 +45,16 @@ void print_report(const anatomy::BuildReport& report)
     {
         std::printf("skipped %s\n", s.c_str());
     }
+    for (const auto& d : report.decoupling)
+    {
+        std::string faps;
+        for (const int f : d.faps)
+        {
+            faps += (faps.empty() ? "" : " ") + std::to_string(f);
+        }
+        std::printf("decoupled FAPs %s (%s direction): cross-talk %.2f -> %.2f\n", faps.c_str(),
+                    d.negative ? "negative" : "positive", d.largest_cross, d.largest_after);
+    }
     std::printf("tissue: %zu nodes, %zu unknowns, %zu springs; head pivot: %s\n", report.tissue_nodes,
                 report.unknowns, report.springs, report.head_pivot_source.c_str());
 }
@@ -60,6 +71,7 @@ int run_build_head(const BuildHeadArgs& args)
     options.threads = args.threads;
     options.faps = args.faps;
     options.smoothing_iterations = args.smooth;
+    options.decouple = !args.no_decouple;
     anatomy::BuildReport report;
     const afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
     afm::write_face_model_glb(args.out, model);
@@ -89,6 +101,9 @@ const Registration registration{Subcommand{
             ->check(CLI::Range(0, 200));
         app.add_option("--data", args->data, "anatomy data folder (default: data/anatomy)");
         app.add_flag("--quiet", args->quiet, "do not print the per-target table");
+        app.add_flag(
+            "--no-decouple", args->no_decouple,
+            "keep overlapping targets as synthesised (each also moves its neighbours' feature points)");
         return std::function<int()>([args] { return run_build_head(*args); });
     },
     340}};

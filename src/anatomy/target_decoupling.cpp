@@ -1,0 +1,125 @@
+// Decoupling of overlapping morph targets by a soft partition of their motion among the feature points.
+#include "anatomy/target_decoupling.hpp"
+
+#include "mpeg4/fap_frame.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace facedrive::anatomy
+{
+namespace
+{
+
+// FAP j's value at its feature point in target k, per unit of k's weight.
+double cross_value(const afm::MorphTarget& k, int fap_j, const FeaturePoint& j, const mpeg4::FapuSet& fapu)
+{
+    const Eigen::Vector3d d = k.position_deltas.col(j.vertex).cast<double>();
+    return mpeg4::fap_value_from_displacement(mpeg4::FapId{fap_j}, d, fapu) / k.reference_value;
+}
+
+double largest_cross(const std::vector<afm::MorphTarget>& targets, const std::vector<std::size_t>& members,
+                     const std::vector<int>& faps, const std::map<int, FeaturePoint>& points,
+                     const mpeg4::FapuSet& fapu)
+{
+    double largest = 0;
+    for (std::size_t j = 0; j < members.size(); ++j)
+    {
+        for (std::size_t k = 0; k < members.size(); ++k)
+        {
+            if (j != k)
+            {
+                largest = std::max(
+                    largest, std::abs(cross_value(targets[members[k]], faps[j], points.at(faps[j]), fapu)));
+            }
+        }
+    }
+    return largest;
+}
+
+} // namespace
+
+std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& targets,
+                                               const std::vector<std::vector<int>>& groups,
+                                               const Eigen::Matrix3Xf& neutral,
+                                               const std::map<int, FeaturePoint>& feature_points,
+                                               const mpeg4::FapuSet& fapu)
+{
+    std::vector<DecouplingReport> out;
+    for (const auto& group : groups)
+    {
+        for (const bool negative : {false, true})
+        {
+            std::vector<std::size_t> members;
+            DecouplingReport report;
+            report.negative = negative;
+            for (const int fap : group)
+            {
+                for (std::size_t t = 0; t < targets.size(); ++t)
+                {
+                    if (targets[t].fap == fap && (targets[t].reference_value < 0) == negative &&
+                        feature_points.contains(fap))
+                    {
+                        members.push_back(t);
+                        report.faps.push_back(fap);
+                    }
+                }
+            }
+            const std::size_t n = members.size();
+            if (n < 2)
+            {
+                continue;
+            }
+            report.largest_cross = largest_cross(targets, members, report.faps, feature_points, fapu);
+            // The shares fall off over half the smallest distance between two of the group's feature points,
+            // so a feature point keeps nearly all of its own target's motion.
+            float spacing = std::numeric_limits<float>::infinity();
+            for (std::size_t a = 0; a < n; ++a)
+            {
+                for (std::size_t b = a + 1; b < n; ++b)
+                {
+                    spacing = std::min(spacing, (feature_points.at(report.faps[a]).position -
+                                                 feature_points.at(report.faps[b]).position)
+                                                    .norm());
+                }
+            }
+            const float inv_width2 = 1.0f / (spacing * spacing);
+            std::vector<float> d2(n), share(n);
+            for (Eigen::Index v = 0; v < neutral.cols(); ++v)
+            {
+                float nearest = std::numeric_limits<float>::infinity();
+                for (std::size_t k = 0; k < n; ++k)
+                {
+                    d2[k] = (neutral.col(v) - feature_points.at(report.faps[k]).position).squaredNorm();
+                    nearest = std::min(nearest, d2[k]);
+                }
+                float total = 0;
+                for (std::size_t k = 0; k < n; ++k)
+                {
+                    share[k] = std::exp(-(d2[k] - nearest) * inv_width2);
+                    total += share[k];
+                }
+                for (std::size_t k = 0; k < n; ++k)
+                {
+                    targets[members[k]].position_deltas.col(v) *= share[k] / total;
+                }
+            }
+            // Each target moves its own feature point by its reference value again.
+            for (std::size_t k = 0; k < n; ++k)
+            {
+                auto& target = targets[members[k]];
+                const double own = cross_value(target, target.fap, feature_points.at(target.fap), fapu);
+                if (own > 0.5)
+                {
+                    target.position_deltas *= static_cast<float>(1.0 / own);
+                }
+            }
+            report.largest_after = largest_cross(targets, members, report.faps, feature_points, fapu);
+            out.push_back(std::move(report));
+        }
+    }
+    return out;
+}
+
+} // namespace facedrive::anatomy

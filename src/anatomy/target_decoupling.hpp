@@ -1,0 +1,46 @@
+// Decoupling of overlapping morph targets. The six lower-lip FAPs (inner 5, 10, 11 and outer 52, 57, 58)
+// each pull the whole lip, so each target also moves the other five feature points by nearly as much as
+// its own; a frame in which all six have a value (as in every real stream) would add the shared motion six
+// times over. MPEG-4 defines a FAP value as the motion of its own feature point, so within a group each
+// target keeps only its share of the motion: the share of vertex x for FAP k falls off with x's distance
+// to k's feature point relative to the group's other feature points (a soft Voronoi partition of unity).
+// When all the group's FAPs have the same value the shares add up to one target's motion; a FAP alone
+// moves its own feature point by its reference value (the target is rescaled there) and its neighbours'
+// hardly at all. Inverting the feature points' response matrix instead would be exact but is hopeless:
+// the targets are nearly linearly dependent (condition numbers of 1e4 to 1e6 on both shared heads).
+#pragma once
+
+#include "afm/face_model.hpp"
+#include "mpeg4/fapu.hpp"
+
+#include <Eigen/Core>
+#include <map>
+#include <vector>
+
+namespace facedrive::anatomy
+{
+
+struct DecouplingReport
+{
+    std::vector<int> faps;    // the group's FAPs that have a target in this direction
+    bool negative = false;    // the direction (sign of the reference values)
+    double largest_cross = 0; // largest value a target gives another member's feature point, per unit
+    double largest_after = 0; // the same after decoupling
+};
+
+struct FeaturePoint
+{
+    Eigen::Vector3f position = Eigen::Vector3f::Zero();
+    Eigen::Index vertex = 0; // where the FAP's value is read
+};
+
+// Splits the position deltas of `targets` (normal deltas are left for the caller to compute) group by
+// group and direction by direction; `feature_points` gives each FAP's. `neutral`: the vertex positions.
+// Groups with fewer than two targets in a direction are left alone.
+std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& targets,
+                                               const std::vector<std::vector<int>>& groups,
+                                               const Eigen::Matrix3Xf& neutral,
+                                               const std::map<int, FeaturePoint>& feature_points,
+                                               const mpeg4::FapuSet& fapu);
+
+} // namespace facedrive::anatomy

@@ -1,0 +1,109 @@
+// Decoupling of overlapping targets: each target keeps moving its own feature point by its reference value,
+// hardly moves its neighbours' any more, and the group moving together is no longer counted several times.
+#include "anatomy/target_decoupling.hpp"
+
+#include <gtest/gtest.h>
+
+namespace facedrive::anatomy
+{
+namespace
+{
+
+// A row of vertices along x with three "lower lip" feature points (FAPs 10, 5, 11: raise_b_lip_lm,
+// raise_b_midlip, raise_b_lip_rm, all up in MNS) and one far-away FAP 31 target outside the group.
+struct Row
+{
+    Eigen::Matrix3Xf neutral;
+    std::map<int, FeaturePoint> points;
+    std::vector<afm::MorphTarget> targets;
+    mpeg4::FapuSet fapu;
+};
+
+Row make_row()
+{
+    Row r;
+    const int n = 81;
+    r.neutral = Eigen::Matrix3Xf::Zero(3, n);
+    for (int i = 0; i < n; ++i)
+    {
+        r.neutral(0, i) = -2.0f + 4.0f * static_cast<float>(i) / static_cast<float>(n - 1);
+    }
+    r.fapu.mns0 = 1024.0; // one model unit per MNS unit
+    r.fapu.es0 = 1024.0;
+    r.fapu.ens0 = 1024.0;
+    r.fapu.mw0 = 1024.0;
+    r.fapu.irisd0 = 1024.0;
+    const std::map<int, int> vertex_of_fap = {{10, 30}, {5, 40}, {11, 50}, {31, 5}};
+    for (const auto& [fap, v] : vertex_of_fap)
+    {
+        r.points[fap] = FeaturePoint{r.neutral.col(v), v};
+        afm::MorphTarget t;
+        t.fap = fap;
+        t.reference_value = 256;
+        t.position_deltas = Eigen::Matrix3Xf::Zero(3, n);
+        // Every group target lifts the whole row, peaking at its own feature point.
+        for (int i = 0; i < n; ++i)
+        {
+            const float x = r.neutral(0, i) - r.neutral(0, v);
+            t.position_deltas(1, i) = 256.0f * std::exp(-x * x / 2.0f);
+        }
+        r.targets.push_back(std::move(t));
+    }
+    return r;
+}
+
+float own_value(const Row& r, const afm::MorphTarget& t)
+{
+    return t.position_deltas(1, r.points.at(t.fap).vertex);
+}
+
+TEST(AnatomyDecoupling, EachTargetStillMovesItsFeaturePointByTheReferenceAndHardlyItsNeighbours)
+{
+    Row r = make_row();
+    const Row before = r;
+    const auto reports = decouple_targets(r.targets, {{5, 10, 11}}, r.neutral, r.points, r.fapu);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_GT(reports[0].largest_cross, 0.8);
+    EXPECT_LT(reports[0].largest_after, 0.5);
+    for (const auto& t : r.targets)
+    {
+        EXPECT_NEAR(own_value(r, t), 256.0f, 1e-3f) << "FAP " << t.fap;
+    }
+    // FAP 31 is in no group: untouched.
+    EXPECT_EQ(r.targets[3].position_deltas, before.targets[3].position_deltas);
+}
+
+TEST(AnatomyDecoupling, TheGroupMovingTogetherMovesLikeOneTargetNotThree)
+{
+    Row r = make_row();
+    const Row before = r;
+    decouple_targets(r.targets, {{5, 10, 11}}, r.neutral, r.points, r.fapu);
+    Eigen::Matrix3Xf together = Eigen::Matrix3Xf::Zero(3, r.neutral.cols());
+    Eigen::Matrix3Xf naive = together;
+    for (int k = 0; k < 3; ++k)
+    {
+        together += r.targets[static_cast<std::size_t>(k)].position_deltas;
+        naive += before.targets[static_cast<std::size_t>(k)].position_deltas;
+    }
+    for (const int fap : {5, 10, 11})
+    {
+        const auto v = r.points.at(fap).vertex;
+        EXPECT_GT(naive(1, v), 2.0f * 256.0f); // the overlap counted over and over
+        EXPECT_NEAR(together(1, v), 256.0f, 0.6f * 256.0f) << "FAP " << fap;
+    }
+}
+
+TEST(AnatomyDecoupling, LeavesADirectionWithOneTargetAlone)
+{
+    Row r = make_row();
+    r.targets[1].reference_value = -256; // FAP 5 now the only negative one
+    r.targets[1].position_deltas *= -1.0f;
+    const Row before = r;
+    const auto reports = decouple_targets(r.targets, {{5, 10, 11}}, r.neutral, r.points, r.fapu);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_FALSE(reports[0].negative);
+    EXPECT_EQ(r.targets[1].position_deltas, before.targets[1].position_deltas);
+}
+
+} // namespace
+} // namespace facedrive::anatomy
