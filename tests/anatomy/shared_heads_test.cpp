@@ -65,9 +65,9 @@ void check(const Built& b, std::size_t min_targets)
         EXPECT_TRUE(r.converged) << "FAP " << t.fap << ": residual " << r.residual << " above "
                                  << r.residual_limit;
         const int flipped = flipped_triangles(b.model, t);
-        // Scanned heads crease more than the synthetic one: on Lee Perry-Smith the cheek lift folds the lower
-        // lid against the closed eye (1.0% of the triangles) and the open jaw folds the inner lip (0.5%).
-        EXPECT_LE(flipped, static_cast<int>(0.015 * b.model.neutral.triangles.cols()))
+        // Scanned heads crease a little where the skin folds at a mouth corner or against a closed eye (at most
+        // 0.4% of the triangles on either head).
+        EXPECT_LE(flipped, static_cast<int>(0.005 * b.model.neutral.triangles.cols()))
             << "FAP " << t.fap << ": " << flipped << " of " << b.model.neutral.triangles.cols()
             << " triangles turn over";
         reached[{t.fap, t.reference_value < 0}] = r.achieved_value;
