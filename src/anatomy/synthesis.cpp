@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <mutex>
@@ -601,11 +602,13 @@ Synthesis synthesise_targets(const AnatomyInput& input, const AnatomyConfig& con
     const int threads = std::max(1, options.threads > 0 ? options.threads : config.tissue.solver.threads);
     std::mutex progress_mutex;
     std::size_t done = 0;
-    auto work = [&](int thread)
+    // Each thread takes the next target not yet taken: targets are independent and each is computed the
+    // same way wherever it runs, so results never depend on scheduling, and no thread idles while another
+    // still has a queue of slow lip targets.
+    std::atomic<std::size_t> next{0};
+    auto work = [&]
     {
-        // Fixed partition: target k on thread k % threads, so results never depend on scheduling.
-        for (std::size_t k = static_cast<std::size_t>(thread); k < todo.size();
-             k += static_cast<std::size_t>(threads))
+        for (std::size_t k = next++; k < todo.size(); k = next++)
         {
             try
             {
@@ -628,9 +631,9 @@ Synthesis synthesise_targets(const AnatomyInput& input, const AnatomyConfig& con
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t)
     {
-        pool.emplace_back(work, t);
+        pool.emplace_back(work);
     }
-    work(0);
+    work();
     for (auto& t : pool)
     {
         t.join();

@@ -17,7 +17,8 @@ struct Common
     Common()
     {
         cholmod_start(&c);
-        c.supernodal = CHOLMOD_SUPERNODAL;
+        c.supernodal = CHOLMOD_SIMPLICIAL;
+        c.final_ll = 1;
         c.print = 0;
     }
     ~Common() { cholmod_finish(&c); }

@@ -1,6 +1,8 @@
-// A sparse Cholesky factorisation for the tissue solver: CHOLMOD's supernodal factorisation (fast on the
-// layered skin's fill-in), copied out as a plain lower-triangular factor so that solving is const and safe
-// from several threads at once.
+// A sparse Cholesky factorisation for the tissue solver: CHOLMOD's simplicial factorisation after its
+// fill-reducing ordering, copied out as a plain lower-triangular factor so that solving is const and safe
+// from several threads at once. Simplicial rather than supernodal: the solver factors hundreds of small
+// regions, where the supernodal code's OpenMP team (4 threads, fixed in the Debian build) and reference
+// BLAS cost more than they save (ICT synthesis on one thread: 52 s supernodal, 24 s simplicial).
 #pragma once
 
 #include <Eigen/Core>
