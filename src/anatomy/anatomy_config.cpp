@@ -161,6 +161,23 @@ TissueSpec read_tissue(const std::filesystem::path& path)
             r.fail("springs", "vertical, attachment and surface_structural must be positive");
         }
     }
+    if (j.contains("refinement"))
+    {
+        const json& f = j.at("refinement");
+        auto& spec = t.refinement;
+        spec.fdps = f.value("fdps", std::vector<std::string>{});
+        for (const auto& name : spec.fdps)
+        {
+            check_fdp(r, "refinement", name);
+        }
+        spec.radius_es0 = number(r, f, "refinement", "radius_es0", spec.radius_es0);
+        spec.max_edge_es0 = number(r, f, "refinement", "max_edge_es0", spec.max_edge_es0);
+        spec.max_rounds = f.value("max_rounds", spec.max_rounds);
+        if (spec.radius_es0 <= 0 || spec.max_edge_es0 <= 0 || spec.max_rounds < 0 || spec.max_rounds > 4)
+        {
+            r.fail("refinement", "radius_es0 and max_edge_es0 must be positive, max_rounds 0..4");
+        }
+    }
     const json region_list = j.value("regions", json::array());
     for (const auto& reg : region_list)
     {

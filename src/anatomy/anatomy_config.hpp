@@ -55,6 +55,15 @@ struct SolverSpec
                                      // iterations before the stiffness of the active contacts is factored in
 };
 
+// Where the skin is refined before simulation (local_refinement.hpp).
+struct RefinementSpec
+{
+    std::vector<std::string> fdps; // around these feature points (missing ones are skipped)
+    double radius_es0 = 0.3;       // of the region around each
+    double max_edge_es0 = 0.03;    // largest triangle there, as the edge of an equilateral one
+    int max_rounds = 2;
+};
+
 struct TissueSpec
 {
     double thickness_es0 = 0.08;
@@ -70,6 +79,7 @@ struct TissueSpec
     double eyeball_min_distance = 0.97; // fraction of the neutral distance to the eyeball centre
     double muscle_surface_share = 0.4;  // part of a muscle's force applied to the surface layer
     SolverSpec solver;
+    RefinementSpec refinement;
 };
 
 enum class MuscleKind

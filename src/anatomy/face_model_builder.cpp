@@ -3,6 +3,7 @@
 
 #include "anatomy/anatomy_input.hpp"
 #include "anatomy/displacement_smoothing.hpp"
+#include "anatomy/local_refinement.hpp"
 #include "anatomy/tissue_model.hpp"
 #include "core/error.hpp"
 #include "head/mesh_geometry.hpp"
@@ -102,7 +103,12 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
     synthesis_options.threads = options.threads;
     synthesis_options.faps = options.faps;
     const auto start = std::chrono::steady_clock::now();
-    Synthesis synthesis = synthesise_targets(input, config, synthesis_options);
+    // The tissue is simulated on a locally refined copy of the skin; the targets are read back at the
+    // original vertices, which keep their indices.
+    RefinementReport refinement;
+    const AnatomyInput simulated =
+        refine_locally(input, config.tissue.refinement, mpeg4::measure_fapu(input.fdps).es0, &refinement);
+    Synthesis synthesis = synthesise_targets(simulated, config, synthesis_options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const TissueModel& tissue = synthesis.tissue;
 
@@ -161,7 +167,7 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
         target.fap = t.fap;
         target.name = afm::target_name(t.fap, t.reference_value);
         target.reference_value = t.reference_value;
-        target.position_deltas = t.deltas.cast<float>();
+        target.position_deltas = t.deltas.leftCols(input.positions.cols()).cast<float>();
         if (options.smoothing_iterations > 0)
         {
             smooth_target(graph, options.smoothing_iterations, model.neutral.positions, model.fdp_positions,
@@ -204,6 +210,7 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
     if (report != nullptr)
     {
         report->decoupling = std::move(decoupling);
+        report->refinement = refinement;
         report->skipped = synthesis.skipped;
         report->head_pivot_source = pivot_source;
         report->tissue_nodes = tissue.node_count;

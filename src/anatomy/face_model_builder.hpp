@@ -8,6 +8,7 @@
 #include "afm/face_model.hpp"
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/anatomy_input.hpp"
+#include "anatomy/local_refinement.hpp"
 #include "anatomy/synthesis.hpp"
 #include "anatomy/target_decoupling.hpp"
 #include "core/progress.hpp"
@@ -40,6 +41,7 @@ struct BuildReport
     std::size_t tissue_nodes = 0, unknowns = 0, springs = 0;
     double synthesis_seconds = 0;
     std::vector<DecouplingReport> decoupling;
+    RefinementReport refinement;
 };
 
 // Throws Error when the head cannot be simulated (no skin, FAPUs not measurable, no condyle, ...).

@@ -55,6 +55,13 @@ void print_report(const anatomy::BuildReport& report)
         std::printf("decoupled FAPs %s (%s direction): cross-talk %.2f -> %.2f\n", faps.c_str(),
                     d.negative ? "negative" : "positive", d.largest_cross, d.largest_after);
     }
+    if (report.refinement.rounds > 0)
+    {
+        std::printf("refined the skin near the lips and eyelids: %zu triangles split, %zu vertices added (%d "
+                    "rounds)\n",
+                    report.refinement.split_triangles, report.refinement.added_vertices,
+                    report.refinement.rounds);
+    }
     std::printf("tissue: %zu nodes, %zu unknowns, %zu springs; head pivot: %s\n", report.tissue_nodes,
                 report.unknowns, report.springs, report.head_pivot_source.c_str());
 }
