@@ -357,13 +357,25 @@ void assign_parts(head::HeadDescription& d, const head::Mesh& face_mesh,
         }
         else if (matches(part, "tongue"))
         {
-            // A part that also holds the gums: the tongue is its largest connected component.
+            // A part that also holds the gums: the tongue is its largest connected component; when gums and
+            // tongue are one piece, what lies above the lip line (the upper gums) stays with the skull.
             const auto components = head::connected_components(face_mesh, part.triangles);
             if (matches(part, "gums") && components.size() > 1)
             {
                 auto& spec = d.parts["tongue"];
                 spec.vertices = components.front();
                 spec.note = "largest connected component of mesh part '" + part.name + "'";
+            }
+            else if (matches(part, "gums"))
+            {
+                auto& tongue = d.parts["tongue"];
+                auto& upper = d.parts["upper_teeth"];
+                for (const auto v : part.vertices)
+                {
+                    (face_mesh.positions(1, v) > mouth_y ? upper : tongue).vertices.push_back(v);
+                }
+                tongue.note =
+                    "vertices of mesh part '" + part.name + "' below the lip line (above: upper gums)";
             }
             else
             {
