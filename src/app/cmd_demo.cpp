@@ -73,7 +73,8 @@ std::vector<Stage> demo_stages(const DemoOptions& options, const fs::path& exe)
          {d / "fap_plot.png"}},
         {"build-head",
          {facedrive, "build-head", head_json.string(), "--out", path("ict.afm.glb")},
-         {head_json},
+         // The head description, its mesh and the anatomy data (tissue, muscles, targets) it is built from.
+         {head_json, asset_path("heads/ict/generic_neutral_mesh.obj"), data_path("anatomy")},
          {d / "ict.afm.glb"}},
         {"play",
          {facedrive, "play", "--head", path("ict.afm.glb"), "--fap", path("franck.fap"), "--out",

@@ -66,7 +66,7 @@ void check(const Built& b, std::size_t min_targets)
                                  << r.residual_limit;
         const int flipped = flipped_triangles(b.model, t);
         // Scanned heads crease a little where the skin folds at a mouth corner or against a closed eye (at most
-        // 0.4% of the triangles on either head).
+        // 0.44% of the triangles on either head).
         EXPECT_LE(flipped, static_cast<int>(0.005 * b.model.neutral.triangles.cols()))
             << "FAP " << t.fap << ": " << flipped << " of " << b.model.neutral.triangles.cols()
             << " triangles turn over";
