@@ -1,13 +1,14 @@
 // Quasi-static equilibrium of the tissue model (ANATOMY.md 2.7, 5.3) by semi-implicit steps: the
 // stiffness of the tissue at rest (springs along their axis plus the skin's pre-tension, bone attachment) is
 // assembled once as an N x N matrix over the free points (the same for x, y and z) and factored once
-// (CHOLMOD); every step solves it against the current residual force and takes the largest fraction of that
-// step that lowers the total energy (springs, attachment, contact penalties, minus the work of the muscle
-// forces), so the iteration is unconditionally stable however stiff the springs. Contacts (skin outside the
-// bone, eyelids outside the eyeball, lips in front of the teeth) are one-sided penalties; when they stay
-// active the solve factors their stiffness in once more. Converged when the largest residual force falls
-// below the tolerance times that of the load on the undeformed tissue. Loads change only the right-hand side,
-// so one factorisation serves every FAP. solve() is const and thread-safe; results do not depend on threads.
+// (CHOLMOD). It bounds the Hessian from above, so every step, which solves it against the current residual
+// force, lowers the total energy (springs, attachment, contact penalties, minus the work of the muscle
+// forces) however stiff the springs; Anderson acceleration over the last steps is taken when it lowers the
+// energy further. Contacts (skin outside the bone, eyelids outside the eyeball, lips in front of the teeth)
+// are one-sided penalties; when they stay active the solve factors their stiffness in once more. Converged
+// when the RMS residual force falls below the tolerance times that of the load on the undeformed tissue.
+// Loads change only the right-hand side, so one factorisation serves every FAP. solve() is const and
+// thread-safe; results do not depend on threads.
 #pragma once
 
 #include "anatomy/anatomy_config.hpp"
@@ -45,7 +46,7 @@ struct SolveResult
 {
     Eigen::MatrixX3d displacement; // unknown_count x 3
     int iterations = 0;
-    double residual = 0;       // largest residual force at the end (free directions)
+    double residual = 0;       // RMS residual force at the end (free directions)
     double residual_limit = 0; // the convergence threshold it was compared with
     bool converged = false;
     int contacts = 0;        // active contact penalties at the end

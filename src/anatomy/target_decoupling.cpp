@@ -72,8 +72,9 @@ std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& ta
                 continue;
             }
             report.largest_cross = largest_cross(targets, members, report.faps, feature_points, fapu);
-            // The shares fall off over half the smallest distance between two of the group's feature points,
-            // so a feature point keeps nearly all of its own target's motion.
+            // The shares change over the smallest distance between two of the group's feature points: a
+            // narrower partition cuts the lip into strips that tear apart between feature points (seen on
+            // ICT at half that width), a wider one leaves more of the neighbours' motion in each target.
             float spacing = std::numeric_limits<float>::infinity();
             for (std::size_t a = 0; a < n; ++a)
             {
