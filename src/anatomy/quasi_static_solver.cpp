@@ -473,6 +473,8 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
             {
                 break; // no decrease left at floating-point precision
             }
+            // The history stays: the plain step is as much a sample of the fixed-point map as an accelerated
+            // one, and clearing it here kept the acceleration from ever starting.
             result.displacement = next;
             std::swap(state, plain);
         }
