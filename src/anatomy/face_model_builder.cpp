@@ -51,17 +51,17 @@ Eigen::Index nearest_vertex(const Eigen::Matrix3Xf& positions, const Eigen::Vect
 // Smooths the target, then scales it so the feature point's motion along the FAP direction is what the
 // synthesis calibrated it to be (smoothing only shrinks a peak, so the scale is >= 1; it is capped so a
 // point the smoothing nearly cancelled cannot blow the field up).
-void smooth_target(const VertexGraph& graph, int iterations, const Eigen::Matrix3Xf& neutral,
-                   const std::map<std::string, Eigen::Vector3f>& fdps, int fap, Eigen::Matrix3Xf& deltas)
+void smooth_target(const VertexGraph& graph, int iterations,
+                   const std::map<int, FeaturePoint>& feature_points, int fap, Eigen::Matrix3Xf& deltas)
 {
     const auto& info = mpeg4::fap_info(mpeg4::FapId{fap});
-    const auto fdp = fdps.find(std::string(info.feature_point));
+    const auto point = feature_points.find(fap);
     const Eigen::Vector3f direction = info.direction.cast<float>();
     float before = 0;
     Eigen::Index vertex = -1;
-    if (!info.is_rotation && fdp != fdps.end() && direction.squaredNorm() > 0)
+    if (!info.is_rotation && point != feature_points.end() && direction.squaredNorm() > 0)
     {
-        vertex = nearest_vertex(neutral, fdp->second);
+        vertex = point->second.vertex;
         before = deltas.col(vertex).dot(direction);
     }
     smooth_displacements(graph, iterations, deltas);
@@ -161,6 +161,18 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
     const float epsilon = static_cast<float>(1e-6 * tissue.es0);
     Eigen::Matrix3Xf moved, normals;
     const VertexGraph graph = vertex_graph(model.neutral.triangles, model.neutral.vertex_count());
+    // Where each target's FAP value is read: the vertex nearest its feature point.
+    std::map<int, FeaturePoint> feature_points;
+    for (const auto& t : synthesis.targets)
+    {
+        const auto fdp =
+            model.fdp_positions.find(std::string(mpeg4::fap_info(mpeg4::FapId{t.fap}).feature_point));
+        if (fdp != model.fdp_positions.end() && !feature_points.contains(t.fap))
+        {
+            feature_points[t.fap] =
+                FeaturePoint{fdp->second, nearest_vertex(model.neutral.positions, fdp->second)};
+        }
+    }
     for (auto& t : synthesis.targets)
     {
         afm::MorphTarget target;
@@ -170,8 +182,7 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
         target.position_deltas = t.deltas.leftCols(input.positions.cols()).cast<float>();
         if (options.smoothing_iterations > 0)
         {
-            smooth_target(graph, options.smoothing_iterations, model.neutral.positions, model.fdp_positions,
-                          t.fap, target.position_deltas);
+            smooth_target(graph, options.smoothing_iterations, feature_points, t.fap, target.position_deltas);
         }
         model.targets.push_back(std::move(target));
         if (report != nullptr)
@@ -182,17 +193,6 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
     std::vector<DecouplingReport> decoupling;
     if (options.decouple)
     {
-        std::map<int, FeaturePoint> feature_points;
-        for (const auto& target : model.targets)
-        {
-            const auto fdp = model.fdp_positions.find(
-                std::string(mpeg4::fap_info(mpeg4::FapId{target.fap}).feature_point));
-            if (fdp != model.fdp_positions.end())
-            {
-                feature_points[target.fap] =
-                    FeaturePoint{fdp->second, nearest_vertex(model.neutral.positions, fdp->second)};
-            }
-        }
         decoupling = decouple_targets(model.targets, config.decoupled_groups, model.neutral.positions,
                                       feature_points, tissue.fapu);
     }

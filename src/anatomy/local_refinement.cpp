@@ -1,6 +1,8 @@
 // Red-green refinement of the skin near the lips and eyelids.
 #include "anatomy/local_refinement.hpp"
 
+#include "anatomy/detail/position_key.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -13,24 +15,8 @@ namespace facedrive::anatomy
 namespace
 {
 
-using Key = std::array<std::int64_t, 3>;
-
-// Position keys: vertices at the same place (seam duplicates) share a key, so an edge split on one side
-// of a seam is split on the other side too.
-std::vector<Key> position_keys(const Eigen::Matrix3Xd& positions)
-{
-    const double diag = (positions.rowwise().maxCoeff() - positions.rowwise().minCoeff()).norm();
-    const double q = std::max(diag * 1e-7, 1e-12);
-    std::vector<Key> keys(static_cast<std::size_t>(positions.cols()));
-    for (Eigen::Index v = 0; v < positions.cols(); ++v)
-    {
-        keys[static_cast<std::size_t>(v)] = {std::llround(positions(0, v) / q),
-                                             std::llround(positions(1, v) / q),
-                                             std::llround(positions(2, v) / q)};
-    }
-    return keys;
-}
-
+using Key = detail::PositionKey;
+// Edges keyed by their ends' positions: an edge split on one side of a seam is split on the other too.
 using EdgeKey = std::pair<Key, Key>;
 
 EdgeKey edge_key(const std::vector<Key>& keys, std::uint32_t a, std::uint32_t b)
@@ -44,7 +30,7 @@ EdgeKey edge_key(const std::vector<Key>& keys, std::uint32_t a, std::uint32_t b)
 bool refine_round(AnatomyInput& in, const std::vector<Eigen::Vector3d>& centres, double radius,
                   double max_edge, RefinementReport& report)
 {
-    const auto keys = position_keys(in.positions);
+    const auto keys = detail::position_keys(in.positions);
     std::vector<char> skin(static_cast<std::size_t>(in.positions.cols()), 0);
     for (const auto v : in.skin)
     {

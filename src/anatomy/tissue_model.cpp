@@ -2,6 +2,7 @@
 #include "anatomy/tissue_model.hpp"
 
 #include "anatomy/detail/point_grid.hpp"
+#include "anatomy/detail/position_key.hpp"
 #include "core/error.hpp"
 
 #include <Eigen/Geometry>
@@ -31,16 +32,12 @@ double falloff(double r)
 // Merge skin vertices at the same position (UV / normal seams), in vertex order.
 void weld(const AnatomyInput& in, TissueModel& m)
 {
-    const double diag = (in.positions.rowwise().maxCoeff() - in.positions.rowwise().minCoeff()).norm();
-    const double q = std::max(diag * 1e-7, 1e-12);
-    std::map<std::array<std::int64_t, 3>, std::uint32_t> seen;
+    const auto keys = detail::position_keys(in.positions);
+    std::map<detail::PositionKey, std::uint32_t> seen;
     m.vertex_node.assign(static_cast<std::size_t>(in.positions.cols()), TissueModel::no_node);
     for (const auto v : in.skin)
     {
-        const Eigen::Vector3d p = in.positions.col(v);
-        const std::array<std::int64_t, 3> k{std::llround(p.x() / q), std::llround(p.y() / q),
-                                            std::llround(p.z() / q)};
-        const auto [it, fresh] = seen.emplace(k, static_cast<std::uint32_t>(m.node_vertex.size()));
+        const auto [it, fresh] = seen.emplace(keys[v], static_cast<std::uint32_t>(m.node_vertex.size()));
         if (fresh)
         {
             m.node_vertex.push_back(v);
