@@ -2,6 +2,7 @@
 #include "anatomy/anatomy_config.hpp"
 
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 #include "mpeg4/fap_table.hpp"
 #include "mpeg4/fdp_table.hpp"
 
@@ -28,19 +29,7 @@ struct Reader
 
 json read_json(const std::filesystem::path& path)
 {
-    std::ifstream in(path);
-    if (!in)
-    {
-        throw Error(path.string() + ": cannot open (anatomy data file)");
-    }
-    try
-    {
-        return json::parse(in, nullptr, true, true);
-    }
-    catch (const json::parse_error& e)
-    {
-        throw Error(path.string() + ": not valid JSON: " + e.what());
-    }
+    return read_json_file(path, "anatomy data file");
 }
 
 double number(const Reader& r, const json& j, const std::string& entry, const char* key, double fallback)

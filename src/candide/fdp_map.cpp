@@ -4,6 +4,7 @@
 #include "candide/landmark_scheme.hpp"
 #include "core/assets.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 #include "mpeg4/fdp_table.hpp"
 
 namespace facedrive::candide
@@ -49,7 +50,7 @@ mpeg4::FdpPositions FdpMap::positions(const Eigen::Matrix3Xf& shape) const
 
 FdpMap load_fdp_map(const std::filesystem::path& path, int vertex_count)
 {
-    const nlohmann::json doc = detail::read_json_file(path);
+    const nlohmann::json doc = read_json_file(path);
     if (!doc.contains("points") || !doc.at("points").is_array())
     {
         throw Error(path.string() + ": needs a \"points\" array");

@@ -3,6 +3,7 @@
 #include "candide/detail/json_io.hpp"
 #include "core/assets.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -15,7 +16,7 @@ namespace facedrive::candide
 
 LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count)
 {
-    const nlohmann::json doc = detail::read_json_file(path);
+    const nlohmann::json doc = read_json_file(path);
     LandmarkScheme scheme;
     try
     {

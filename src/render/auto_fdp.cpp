@@ -5,6 +5,7 @@
 
 #include "core/assets.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
 #include "head/mesh_geometry.hpp"
@@ -15,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -26,23 +26,6 @@ namespace
 {
 
 using nlohmann::json;
-
-json read_json(const std::filesystem::path& path)
-{
-    std::ifstream in(path);
-    if (!in)
-    {
-        throw Error("cannot open " + path.string() + " (no such file)");
-    }
-    try
-    {
-        return json::parse(in);
-    }
-    catch (const json::parse_error& e)
-    {
-        throw Error(path.string() + ": not valid JSON: " + e.what());
-    }
-}
 
 std::string lower(std::string s)
 {
@@ -315,7 +298,7 @@ std::string describe(const json& rule)
 void assign_parts(head::HeadDescription& d, const head::Mesh& face_mesh,
                   const std::filesystem::path& keywords_file, double mouth_y)
 {
-    const json keys = read_json(keywords_file);
+    const json keys = read_json_file(keywords_file, "feature point keywords");
     auto matches = [&](const head::MeshPart& part, const char* key)
     {
         const std::string name = lower(part.name + " " + part.material);
@@ -497,7 +480,7 @@ std::filesystem::path default_fdp_rules_path()
 AutoFdpResult auto_fdp(const head::Mesh& input_mesh, const std::filesystem::path& mesh_path,
                        const AutoFdpOptions& options)
 {
-    const json rules = read_json(options.rules);
+    const json rules = read_json_file(options.rules, "feature point rules");
     head::Mesh mesh = input_mesh;
     if (!options.texture.empty())
     {

@@ -1,6 +1,7 @@
 #include "render/tracked_video.hpp"
 
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -86,7 +87,7 @@ TrackedVideoPanel::TrackedVideoPanel(const std::filesystem::path& video,
         }
         try
         {
-            const auto j = nlohmann::json::parse(line);
+            const auto j = parse_json(line, points_jsonl, number);
             Impl::Track track;
             track.status = j.value("status", "");
             if (j.contains("vertices") && j["vertices"].is_array())

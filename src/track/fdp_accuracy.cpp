@@ -3,8 +3,8 @@
 #include "candide/landmark_scheme.hpp"
 #include "core/assets.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 namespace facedrive::track
@@ -12,20 +12,7 @@ namespace facedrive::track
 
 FdpLandmarkTable load_fdp_landmark_table(const std::filesystem::path& path, const candide::FdpMap& fdp_map)
 {
-    std::ifstream in(path);
-    if (!in)
-    {
-        throw Error(path.string() + ": cannot open the feature point table");
-    }
-    nlohmann::json j;
-    try
-    {
-        j = nlohmann::json::parse(in);
-    }
-    catch (const nlohmann::json::exception& e)
-    {
-        throw Error(path.string() + ": not valid JSON: " + e.what());
-    }
+    const nlohmann::json j = read_json_file(path, "feature point table");
     FdpLandmarkTable table;
     try
     {

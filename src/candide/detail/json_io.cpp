@@ -3,27 +3,9 @@
 #include "core/error.hpp"
 
 #include <cmath>
-#include <fstream>
 
 namespace facedrive::candide::detail
 {
-
-nlohmann::json read_json_file(const std::filesystem::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-    {
-        throw Error(path.string() + ": cannot open");
-    }
-    try
-    {
-        return nlohmann::json::parse(in);
-    }
-    catch (const nlohmann::json::exception& e)
-    {
-        throw Error(path.string() + ": not valid JSON: " + e.what());
-    }
-}
 
 SurfacePoint read_surface_point(const nlohmann::json& entry, int vertex_count, const std::string& where)
 {
