@@ -13,7 +13,7 @@ std::string short_source_path(std::string_view path)
 }
 } // namespace
 
-Error::Error(const std::string& message, std::source_location where)
+Error::Error(const std::string& message, SourceLocation where)
     : std::runtime_error(message),
       thrown_at_(short_source_path(where.file_name()) + ":" + std::to_string(where.line()))
 {

@@ -11,10 +11,35 @@
 namespace facedrive
 {
 
+#if defined(__cpp_lib_source_location)
+using SourceLocation = std::source_location;
+#else
+// clang 14 (the sanitizer and fuzzing toolchain, scripts/sanitize.sh) with libstdc++ has no
+// std::source_location (it needs __builtin_source_location); the same two queries from older builtins.
+class SourceLocation
+{
+public:
+    static constexpr SourceLocation current(const char* file = __builtin_FILE(),
+                                            unsigned line = __builtin_LINE()) noexcept
+    {
+        SourceLocation where;
+        where.file_ = file;
+        where.line_ = line;
+        return where;
+    }
+    [[nodiscard]] constexpr const char* file_name() const noexcept { return file_; }
+    [[nodiscard]] constexpr unsigned line() const noexcept { return line_; }
+
+private:
+    const char* file_ = "";
+    unsigned line_ = 0;
+};
+#endif
+
 class Error : public std::runtime_error
 {
 public:
-    explicit Error(const std::string& message, std::source_location where = std::source_location::current());
+    explicit Error(const std::string& message, SourceLocation where = SourceLocation::current());
 
     // "src/mpeg4/fap_file.cpp:123", the place in facedrive's source that threw.
     [[nodiscard]] const std::string& thrown_at() const noexcept { return thrown_at_; }
