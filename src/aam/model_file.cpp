@@ -107,21 +107,31 @@ public:
     }
     [[nodiscard]] bool at_end() const { return pos_ == size_; }
 
-private:
-    void need(std::size_t n, const char* what) const
+    // Checks, before anything is allocated, that the rest of the file holds `count` elements of
+    // `element_bytes`: a damaged count cannot make the reader allocate more than the file's own length.
+    void expect(std::size_t count, std::size_t element_bytes, const char* what) const
     {
-        if (n > size_ - pos_)
+        if (count > (size_ - pos_) / element_bytes)
         {
-            fail(std::string("truncated while reading ") + what);
+            fail(std::string("truncated: ") + what + " would need " + std::to_string(count) + " x " +
+                 std::to_string(element_bytes) + " bytes, " + std::to_string(size_ - pos_) + " remain");
         }
     }
-    const char* data_;
-    std::size_t size_;
-    std::size_t pos_ = 0;
-    std::string name_;
-};
+}
 
-constexpr long max_count = 1L << 26;
+private : void
+          need(std::size_t n, const char* what) const
+{
+    if (n > size_ - pos_)
+    {
+        fail(std::string("truncated while reading ") + what);
+    }
+}
+const char* data_;
+std::size_t size_;
+std::size_t pos_ = 0;
+std::string name_;
+};
 
 void write_level(Writer& w, const AamLevel& level)
 {
@@ -171,6 +181,8 @@ AamLevel read_level(Reader& r)
     const int n = r.get_count("vertex count", 3, 100000);
     const int k = r.get_count("shape mode count", 0, 2 * n);
     s.retained_variance = r.get<float>("shape retained variance");
+    r.expect(2 * static_cast<std::size_t>(n) * (static_cast<std::size_t>(k) + 5), sizeof(float),
+             "the shape model");
     s.mean.resize(2, n);
     r.get_array(s.mean.data(), 2 * static_cast<std::size_t>(n), "mean shape");
     s.modes.resize(2 * n, k);
@@ -180,6 +192,7 @@ AamLevel read_level(Reader& r)
     s.similarity_basis.resize(2 * n, 4);
     r.get_array(s.similarity_basis.data(), 8 * static_cast<std::size_t>(n), "similarity basis");
     const int triangles = r.get_count("triangle count", 1, 65535);
+    r.expect(static_cast<std::size_t>(triangles), sizeof(Triangle), "the triangles");
     s.triangles.resize(static_cast<std::size_t>(triangles));
     for (Triangle& t : s.triangles)
     {
@@ -198,6 +211,8 @@ AamLevel read_level(Reader& r)
     t.origin.x() = r.get<float>("frame origin");
     t.origin.y() = r.get<float>("frame origin");
     const int m = r.get_count("pixel count", 1, static_cast<long>(t.width) * t.height);
+    r.expect(static_cast<std::size_t>(m), sizeof(std::int32_t) + sizeof(std::uint16_t) + 3 * sizeof(float),
+             "the pixel table");
     t.pixel.resize(static_cast<std::size_t>(m));
     r.get_array(t.pixel.data(), t.pixel.size(), "pixel list");
     t.triangle.resize(static_cast<std::size_t>(m));
@@ -215,6 +230,8 @@ AamLevel read_level(Reader& r)
     AppearanceModel& a = level.appearance;
     const int modes = r.get_count("appearance mode count", 0, m);
     a.retained_variance = r.get<float>("appearance retained variance");
+    r.expect(static_cast<std::size_t>(m) * (static_cast<std::size_t>(modes) + 1), sizeof(float),
+             "the appearance model");
     a.mean.resize(m);
     r.get_array(a.mean.data(), static_cast<std::size_t>(m), "mean appearance");
     a.modes.resize(m, modes);
@@ -223,6 +240,8 @@ AamLevel read_level(Reader& r)
     r.get_array(a.variances.data(), static_cast<std::size_t>(modes), "appearance variances");
     const int rows = r.get_count("update matrix rows", 4 + k, 4 + k);
     const int cols = r.get_count("update matrix columns", m, m);
+    r.expect(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), sizeof(float),
+             "the update matrix");
     level.update.resize(rows, cols);
     r.get_array(level.update.data(), static_cast<std::size_t>(rows) * cols, "update matrix");
     return level;

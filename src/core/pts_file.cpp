@@ -18,6 +18,11 @@ Eigen::Matrix2Xf read_pts(const std::filesystem::path& file)
     {
         throw Error("cannot open landmark file " + file.string());
     }
+    return read_pts(in, file);
+}
+
+Eigen::Matrix2Xf read_pts(std::istream& in, const std::filesystem::path& file)
+{
     std::string line;
     std::size_t line_no = 0;
     long declared = -1;

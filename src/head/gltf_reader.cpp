@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cstring>
+#include <limits>
 #include <tiny_gltf.h>
 
 namespace facedrive::head
@@ -20,6 +21,38 @@ struct GltfContext
     [[noreturn]] void fail(const std::string& message) const { throw Error(file.string() + ": " + message); }
 };
 
+// The bytes of accessor `index`'s buffer view, checked to hold `count` elements of `element_bytes` at
+// `stride` from `start` without overflow; throws Error otherwise.
+const unsigned char* accessor_data(const GltfContext& ctx, int index, const tinygltf::Accessor& accessor,
+                                   std::size_t element_bytes, std::size_t& stride)
+{
+    const auto& model = ctx.model;
+    const std::string what = "accessor " + std::to_string(index);
+    if (accessor.bufferView < 0 || static_cast<std::size_t>(accessor.bufferView) >= model.bufferViews.size())
+    {
+        ctx.fail(what + " names buffer view " + std::to_string(accessor.bufferView) +
+                 ", which does not exist");
+    }
+    const auto& view = model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
+    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size())
+    {
+        ctx.fail(what + ": its buffer view names a missing buffer");
+    }
+    const auto& buffer = model.buffers[static_cast<std::size_t>(view.buffer)].data;
+    stride = view.byteStride > 0 ? view.byteStride : element_bytes;
+    const std::size_t start = view.byteOffset + accessor.byteOffset;
+    // count is checked against the buffer's length before anything of that size is allocated.
+    const bool fits =
+        element_bytes > 0 && start >= view.byteOffset && start <= buffer.size() &&
+        (accessor.count == 0 || (element_bytes <= buffer.size() - start &&
+                                 (accessor.count - 1) <= (buffer.size() - start - element_bytes) / stride));
+    if (!fits)
+    {
+        ctx.fail(what + " reads past the end of its buffer");
+    }
+    return buffer.data() + start;
+}
+
 // Reads accessor `index` as `components` floats per element (float, or normalised unsigned bytes/shorts).
 std::vector<float> read_floats(const GltfContext& ctx, int index, int components)
 {
@@ -33,27 +66,22 @@ std::vector<float> read_floats(const GltfContext& ctx, int index, int components
     {
         ctx.fail("accessor " + std::to_string(index) + " has the wrong element type");
     }
-    std::vector<float> out(accessor.count * static_cast<std::size_t>(components), 0.f);
-    if (accessor.bufferView < 0)
-    {
-        return out; // all zeros by the specification
-    }
-    const auto& view = model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
-    const auto& buffer = model.buffers[static_cast<std::size_t>(view.buffer)];
     const int component_size =
         tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(accessor.componentType));
-    const std::size_t stride =
-        view.byteStride > 0 ? view.byteStride : static_cast<std::size_t>(component_size * components);
-    const std::size_t start = view.byteOffset + accessor.byteOffset;
-    if (accessor.count > 0 &&
-        start + stride * (accessor.count - 1) + static_cast<std::size_t>(component_size * components) >
-            buffer.data.size())
+    if (component_size <= 0)
     {
-        ctx.fail("accessor " + std::to_string(index) + " reads past the end of its buffer");
+        ctx.fail("accessor " + std::to_string(index) + ": unsupported component type " +
+                 std::to_string(accessor.componentType));
     }
+    std::size_t stride = 0;
+    // An accessor without a buffer view is all zeros by the specification; facedrive does not read those
+    // (or sparse accessors) for a mesh, which saves allocating a count no file backs.
+    const unsigned char* data =
+        accessor_data(ctx, index, accessor, static_cast<std::size_t>(component_size * components), stride);
+    std::vector<float> out(accessor.count * static_cast<std::size_t>(components), 0.f);
     for (std::size_t i = 0; i < accessor.count; ++i)
     {
-        const unsigned char* element = buffer.data.data() + start + i * stride;
+        const unsigned char* element = data + i * stride;
         for (int c = 0; c < components; ++c)
         {
             float value = 0;
@@ -84,22 +112,25 @@ std::vector<float> read_floats(const GltfContext& ctx, int index, int components
 
 std::vector<std::uint32_t> read_indices(const GltfContext& ctx, int index)
 {
-    const auto& accessor = ctx.model.accessors.at(static_cast<std::size_t>(index));
-    const auto& view = ctx.model.bufferViews.at(static_cast<std::size_t>(accessor.bufferView));
-    const auto& buffer = ctx.model.buffers.at(static_cast<std::size_t>(view.buffer));
-    const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(accessor.componentType));
-    const std::size_t stride = view.byteStride > 0 ? view.byteStride : static_cast<std::size_t>(size);
-    const std::size_t start = view.byteOffset + accessor.byteOffset;
-    if (size <= 0 ||
-        (accessor.count > 0 &&
-         start + stride * (accessor.count - 1) + static_cast<std::size_t>(size) > buffer.data.size()))
+    if (index < 0 || static_cast<std::size_t>(index) >= ctx.model.accessors.size())
     {
-        ctx.fail("index accessor " + std::to_string(index) + " is malformed");
+        ctx.fail("index accessor " + std::to_string(index) + " does not exist");
     }
+    const auto& accessor = ctx.model.accessors[static_cast<std::size_t>(index)];
+    const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(accessor.componentType));
+    if (accessor.type != TINYGLTF_TYPE_SCALAR ||
+        (accessor.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+         accessor.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+         accessor.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+    {
+        ctx.fail("index accessor " + std::to_string(index) + " is not unsigned byte/short/int scalars");
+    }
+    std::size_t stride = 0;
+    const unsigned char* data = accessor_data(ctx, index, accessor, static_cast<std::size_t>(size), stride);
     std::vector<std::uint32_t> out(accessor.count);
     for (std::size_t i = 0; i < accessor.count; ++i)
     {
-        const unsigned char* p = buffer.data.data() + start + i * stride;
+        const unsigned char* p = data + i * stride;
         if (size == 1)
         {
             out[i] = p[0];
@@ -159,6 +190,7 @@ struct SceneReader
     bool all_uvs = true, all_normals = true;
     std::vector<std::pair<std::string, int>> part_materials; // part name -> material index
     std::vector<std::uint32_t> corners;
+    std::vector<bool> visited; // per glTF node
 
     void add_primitive(const tinygltf::Mesh& gmesh, std::size_t primitive_index, const Eigen::Matrix4f& world)
     {
@@ -255,11 +287,24 @@ struct SceneReader
         {
             ctx.fail("node " + std::to_string(index) + " does not exist (or the node graph has a cycle)");
         }
+        // The spec's node hierarchy is a set of disjoint trees: a node reached twice would be instanced
+        // again (a small file of shared children could expand exponentially).
+        visited.resize(ctx.model.nodes.size(), false);
+        if (visited[static_cast<std::size_t>(index)])
+        {
+            ctx.fail("node " + std::to_string(index) + " has more than one parent (glTF nodes form trees)");
+        }
+        visited[static_cast<std::size_t>(index)] = true;
         const auto& node = ctx.model.nodes[static_cast<std::size_t>(index)];
         const Eigen::Matrix4f world = parent * node_matrix(node);
         if (node.mesh >= 0)
         {
-            const auto& gmesh = ctx.model.meshes.at(static_cast<std::size_t>(node.mesh));
+            if (static_cast<std::size_t>(node.mesh) >= ctx.model.meshes.size())
+            {
+                ctx.fail("node " + std::to_string(index) + " names mesh " + std::to_string(node.mesh) +
+                         ", which does not exist");
+            }
+            const auto& gmesh = ctx.model.meshes[static_cast<std::size_t>(node.mesh)];
             for (std::size_t p = 0; p < gmesh.primitives.size(); ++p)
             {
                 add_primitive(gmesh, p, world);
@@ -280,35 +325,80 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
     return true;
 }
 
+// External buffers and images: regular files only (a device or FIFO would never end), bounded in size.
+bool external_file_exists(const std::string& name, void*)
+{
+    std::error_code ec;
+    return std::filesystem::is_regular_file(name, ec);
+}
+
+bool read_external_file(std::vector<unsigned char>* out, std::string* error, const std::string& name, void*)
+{
+    try
+    {
+        const std::string bytes = detail::read_mesh_file(name);
+        out->assign(bytes.begin(), bytes.end());
+        return true;
+    }
+    catch (const Error& e)
+    {
+        *error += e.what();
+        return false;
+    }
+}
+
+std::string expand_path(const std::string& path, void*)
+{
+    return path; // no environment-variable or ~ expansion of names found in a file
+}
+
+bool write_nothing(std::string*, const std::string&, const std::vector<unsigned char>&, void*)
+{
+    return false;
+}
+
 } // namespace
 
 Mesh load_gltf(const std::filesystem::path& path, const MeshLoadOptions& options)
 {
-    if (!std::filesystem::exists(path))
-    {
-        throw Error("cannot open mesh file " + path.string() + " (no such file)");
-    }
+    const std::string bytes = detail::read_mesh_file(path);
+    return parse_gltf({reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()}, path, options);
+}
+
+Mesh parse_gltf(std::span<const unsigned char> bytes, const std::filesystem::path& path,
+                const MeshLoadOptions& options)
+{
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&keep_encoded_image, nullptr);
+    loader.SetFsCallbacks(
+        {&external_file_exists, &expand_path, &read_external_file, &write_nothing, nullptr});
     tinygltf::Model model;
     std::string error, warning;
-    std::string ext = path.extension().string();
-    for (auto& c : ext)
+    const std::string base_dir = path.parent_path().string();
+    const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+    if (bytes.size() > std::numeric_limits<unsigned int>::max())
     {
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        throw Error(path.string() + ": too large for a glTF file");
     }
-    const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &error, &warning, path.string())
-                                  : loader.LoadASCIIFromFile(&model, &error, &warning, path.string());
+    const auto size = static_cast<unsigned int>(bytes.size());
+    const bool ok =
+        binary ? loader.LoadBinaryFromMemory(&model, &error, &warning, bytes.data(), size, base_dir)
+               : loader.LoadASCIIFromString(&model, &error, &warning,
+                                            reinterpret_cast<const char*>(bytes.data()), size, base_dir);
     if (!ok)
     {
         throw Error(path.string() + ": not a valid glTF 2.0 file: " + (error.empty() ? warning : error));
     }
     const GltfContext ctx{model, path};
-    SceneReader reader{ctx, {}, {}, {}, true, true, {}, {}};
+    SceneReader reader{ctx, {}, {}, {}, true, true, {}, {}, {}};
     const int scene = model.defaultScene >= 0 ? model.defaultScene : (model.scenes.empty() ? -1 : 0);
     if (scene >= 0)
     {
-        for (const int node : model.scenes.at(static_cast<std::size_t>(scene)).nodes)
+        if (static_cast<std::size_t>(scene) >= model.scenes.size())
+        {
+            ctx.fail("the default scene " + std::to_string(scene) + " does not exist");
+        }
+        for (const int node : model.scenes[static_cast<std::size_t>(scene)].nodes)
         {
             reader.add_node(node, Eigen::Matrix4f::Identity(), 0);
         }

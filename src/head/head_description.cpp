@@ -4,13 +4,13 @@
 #include "core/assets.hpp"
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 #include "head/mesh_io.hpp"
 #include "mpeg4/fdp_table.hpp"
 
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 namespace facedrive::head
@@ -108,6 +108,8 @@ json compress_indices(const std::vector<std::uint32_t>& sorted)
     return out;
 }
 
+constexpr std::uint64_t max_listed_indices = std::uint64_t{1} << 24;
+
 std::vector<std::uint32_t> expand_indices(const Reader& r, const json& value, const std::string& entry)
 {
     if (!value.is_array())
@@ -128,9 +130,15 @@ std::vector<std::uint32_t> expand_indices(const Reader& r, const json& value, co
             {
                 r.fail(entry, "range " + item.dump() + " is reversed");
             }
-            for (std::uint32_t k = a; k <= b; ++k)
+            // A mesh has far fewer vertices than an index can name: a range is bounded before it is
+            // expanded (and counted in 64 bits, so [0, 4294967295] cannot loop forever).
+            if (out.size() + (static_cast<std::uint64_t>(b) - a + 1) > max_listed_indices)
             {
-                out.push_back(k);
+                r.fail(entry, "ranges list more than " + std::to_string(max_listed_indices) + " indices");
+            }
+            for (std::uint64_t k = a; k <= b; ++k)
+            {
+                out.push_back(static_cast<std::uint32_t>(k));
             }
         }
         else
@@ -153,25 +161,8 @@ json matrix_rows(const Eigen::Matrix3d& m)
     return rows;
 }
 
-} // namespace
-
-HeadDescription load_head_description(const std::filesystem::path& path)
+HeadDescription description_from_json(const json& root, const std::filesystem::path& path)
 {
-    std::ifstream in(path);
-    if (!in)
-    {
-        throw Error("cannot open head description " + path.string() +
-                    (std::filesystem::exists(path) ? " (not readable)" : " (no such file)"));
-    }
-    json root;
-    try
-    {
-        root = json::parse(in);
-    }
-    catch (const json::parse_error& e)
-    {
-        throw Error(path.string() + ": not valid JSON: " + e.what());
-    }
     const Reader r{path};
     if (!root.is_object())
     {
@@ -319,6 +310,32 @@ HeadDescription load_head_description(const std::filesystem::path& path)
         }
     }
     return d;
+}
+
+// Reads the description, turning a wrong JSON type met while walking it (an object where an array was
+// expected, ...) into an Error naming the file.
+HeadDescription checked_description(const json& root, const std::filesystem::path& path)
+{
+    try
+    {
+        return description_from_json(root, path);
+    }
+    catch (const json::exception& e)
+    {
+        throw Error(path.string() + ": unexpected JSON type: " + e.what());
+    }
+}
+
+} // namespace
+
+HeadDescription load_head_description(const std::filesystem::path& path)
+{
+    return checked_description(read_json_file(path, "head description"), path);
+}
+
+HeadDescription parse_head_description(std::string_view text, const std::filesystem::path& source)
+{
+    return checked_description(parse_json(text, source), source);
 }
 
 void save_head_description(const std::filesystem::path& path, const HeadDescription& d)

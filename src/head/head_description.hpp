@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace facedrive::head
@@ -77,6 +78,9 @@ inline constexpr const char* canonical_part_names[] = {
 // Throws Error "FILE: entry: what is wrong" on a parse error, an unknown FDP name, a bad frame (not a
 // rotation, non-positive unit), barycentric weights not summing to 1, an unknown key type.
 [[nodiscard]] HeadDescription load_head_description(const std::filesystem::path& path);
+// The same from the JSON text; `source` names it in errors and is the base for relative paths.
+[[nodiscard]] HeadDescription parse_head_description(std::string_view text,
+                                                     const std::filesystem::path& source);
 // Atomic. Relative paths are written as given (relative to the JSON's directory).
 void save_head_description(const std::filesystem::path& path, const HeadDescription& description);
 

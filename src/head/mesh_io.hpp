@@ -6,7 +6,10 @@
 
 #include "head/mesh.hpp"
 
+#include <cstdint>
 #include <filesystem>
+#include <span>
+#include <string_view>
 
 namespace facedrive::head
 {
@@ -22,6 +25,17 @@ struct MeshLoadOptions
 [[nodiscard]] Mesh load_mesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
 [[nodiscard]] Mesh load_obj(const std::filesystem::path& path, const MeshLoadOptions& options = {});
 [[nodiscard]] Mesh load_gltf(const std::filesystem::path& path, const MeshLoadOptions& options = {});
+
+// The same from the file's bytes; `source` names it in errors and is where relative references (mtllib,
+// map_Kd, glTF buffer and image URIs) are resolved. A glTF is read as GLB when it starts with "glTF".
+// External glTF buffers must be regular files no larger than max_mesh_file_bytes.
+[[nodiscard]] Mesh parse_obj(std::string_view text, const std::filesystem::path& source,
+                             const MeshLoadOptions& options = {});
+[[nodiscard]] Mesh parse_gltf(std::span<const unsigned char> bytes, const std::filesystem::path& source,
+                              const MeshLoadOptions& options = {});
+
+// Mesh, material and glTF buffer files larger than this are refused before they are read.
+inline constexpr std::uintmax_t max_mesh_file_bytes = std::uintmax_t{1} << 30;
 
 // Checks sizes (normals/uvs empty or 3xV/2xV), finite positions/normals/uvs, triangle and part indices in
 // range, no degenerate index triples (a, a, b). Throws Error "SOURCE: what is wrong (entry)".

@@ -4,9 +4,9 @@
 #include "head/detail/mesh_builder.hpp"
 #include "head/mesh_io.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -14,19 +14,6 @@ namespace facedrive::head
 {
 namespace
 {
-
-std::string read_whole_file(const std::filesystem::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-    {
-        throw Error("cannot open mesh file " + path.string() +
-                    (std::filesystem::exists(path) ? " (not readable)" : " (no such file)"));
-    }
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    return buffer.str();
-}
 
 bool is_space(char c)
 {
@@ -126,11 +113,13 @@ struct Material
 std::map<std::string, Material> read_mtl(const std::filesystem::path& path)
 {
     std::map<std::string, Material> materials;
-    std::ifstream in(path);
-    if (!in)
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))
     {
         return materials; // a missing material library leaves default colours (the geometry is intact)
     }
+    const std::string text = detail::read_mesh_file(path);
+    std::istringstream in(text);
     std::string line;
     std::vector<std::string_view> tokens;
     Material* current = nullptr;
@@ -166,14 +155,18 @@ std::map<std::string, Material> read_mtl(const std::filesystem::path& path)
 
 Mesh load_obj(const std::filesystem::path& path, const MeshLoadOptions& options)
 {
-    const std::string text = read_whole_file(path);
+    return parse_obj(detail::read_mesh_file(path), path, options);
+}
+
+Mesh parse_obj(std::string_view text, const std::filesystem::path& path, const MeshLoadOptions& options)
+{
     detail::MeshBuilder builder;
     std::vector<Eigen::Vector2f> texcoords;
     std::vector<Eigen::Vector3f> file_normals;
     std::map<std::string, Material> materials;
     std::string group, material;
     bool all_faces_have_normals = true;
-    std::vector<std::uint32_t> corners;
+    std::vector<std::uint32_t> corners, sorted_corners;
     std::vector<std::string_view> tokens;
 
     std::size_t line_number = 0;
@@ -255,15 +248,14 @@ Mesh load_obj(const std::filesystem::path& path, const MeshLoadOptions& options)
                 }
                 all_faces_have_normals = all_faces_have_normals && has_normal;
             }
-            for (std::size_t i = 0; i < corners.size(); ++i)
+            // Sorted copy: a polygon of n corners is checked in n log n (a hostile face line may list
+            // millions).
+            sorted_corners.assign(corners.begin(), corners.end());
+            std::sort(sorted_corners.begin(), sorted_corners.end());
+            if (const auto twice = std::adjacent_find(sorted_corners.begin(), sorted_corners.end());
+                twice != sorted_corners.end())
             {
-                for (std::size_t j = i + 1; j < corners.size(); ++j)
-                {
-                    if (corners[i] == corners[j])
-                    {
-                        where.fail("face uses vertex " + std::to_string(corners[i] + 1) + " twice");
-                    }
-                }
+                where.fail("face uses vertex " + std::to_string(*twice + 1) + " twice");
             }
             const std::string& part =
                 group.empty() ? (material.empty() ? std::string("default") : material) : group;

@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <gtest/gtest.h>
+#include <iterator>
 
 namespace facedrive::aam
 {
@@ -248,6 +249,35 @@ TEST(ModelFile, CorruptedTruncatedAndWrongVersionFilesAreRejected)
 
     const auto missing = std::filesystem::temp_directory_path() / "facedrive_no_such_model.aam";
     EXPECT_THROW((void)load_model(missing), Error);
+}
+
+// A payload framed as a whole .aam file (valid header and checksum), as the aam fuzz target does.
+std::string framed_payload(const std::string& payload)
+{
+    const std::string good = serialise_model(trained());
+    std::string out = good.substr(0, 16);
+    const auto size = static_cast<std::uint64_t>(payload.size());
+    out.append(reinterpret_cast<const char*>(&size), 8);
+    out += payload;
+    std::uint64_t hash = 1469598103934665603ull;
+    for (const char c : payload)
+    {
+        hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    }
+    out.append(reinterpret_cast<const char*>(&hash), 8);
+    return out;
+}
+
+TEST(ModelFile, ClaimedSizesAreCheckedAgainstTheFileBeforeAllocating)
+{
+    // Reproducer (tests/data/fuzz/aam/): a 236-byte payload whose level claims a 16384 x 16384 frame with
+    // every pixel in the mask; the reader allocated about 4.5 GB for the pixel table before noticing.
+    std::ifstream in(FACEDRIVE_TEST_DATA_DIR "/fuzz/aam/claims_268m_pixels.bin", std::ios::binary);
+    const std::string input{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    ASSERT_EQ(input.size(), 237u);
+    const std::string message = load_error(framed_payload(input.substr(1)));
+    EXPECT_NE(message.find("truncated: the pixel table would need 268435456 x 18 bytes"), std::string::npos)
+        << message;
 }
 
 } // namespace

@@ -100,6 +100,12 @@ TEST(HeadDescription, RejectsBadEntries)
     expect_error(R"({"mesh": "a.obj", "frame": {"rotation": [[2,0,0],[0,1,0],[0,0,1]]}})", "not a rotation");
     expect_error(R"({"fdps": {}})", "mesh");
     expect_error("{ not json", "not valid JSON");
+    // Hostile ranges and types: refused, not expanded into 2^32 indices (or looped over forever) and no
+    // nlohmann exception escaping without the file's name.
+    expect_error(R"({"mesh": "a.obj", "parts": {"skin": {"vertices": [[0, 4294967295]]}}})",
+                 "skin.vertices: ranges list more than 16777216 indices");
+    expect_error(R"({"mesh": "a.obj", "hidden_mesh_parts": 7})", "facedrive_head_bad.head.json: ");
+    expect_error(R"({"mesh": "a.obj", "hidden_mesh_parts": [{"a": 1}]})", "facedrive_head_bad.head.json: ");
     std::filesystem::remove(path);
 }
 

@@ -3,6 +3,7 @@
 #include "head/mesh_geometry.hpp"
 #include "head/mesh_io.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <gtest/gtest.h>
 
@@ -70,6 +71,49 @@ TEST(MeshIo, MalformedMeshesNameTheFileAndLine)
     EXPECT_NE(nan.find("non-finite"), std::string::npos) << nan;
     EXPECT_NE(error_of(data / "repeated.obj").find("twice"), std::string::npos);
     EXPECT_NE(error_of(data / "quads.mtl").find("unknown extension"), std::string::npos);
+}
+
+TEST(MeshIo, HostileFilesAreRefusedBeforeAllocatingOrLooping)
+{
+    // Reproducers in tests/data/fuzz/ (replayed by the fuzz targets too).
+    const std::filesystem::path fuzz = FACEDRIVE_TEST_DATA_DIR "/fuzz";
+    const auto unbacked = error_of(fuzz / "gltf/unbacked_two_billion_vertices.gltf");
+    EXPECT_NE(unbacked.find("names buffer view -1, which does not exist"), std::string::npos) << unbacked;
+    const auto wraps = error_of(fuzz / "gltf/count_times_stride_wraps.gltf");
+    EXPECT_NE(wraps.find("reads past the end of its buffer"), std::string::npos) << wraps;
+    const auto shared = error_of(fuzz / "gltf/shared_children_explode.gltf");
+    EXPECT_NE(shared.find("more than one parent"), std::string::npos) << shared;
+    const auto device = error_of(fuzz / "obj/mtllib_dev_zero.obj");
+    EXPECT_NE(device.find("/dev/zero: not a regular file"), std::string::npos) << device;
+}
+
+TEST(MeshIo, LargePolygonsAreCheckedForRepeatedCorners)
+{
+    std::string obj;
+    const int corners = 100000;
+    for (int i = 0; i < corners; ++i)
+    {
+        obj += "v " + std::to_string(std::cos(i * 6.283185 / corners)) + " " +
+               std::to_string(std::sin(i * 6.283185 / corners)) + " 0\n";
+    }
+    std::string face = "f";
+    for (int i = 1; i <= corners; ++i)
+    {
+        face += " " + std::to_string(i);
+    }
+    const head::Mesh mesh = head::parse_obj(obj + face + "\n", "polygon.obj");
+    EXPECT_EQ(mesh.triangle_count(), static_cast<std::uint32_t>(corners - 2));
+    try
+    {
+        (void)head::parse_obj(obj + face + " 777\n", "polygon.obj");
+        FAIL() << "a repeated corner must be refused";
+    }
+    catch (const Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("polygon.obj:100001: face uses vertex 777 twice"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(MeshIo, ValidateRejectsBadIndicesAndNan)

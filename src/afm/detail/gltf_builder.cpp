@@ -140,7 +140,11 @@ const std::uint8_t* element_base(const tinygltf::Model& model, int view_index, s
     const auto bytes = view_bytes(model, view_index, what);
     const auto& view = model.bufferViews[static_cast<std::size_t>(view_index)];
     stride = view.byteStride != 0 ? view.byteStride : element_bytes;
-    if (count > 0 && offset + (count - 1) * stride + element_bytes > bytes.size())
+    // Written so that no product or sum can wrap around (count and offsets come from the file).
+    const bool fits =
+        offset <= bytes.size() && element_bytes <= bytes.size() - offset &&
+        (count == 0 || stride == 0 || count - 1 <= (bytes.size() - offset - element_bytes) / stride);
+    if (!fits)
     {
         throw Error(what + ": accessor data runs past the end of buffer view " + std::to_string(view_index));
     }
@@ -280,6 +284,28 @@ void GltfBuilder::write_glb(const std::filesystem::path& path)
                           });
 }
 
+tinygltf::Model load_glb(std::span<const std::uint8_t> bytes, const std::string& what)
+{
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                             const unsigned char*, int, void*) { return true; },
+                          nullptr);
+    tinygltf::Model model;
+    std::string err;
+    std::string warn;
+    if (bytes.size() > std::numeric_limits<unsigned int>::max())
+    {
+        throw Error(what + ": too large for a glTF binary");
+    }
+    // No base directory: an AFM file is self-contained, so URIs to other files are not followed.
+    if (!loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                     static_cast<unsigned int>(bytes.size()), "/nonexistent"))
+    {
+        throw Error(what + ": not a readable glTF binary (.glb): " + (err.empty() ? warn : err));
+    }
+    return model;
+}
+
 tinygltf::Model load_glb(const std::filesystem::path& path)
 {
     tinygltf::TinyGLTF loader;
@@ -313,7 +339,7 @@ std::span<const std::uint8_t> view_bytes(const tinygltf::Model& model, int view,
         throw Error(what + ": buffer view " + std::to_string(view) + " names a missing buffer");
     }
     const auto& data = model.buffers[static_cast<std::size_t>(v.buffer)].data;
-    if (v.byteOffset + v.byteLength > data.size())
+    if (v.byteOffset > data.size() || v.byteLength > data.size() - v.byteOffset)
     {
         throw Error(what + ": buffer view " + std::to_string(view) + " runs past the end of its buffer");
     }
@@ -334,13 +360,36 @@ std::vector<float> read_float_accessor(const tinygltf::Model& model, int index, 
         throw Error(context + ": expected " + std::to_string(components) + " components per element");
     }
     const auto n = static_cast<std::size_t>(components);
-    const auto component_bytes = static_cast<std::size_t>(tinygltf::GetComponentSizeInBytes(a.componentType));
-    std::vector<float> out(a.count * n, 0.0f);
+    const int component_size = tinygltf::GetComponentSizeInBytes(a.componentType);
+    if (component_size <= 0)
+    {
+        throw Error(context + ": unknown component type " + std::to_string(a.componentType));
+    }
+    const auto component_bytes = static_cast<std::size_t>(component_size);
+    const std::uint8_t* base = nullptr;
+    std::size_t stride = 0;
     if (a.bufferView >= 0)
     {
-        std::size_t stride = 0;
-        const auto* base =
-            element_base(model, a.bufferView, a.byteOffset, a.count, component_bytes * n, stride, context);
+        base = element_base(model, a.bufferView, a.byteOffset, a.count, component_bytes * n, stride, context);
+    }
+    else
+    {
+        // All zeros (plus sparse values): no data backs the count, so bound it by the file's own buffers
+        // (an AFM target has as many elements as the neutral mesh, whose positions the buffer holds).
+        std::size_t buffer_bytes = 0;
+        for (const auto& buffer : model.buffers)
+        {
+            buffer_bytes += buffer.data.size();
+        }
+        if (a.count > buffer_bytes / (component_bytes * n))
+        {
+            throw Error(context + ": " + std::to_string(a.count) +
+                        " elements without a buffer view is more than the file's buffers could describe");
+        }
+    }
+    std::vector<float> out(a.count * n, 0.0f);
+    if (base != nullptr)
+    {
         for (std::size_t i = 0; i < a.count; ++i)
         {
             for (std::size_t c = 0; c < n; ++c)

@@ -44,6 +44,8 @@ private:
 
 // Loads a .glb (without decoding images); throws Error naming the file.
 [[nodiscard]] tinygltf::Model load_glb(const std::filesystem::path& path);
+// The same from the file's bytes (`what` names them in errors); external URIs are not followed.
+[[nodiscard]] tinygltf::Model load_glb(std::span<const std::uint8_t> bytes, const std::string& what);
 
 // Reads accessor `index` as floats, `components` per element (checks type); handles sparse and strided
 // data. Throws Error with `what` as context.

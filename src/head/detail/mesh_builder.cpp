@@ -1,6 +1,9 @@
 #include "head/detail/mesh_builder.hpp"
 
+#include "core/error.hpp"
 #include "head/mesh_geometry.hpp"
+
+#include <fstream>
 
 namespace facedrive::head::detail
 {
@@ -83,6 +86,33 @@ Mesh MeshBuilder::finish(bool keep_uvs, bool keep_normals)
     mesh.parts = std::move(parts_);
     update_part_vertices(mesh);
     return mesh;
+}
+
+std::string read_mesh_file(const std::filesystem::path& path)
+{
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (ec || !std::filesystem::exists(status))
+    {
+        throw Error("cannot open mesh file " + path.string() + " (no such file)");
+    }
+    if (!std::filesystem::is_regular_file(status))
+    {
+        throw Error("cannot read mesh file " + path.string() + ": not a regular file");
+    }
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec || size > max_mesh_file_bytes)
+    {
+        throw Error("cannot read mesh file " + path.string() + ": larger than " +
+                    std::to_string(max_mesh_file_bytes >> 20) + " MiB");
+    }
+    std::ifstream in(path, std::ios::binary);
+    std::string text(static_cast<std::size_t>(size), '\0');
+    if (!in || !in.read(text.data(), static_cast<std::streamsize>(size)))
+    {
+        throw Error("cannot read mesh file " + path.string() + " (not readable)");
+    }
+    return text;
 }
 
 void finish_mesh(Mesh& mesh, const std::filesystem::path& source, const MeshLoadOptions& options)

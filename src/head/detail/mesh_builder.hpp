@@ -35,6 +35,10 @@ private:
     std::vector<MeshPart> parts_;
 };
 
+// The whole file, refused (Error naming it) when missing, not a regular file (a device or FIFO would
+// never end) or larger than max_mesh_file_bytes.
+[[nodiscard]] std::string read_mesh_file(const std::filesystem::path& path);
+
 // Validates (validate_mesh) and computes normals as `options` ask; shared by the OBJ and glTF readers.
 void finish_mesh(Mesh& mesh, const std::filesystem::path& source, const MeshLoadOptions& options);
 
