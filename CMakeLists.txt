@@ -15,6 +15,18 @@ option(FACEDRIVE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FACEDRIVE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FACEDRIVE_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 
+# Hardening builds (scripts/sanitize.sh configures a clang tree with both): ASan + UBSan on every target,
+# any finding aborts; the libFuzzer targets in fuzz/ also instrument the library for coverage.
+option(FACEDRIVE_SANITIZE "Build everything with -fsanitize=address,undefined -fno-sanitize-recover" OFF)
+option(FACEDRIVE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; implies FACEDRIVE_SANITIZE)" OFF)
+if(FACEDRIVE_SANITIZE OR FACEDRIVE_BUILD_FUZZERS)
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+if(FACEDRIVE_BUILD_FUZZERS)
+    add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # Where the shared assets live unless FACEDRIVE_ASSETS says otherwise at run time.
 set(FACEDRIVE_DEFAULT_ASSETS "${CMAKE_SOURCE_DIR}/../shared/assets")
 
@@ -76,6 +88,9 @@ add_subdirectory(src/app)
 if(FACEDRIVE_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+if(FACEDRIVE_BUILD_FUZZERS OR FACEDRIVE_BUILD_TESTS)
+    add_subdirectory(fuzz) # libFuzzer targets, or replays of their reproducers as tests
 endif()
 if(FACEDRIVE_BUILD_BENCHMARKS)
     add_subdirectory(bench)

@@ -1,10 +1,22 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds everything and runs every test. Exits non-zero on any failure.
+# Installs what is missing, builds everything and runs every test, then the hardening run: the unit tests
+# under AddressSanitizer + UndefinedBehaviorSanitizer and a short bounded run of every fuzz target
+# (scripts/sanitize.sh). Exits non-zero on any failure or sanitizer/fuzzer finding. Each part's time goes
+# to stderr. FACEDRIVE_SKIP_SANITIZERS=1 leaves the hardening run out (for a quick local check only; CI
+# always runs it).
 set -euo pipefail
 FACEDRIVE_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source "$FACEDRIVE_ROOT/scripts/bootstrap.sh"
 facedrive_install_deps
 facedrive_install_node_tools
+start=$(date +%s)
 facedrive_build
-cd "${FACEDRIVE_BUILD_DIR:-$FACEDRIVE_ROOT/build}"
-ctest --output-on-failure --timeout 900 "$@"
+echo "facedrive: build took $(($(date +%s) - start)) s" >&2
+start=$(date +%s)
+(cd "${FACEDRIVE_BUILD_DIR:-$FACEDRIVE_ROOT/build}" && ctest --output-on-failure --timeout 900 "$@")
+echo "facedrive: tests took $(($(date +%s) - start)) s" >&2
+if [[ "${FACEDRIVE_SKIP_SANITIZERS:-0}" == 1 ]]; then
+    echo "facedrive: FACEDRIVE_SKIP_SANITIZERS=1: sanitizer build and fuzzing left out" >&2
+else
+    "$FACEDRIVE_ROOT/scripts/sanitize.sh"
+fi

@@ -58,3 +58,33 @@ facedrive_build_quietly()
     rm -f "$log"
     return "$status"
 }
+
+# The ASan+UBSan tree (scripts/sanitize.sh, scripts/fuzz.sh): clang at -O1 with the libFuzzer targets;
+# ccache is used when installed. Builds the targets named (default: all).
+facedrive_sanitize_build_dir()
+{
+    echo "${FACEDRIVE_SANITIZE_BUILD_DIR:-$FACEDRIVE_ROOT/build-sanitize}"
+}
+
+facedrive_sanitize_build()
+{
+    local build_dir launcher=()
+    build_dir="$(facedrive_sanitize_build_dir)"
+    if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+        command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+        CXX=clang++ cmake -S "$FACEDRIVE_ROOT" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+            -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFACEDRIVE_BUILD_FUZZERS=ON \
+            -DFACEDRIVE_BUILD_BENCHMARKS=OFF "${launcher[@]}" >&2 || return
+    fi
+    cmake --build "$build_dir" --parallel "$(nproc)" "$@" >&2 || return
+}
+
+# Runs a command with the sanitizer options facedrive's tests use: abort on the first finding with a
+# stack trace, detect leaks, and UBSan reports as errors (suppressions for third-party code in fuzz/).
+facedrive_sanitizer_env()
+{
+    ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_string_checks=1}" \
+        UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}" \
+        LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$FACEDRIVE_ROOT/fuzz/lsan.supp:print_suppressions=0}" \
+        "$@"
+}

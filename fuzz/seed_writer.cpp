@@ -1,0 +1,125 @@
+// facedrive_fuzz_seeds OUT_DIR: writes small valid inputs for the fuzz targets whose seeds cannot be
+// taken from the repository or the shared assets as they are (binary formats, and inputs a target frames
+// in its own way), so no seed is ever stored in the repository:
+//   aam/      a tiny trained AAM, as a payload for the framing the aam target applies and as a whole file
+//   afm/      a small synthetic animatable face model (.afm.glb), also a gltf seed
+//   obj/      an OBJ with a material library after its "#MTL" line
+//   anatomy/  each data/anatomy/*.json behind the selector byte the anatomy target reads
+//   wfm/      the Candide-3 model cut down to a few vertices
+#include "aam/model_file.hpp"
+#include "aam/synthetic_face.hpp"
+#include "aam/train.hpp"
+#include "afm/gltf_io.hpp"
+#include "afm/synthetic.hpp"
+#include "core/assets.hpp"
+#include "core/error.hpp"
+#include "head/mesh_io.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+
+using namespace facedrive;
+namespace fs = std::filesystem;
+
+namespace
+{
+void write(const fs::path& file, std::string_view bytes)
+{
+    fs::create_directories(file.parent_path());
+    std::ofstream(file, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string read(const fs::path& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_aam(const fs::path& out)
+{
+    const auto mesh = aam::testing::grid_mesh(4, 4, 12.0f);
+    std::vector<aam::TrainingSample> samples;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+    for (int i = 0; i < 6; ++i)
+    {
+        aam::TrainingSample sample;
+        sample.shape = aam::testing::deformed(mesh, 4 * unit(rng), 3 * unit(rng));
+        sample.shape.colwise() += Eigen::Vector2f(40, 40);
+        sample.image = aam::testing::render(mesh.vertices, sample.shape, mesh.triangles, cv::Size(80, 80),
+                                            18.0f, 0.3f * unit(rng));
+        samples.push_back(sample);
+    }
+    aam::TrainingOptions options;
+    options.shape.mean_width_px = 16;
+    options.levels = 1;
+    const std::string file = aam::serialise_model(aam::train_model(samples, mesh.triangles, options));
+    constexpr std::size_t header = 24, trailer = 8;
+    write(out / "aam/payload.bin",
+          std::string(1, '\0') + file.substr(header, file.size() - header - trailer));
+    write(out / "aam/whole.aam", std::string(1, '\1') + file);
+}
+
+void write_afm(const fs::path& out)
+{
+    afm::SyntheticModelOptions options;
+    options.rings = 5;
+    options.segments = 6;
+    options.faps = {3, 19, 53};
+    options.negative_faps = {3};
+    const auto model = afm::make_synthetic_face_model(options);
+    afm::write_face_model_glb(out / "afm/small.afm.glb", model);
+    fs::create_directories(out / "gltf");
+    fs::copy_file(out / "afm/small.afm.glb", out / "gltf/small.glb", fs::copy_options::overwrite_existing);
+
+    head::save_obj(out / "obj/small.obj", model.neutral);
+    write(out / "obj/small.obj", "mtllib m.mtl\nusemtl skin\n" + read(out / "obj/small.obj") +
+                                     "\n#MTL\nnewmtl skin\nKd 0.8 0.6 0.5\nmap_Kd -bm 1 skin.png\n");
+}
+
+void write_anatomy(const fs::path& out)
+{
+    const char* files[] = {"tissue_layers.json", "muscles.json", "fap_targets.json", "visemes.json",
+                           "expressions.json"};
+    for (char k = 0; k < 5; ++k)
+    {
+        write(out / "anatomy" / files[static_cast<int>(k)],
+              std::string(1, k) + read(data_root() / "anatomy" / files[static_cast<int>(k)]));
+    }
+}
+
+void write_wfm(const fs::path& out)
+{
+    write(out / "wfm/tiny.wfm",
+          "# VERTEX LIST:\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n# FACE LIST:\n2\n0 1 2\n0 2 3\n"
+          "# ANIMATION UNITS LIST:\n1\n# FAP 3 open_jaw\n# MNS\n1\n1 0 -0.1 0\n"
+          "# SHAPE UNITS LIST:\n1\n# Head height\n1\n2 0 0.1 0\n"
+          "# TEXTURE:\n4\n0 0\n1 0\n0 1\n1 1\n");
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc != 2)
+    {
+        std::fprintf(stderr, "usage: facedrive_fuzz_seeds OUT_DIR\n");
+        return 2;
+    }
+    try
+    {
+        const fs::path out(argv[1]);
+        write_aam(out);
+        write_afm(out);
+        write_anatomy(out);
+        write_wfm(out);
+    }
+    catch (const std::exception& e)
+    {
+        std::fprintf(stderr, "facedrive_fuzz_seeds: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
