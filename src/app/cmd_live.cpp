@@ -216,6 +216,18 @@ int run(const LiveArgs& args)
         cv::destroyAllWindows();
     }
     print_report(report);
+    if (report.missing_frames > 0)
+    {
+        std::fprintf(stderr, "facedrive: warning: %s: %zu frame(s) could not be decoded and were skipped\n",
+                     options.input.c_str(), report.missing_frames);
+    }
+    if (report.input_ended_early)
+    {
+        std::fprintf(stderr,
+                     "facedrive: warning: %s stopped delivering frames after %zu, short of the count its "
+                     "container announces (truncated or corrupt?); the run ended there\n",
+                     options.input.c_str(), report.frames);
+    }
     if (options.out)
     {
         std::cout << "wrote " << *options.out << " (" << report.frames << " frames, "

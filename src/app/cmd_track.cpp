@@ -34,6 +34,21 @@ int run_track_command(TrackArgs& args)
                 "(tracker %.2f ms/frame, %.1f iterations/frame)\n",
                 s.frames, s.tracked, s.redetected, s.lost, s.lost_episodes, s.frames_per_second(),
                 s.frames > 0 ? 1000.0 * s.tracker_seconds / s.frames : 0.0, s.mean_iterations);
+    if (s.missing_frames > 0)
+    {
+        std::fprintf(
+            stderr,
+            "facedrive: warning: %s: %zu frame(s) could not be decoded (missing from the stream); the "
+            "outputs skip them\n",
+            args.run.input.c_str(), s.missing_frames);
+    }
+    if (s.ended_early)
+    {
+        std::fprintf(stderr,
+                     "facedrive: warning: %s: the video ended after %zu of the %zu frames its container "
+                     "announces (truncated or corrupt?); the outputs cover the %zu frames read\n",
+                     args.run.input.c_str(), s.frames + s.missing_frames, s.announced_frames, s.frames);
+    }
     return 0;
 }
 

@@ -432,6 +432,10 @@ LiveReport run_live(const LiveOptions& options)
     {
         throw Error("--input " + options.input + ": no frame could be read");
     }
+    const bool asked_to_stop =
+        stop_requested(options) || (options.max_frames > 0 && report.frames >= options.max_frames);
+    report.input_ended_early = !asked_to_stop && source.ended_early();
+    report.missing_frames = source.missing_frames();
     animation.finish(report);
     report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     report.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;

@@ -63,6 +63,12 @@ struct LiveReport
     std::string codec;       // output video FourCC
     std::vector<int> missing_faps;
     bool pipelined = false;
+    // The input stopped delivering before it was asked to stop: a video that ended well short of its
+    // announced frame count (a camera whose frames stop coming, its read failing or timing out, simply
+    // ends the run). The run ends normally either way, its video holding every frame read;
+    // missing_frames counts the frames a damaged video could not decode.
+    bool input_ended_early = false;
+    std::size_t missing_frames = 0;
 
     [[nodiscard]] double frames_per_second() const { return seconds > 0 ? frames / seconds : 0; }
 };

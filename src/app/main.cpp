@@ -1,5 +1,6 @@
 // facedrive: drive virtual talking heads from a face in an ordinary video.
 #include "app/subcommand.hpp"
+#include "core/atomic_output.hpp"
 #include "core/error.hpp"
 
 #include <algorithm>
@@ -50,6 +51,8 @@ int run(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
+    // Ctrl-C, a kill or a full disk must never leave a partial output file behind.
+    facedrive::remove_temporaries_on_signals();
     try
     {
         return facedrive::app::run(argc, argv);

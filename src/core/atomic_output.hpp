@@ -1,6 +1,8 @@
 // Output files that appear whole or not at all: write to a temporary name beside the target (same
 // extension, so writers that pick a format by extension still work), then rename onto the target on
-// commit(). If commit() is never reached (an exception), the temporary file is removed.
+// commit(). If commit() is never reached (an exception), the temporary file is removed; so it is when the
+// process is stopped by SIGINT, SIGTERM or SIGHUP once remove_temporaries_on_signals() has been called
+// (the CLI does, first thing), and with SIGXFSZ ignored a file-size limit fails the write cleanly.
 #pragma once
 
 #include <filesystem>
@@ -30,6 +32,12 @@ private:
     std::filesystem::path temp_;
     bool committed_ = false;
 };
+
+// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every AtomicOutput's temporary file still
+// open, then end the process by the same signal (default action); ignores SIGXFSZ so that exceeding a
+// file-size limit (ulimit -f) makes the write fail with EFBIG (an Error) instead of killing the process.
+// A handler a command installs later for SIGINT (live's stop request) takes precedence while it is set.
+void remove_temporaries_on_signals();
 
 // Writes a file atomically through a stream (binary mode); throws Error naming the file on failure.
 void write_file_atomically(const std::filesystem::path& target,

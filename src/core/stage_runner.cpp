@@ -4,7 +4,11 @@
 #include "core/error.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <fstream>
 #include <spawn.h>
@@ -45,6 +49,55 @@ void hash_file_into(std::uint64_t& hash, const fs::path& file)
     }
 }
 
+// While a stage runs, SIGINT/SIGTERM/SIGHUP sent to this process (a kill of `facedrive demo` alone, not of
+// its process group) are passed on to the stage, so it can remove its temporary outputs; once the stage
+// has ended, this process ends by the same signal (after its own clean-up handlers).
+std::atomic<pid_t> running_child{0};
+std::atomic<int> forwarded_signal{0};
+
+extern "C" void forward_to_child(int signal_number)
+{
+    forwarded_signal.store(signal_number);
+    if (const pid_t child = running_child.load(); child > 0)
+    {
+        ::kill(child, signal_number);
+    }
+}
+
+class ForwardSignals
+{
+public:
+    ForwardSignals()
+    {
+        struct sigaction action
+        {
+        };
+        action.sa_handler = &forward_to_child;
+        sigemptyset(&action.sa_mask);
+        for (std::size_t i = 0; i < signals_.size(); ++i)
+        {
+            ::sigaction(signals_[i], &action, &previous_[i]);
+        }
+    }
+    ~ForwardSignals()
+    {
+        for (std::size_t i = 0; i < signals_.size(); ++i)
+        {
+            ::sigaction(signals_[i], &previous_[i], nullptr);
+        }
+        if (const int signal_number = forwarded_signal.exchange(0); signal_number != 0)
+        {
+            ::raise(signal_number); // now handled as before the stage started
+        }
+    }
+    ForwardSignals(const ForwardSignals&) = delete;
+    ForwardSignals& operator=(const ForwardSignals&) = delete;
+
+private:
+    std::array<int, 3> signals_{SIGINT, SIGTERM, SIGHUP};
+    std::array<struct sigaction, 3> previous_{};
+};
+
 int run_child(const std::vector<std::string>& command)
 {
     std::vector<char*> argv;
@@ -53,16 +106,27 @@ int run_child(const std::vector<std::string>& command)
         argv.push_back(const_cast<char*>(arg.c_str()));
     }
     argv.push_back(nullptr);
+    const ForwardSignals forward;
     pid_t pid = 0;
     if (const int rc = ::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ); rc != 0)
     {
         throw Error("cannot start " + command[0] + ": " + std::strerror(rc));
     }
-    int status = 0;
-    if (::waitpid(pid, &status, 0) < 0)
+    running_child.store(pid);
+    if (const int early = forwarded_signal.load(); early != 0)
     {
-        throw Error("lost track of child process " + command[0]);
+        ::kill(pid, early); // arrived between installing the handlers and knowing the child
     }
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0)
+    {
+        if (errno != EINTR)
+        {
+            running_child.store(0);
+            throw Error("lost track of child process " + command[0]);
+        }
+    }
+    running_child.store(0);
     if (WIFEXITED(status))
     {
         return WEXITSTATUS(status);

@@ -72,6 +72,15 @@ void VideoSink::finish()
         throw Error("video " + impl_->output.target_path().string() + ": no frames were written");
     }
     impl_->writer.release();
+    // OpenCV's writer does not report failed writes (a full disk, a file-size limit): a video whose
+    // container cannot be read back is refused rather than renamed into place.
+    cv::VideoCapture check(impl_->output.temp_path().string(), cv::CAP_FFMPEG);
+    if (!check.isOpened() || check.get(cv::CAP_PROP_FRAME_COUNT) < 1)
+    {
+        throw Error("could not finish writing video " + impl_->output.target_path().string() +
+                    " (it does not read back; disk full?)");
+    }
+    check.release();
     impl_->output.commit();
 }
 

@@ -106,6 +106,24 @@ FrameSource::FrameSource(const std::string& spec) : spec_(spec)
     count_hint_ = std::isfinite(count) && count > 0 ? static_cast<std::size_t>(count) : 0;
 }
 
+void FrameSource::note_timestamp_gap()
+{
+    const double position_ms = capture_.get(cv::CAP_PROP_POS_MSEC);
+    if (!std::isfinite(position_ms))
+    {
+        return;
+    }
+    if (last_position_ms_ >= 0)
+    {
+        const double frames = (position_ms - last_position_ms_) * frame_rate_ / 1000.0;
+        if (frames > 1.5 && frames < 1e7)
+        {
+            missing_frames_ += static_cast<std::size_t>(std::lround(frames)) - 1;
+        }
+    }
+    last_position_ms_ = position_ms;
+}
+
 void FrameSource::convert(Frame& frame) const
 {
     if (frame.bgr.channels() == 1)
@@ -146,7 +164,16 @@ bool FrameSource::next(Frame& frame)
     {
         if (!capture_.read(frame.bgr) || frame.bgr.empty())
         {
+            // Container counts are approximate (by duration for some formats): only a clear shortfall
+            // counts as a damaged file.
+            const auto delivered = static_cast<std::size_t>(next_index_) + missing_frames_;
+            ended_early_ = kind_ == SourceKind::Video && count_hint_ > 0 &&
+                           delivered + std::max<std::size_t>(2, count_hint_ / 50) < count_hint_;
             return false;
+        }
+        if (kind_ == SourceKind::Video)
+        {
+            note_timestamp_gap();
         }
         frame.source.reset();
         frame.time_s = kind_ == SourceKind::Camera ? now_s() - camera_start_s_ : next_index_ / frame_rate_;

@@ -56,8 +56,16 @@ public:
     // folder's image cannot be read.
     bool next(Frame& frame);
 
+    // A damaged video, seen so far: frames missing between decoded ones (gaps of more than 1.5 frame
+    // intervals in the decoder's timestamps: packets it could not decode, or dropped), and, once next()
+    // has returned false, whether the stream ended well before the frame count its container announced
+    // (a truncated or corrupt file). Always 0 / false for stills and cameras.
+    [[nodiscard]] std::size_t missing_frames() const noexcept { return missing_frames_; }
+    [[nodiscard]] bool ended_early() const noexcept { return ended_early_; }
+
 private:
     void convert(Frame& frame) const;
+    void note_timestamp_gap();
 
     std::string spec_;
     SourceKind kind_ = SourceKind::Video;
@@ -68,6 +76,9 @@ private:
     double frame_rate_ = 0;
     std::size_t count_hint_ = 0;
     double camera_start_s_ = 0;
+    double last_position_ms_ = -1;
+    std::size_t missing_frames_ = 0;
+    bool ended_early_ = false;
 };
 
 // True for file names OpenCV reads as still images (by extension: png, jpg, jpeg, bmp, pgm, ppm, tif,

@@ -96,6 +96,9 @@ TrackRunSummary track_frames(FrameSource& source, const TrackStep& step, TrackOu
         ++summary.frames;
         report_progress(progress, "track", summary.frames, std::max(total, summary.frames));
     }
+    summary.missing_frames = source.missing_frames();
+    summary.ended_early = source.ended_early();
+    summary.announced_frames = source.frame_count_hint();
     outputs.commit();
     summary.seconds = std::chrono::duration<double>(clock::now() - start).count();
     summary.mean_iterations = summary.frames > 0 ? static_cast<double>(iterations) / summary.frames : 0;

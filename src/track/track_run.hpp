@@ -41,6 +41,10 @@ struct TrackRunSummary
     double seconds = 0;            // wall time of the whole loop (decode + fit + outputs)
     double tracker_seconds = 0;    // of which in the tracker (fitting and detection)
     double mean_iterations = 0;    // fitter iterations per frame
+    // A damaged video (FrameSource::missing_frames / ended_early): the outputs cover the frames read.
+    std::size_t missing_frames = 0;
+    bool ended_early = false;
+    std::size_t announced_frames = 0; // the container's frame count (0: unknown)
 
     [[nodiscard]] double frames_per_second() const { return seconds > 0 ? frames / seconds : 0; }
 };

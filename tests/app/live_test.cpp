@@ -81,6 +81,42 @@ TEST_F(LiveIntegration, WritesOneSideBySideFramePerInputFrame)
     EXPECT_EQ(frames, 30);
 }
 
+TEST_F(LiveIntegration, SourceThatStopsDeliveringEndsTheRunCleanly)
+{
+    // 40 frames of the clip as MJPG, cut off in the middle: the container still announces 40 frames.
+    const fs::path whole = dir_ / "clip40.avi";
+    {
+        cv::VideoCapture in(asset_path("video/franck.webm").string());
+        cv::VideoWriter writer(whole.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {360, 288});
+        cv::Mat frame;
+        for (int i = 0; i < 40 && in.read(frame); ++i)
+        {
+            writer.write(frame);
+        }
+    }
+    const fs::path cut = dir_ / "clip_cut.avi";
+    fs::copy_file(whole, cut, fs::copy_options::overwrite_existing);
+    fs::resize_file(cut, fs::file_size(whole) / 2);
+    const fs::path out = dir_ / "cut_live.mp4";
+    fs::remove(out);
+    const CliResult r =
+        run_live(common() + " --input '" + cut.string() + "' --out '" + out.string() + "' --size 200x288");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("stopped delivering frames"), std::string::npos) << r.output;
+    cv::VideoCapture video(out.string());
+    ASSERT_TRUE(video.isOpened());
+    int frames = 0;
+    cv::Mat image;
+    while (video.read(image))
+    {
+        ++frames;
+    }
+    EXPECT_GT(frames, 5);
+    EXPECT_LT(frames, 30);
+    EXPECT_NE(r.output.find("(" + std::to_string(frames) + " frames"), std::string::npos)
+        << "the video holds every frame read: " << r.output;
+}
+
 TEST_F(LiveIntegration, BadInputFailsNamingIt)
 {
     const fs::path out = dir_ / "never.mp4";

@@ -2,10 +2,16 @@
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <gtest/gtest.h>
+#include <iterator>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 using namespace facedrive;
@@ -93,6 +99,88 @@ TEST(AtomicOutput, TempKeepsExtension)
     EXPECT_THROW(out.commit(), Error);
 }
 
+namespace
+{
+std::string read_text(const fs::path& file)
+{
+    std::ifstream in(file);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::size_t file_count(const fs::path& dir)
+{
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}));
+}
+
+// Runs `body` in a child process and returns its wait status.
+int in_child(const std::function<void()>& body)
+{
+    const pid_t pid = ::fork();
+    if (pid == 0)
+    {
+        body();
+        ::_exit(0);
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return status;
+}
+} // namespace
+
+TEST(AtomicOutput, SignalDuringWritingKeepsTheOldFileAndLeavesNoTemporary)
+{
+    for (const int signal_number : {SIGINT, SIGTERM, SIGHUP})
+    {
+        const auto dir = fresh_dir("signal");
+        const auto target = dir / "out.txt";
+        write_file_atomically(target, [](std::ostream& s) { s << "old complete"; });
+        const int status = in_child(
+            [&]
+            {
+                remove_temporaries_on_signals();
+                write_file_atomically(target,
+                                      [&](std::ostream& s)
+                                      {
+                                          s << "new but partial" << std::flush;
+                                          ::raise(signal_number);
+                                      });
+            });
+        ASSERT_TRUE(WIFSIGNALED(status)) << "signal " << signal_number;
+        EXPECT_EQ(WTERMSIG(status), signal_number);
+        EXPECT_EQ(read_text(target), "old complete");
+        EXPECT_EQ(file_count(dir), 1u) << "a temporary file was left behind (signal " << signal_number << ")";
+    }
+}
+
+TEST(AtomicOutput, FileSizeLimitGivesAClearErrorAndNoFile)
+{
+    const auto dir = fresh_dir("fsize");
+    const auto target = dir / "big.bin";
+    const int status = in_child(
+        [&]
+        {
+            remove_temporaries_on_signals();
+            const rlimit limit{64 * 1024, 64 * 1024};
+            ::setrlimit(RLIMIT_FSIZE, &limit);
+            try
+            {
+                write_file_atomically(target, [](std::ostream& s) { s << std::string(1 << 20, 'x'); });
+            }
+            catch (const Error& e)
+            {
+                const std::string message = e.what();
+                ::_exit(message.find(target.string()) != std::string::npos &&
+                                message.find("disk full") != std::string::npos
+                            ? 3
+                            : 4);
+            }
+            ::_exit(5);
+        });
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status) << " (SIGXFSZ not ignored?)";
+    EXPECT_EQ(WEXITSTATUS(status), 3) << "4: unclear message, 5: no error";
+    EXPECT_EQ(file_count(dir), 0u) << "a partial file was left behind";
+}
+
 #include "core/stage_runner.hpp"
 
 TEST(StageRunner, RunsOnceThenReusesUntilAnInputChanges)
@@ -128,6 +216,55 @@ TEST(StageRunner, FailingStageThrowsAndLeavesNoStamp)
     EXPECT_FALSE(fs::exists(dir / "stamps" / "fail.stamp"));
     const Stage silent{"silent", {"/bin/true"}, {}, {dir / "never.txt"}};
     EXPECT_THROW((void)runner.run(silent), Error);
+}
+
+TEST(StageRunner, SignalDuringAStageStopsItCleanlyAndARerunResumes)
+{
+    const auto dir = fresh_dir("stages_signal");
+    const auto first = dir / "first.txt";
+    const auto second = dir / "second.txt";
+    const auto slow = dir / "slow"; // while it exists, the second stage waits to be interrupted
+    std::ofstream(slow) << "";
+    // The second stage writes a temporary file, removes it on SIGTERM (as facedrive's subcommands do).
+    const std::string script = "trap 'rm -f \"$2.tmp\"; exit 143' TERM; echo partial > \"$2.tmp\"; "
+                               "if [ -f \"$1\" ]; then sleep 60 & wait $!; fi; mv \"$2.tmp\" \"$2\"";
+    const std::vector<Stage> stages = {
+        {"first", {"/bin/sh", "-c", "echo one > \"$1\"", "sh", first.string()}, {}, {first}},
+        {"second", {"/bin/sh", "-c", script, "sh", slow.string(), second.string()}, {}, {second}}};
+
+    const pid_t runner = ::fork();
+    if (runner == 0)
+    {
+        remove_temporaries_on_signals();
+        StageRunner stage_runner(dir / "stamps", "v1");
+        for (const auto& stage : stages)
+        {
+            (void)stage_runner.run(stage);
+        }
+        ::_exit(0);
+    }
+    // Wait (bounded) for the second stage to be under way, then stop the runner alone.
+    for (int i = 0; i < 6000 && !fs::exists(second.string() + ".tmp"); ++i)
+    {
+        ::usleep(10000);
+    }
+    ASSERT_TRUE(fs::exists(second.string() + ".tmp")) << "the second stage never started";
+    ::kill(runner, SIGTERM);
+    int status = 0;
+    ::waitpid(runner, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "exit status " << WEXITSTATUS(status);
+    EXPECT_EQ(WTERMSIG(status), SIGTERM);
+    EXPECT_TRUE(fs::exists(first));
+    EXPECT_FALSE(fs::exists(second));
+    EXPECT_FALSE(fs::exists(second.string() + ".tmp")) << "the stage was not told to stop";
+    EXPECT_TRUE(fs::exists(dir / "stamps" / "first.stamp"));
+    EXPECT_FALSE(fs::exists(dir / "stamps" / "second.stamp"));
+
+    fs::remove(slow);
+    StageRunner rerun(dir / "stamps", "v1");
+    EXPECT_TRUE(rerun.run(stages[0]).reused) << "the finished stage is resumed from its stamp";
+    EXPECT_FALSE(rerun.run(stages[1]).reused);
+    EXPECT_EQ(read_text(second), "partial\n");
 }
 
 TEST(ContentHash, DependsOnBytesAndNames)

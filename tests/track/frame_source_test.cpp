@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 namespace fs = std::filesystem;
 using namespace facedrive;
@@ -108,4 +110,89 @@ TEST(FrameSource, BadInputsSayWhatIsWrong)
     {
         EXPECT_NE(std::string(e.what()).find("camera:N"), std::string::npos) << e.what();
     }
+}
+
+namespace
+{
+// A 40-frame MJPG AVI of noise (each frame its own JPEG), as bytes.
+std::string noisy_mjpg_video(const fs::path& path, int frames = 40)
+{
+    cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {64, 48});
+    cv::RNG rng(5);
+    for (int i = 0; i < frames; ++i)
+    {
+        cv::Mat image(48, 64, CV_8UC3);
+        rng.fill(image, cv::RNG::UNIFORM, 0, 255);
+        writer.write(image);
+    }
+    writer.release();
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const fs::path& path, const std::string& bytes)
+{
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+std::size_t read_all(FrameSource& source)
+{
+    Frame frame;
+    std::size_t n = 0;
+    while (source.next(frame))
+    {
+        EXPECT_EQ(frame.index, static_cast<int>(n));
+        ++n;
+    }
+    return n;
+}
+} // namespace
+
+TEST(FrameSource, IntactVideoReportsNoDamage)
+{
+    const auto dir = fresh_dir("intact_video");
+    (void)noisy_mjpg_video(dir / "in.avi");
+    FrameSource source((dir / "in.avi").string());
+    EXPECT_EQ(read_all(source), 40u);
+    EXPECT_EQ(source.missing_frames(), 0u);
+    EXPECT_FALSE(source.ended_early());
+}
+
+TEST(FrameSource, TruncatedVideoEndsEarlyAndSaysSo)
+{
+    const auto dir = fresh_dir("truncated_video");
+    const std::string bytes = noisy_mjpg_video(dir / "in.avi");
+    write_bytes(dir / "cut.avi", bytes.substr(0, bytes.size() / 2));
+    FrameSource source((dir / "cut.avi").string());
+    EXPECT_EQ(source.frame_count_hint(), 40u) << "the AVI header still announces 40 frames";
+    const std::size_t frames = read_all(source);
+    EXPECT_GT(frames, 5u);
+    EXPECT_LT(frames, 30u);
+    EXPECT_TRUE(source.ended_early());
+}
+
+TEST(FrameSource, CorruptFramesMidStreamAreSkippedAndCounted)
+{
+    const auto dir = fresh_dir("corrupt_video");
+    std::string bytes = noisy_mjpg_video(dir / "in.avi");
+    // Destroy the JPEG start-of-image marker of frames 10, 11 and 12: the decoder cannot decode them.
+    std::size_t at = 0;
+    for (int frame = 0; frame <= 12; ++frame)
+    {
+        at = bytes.find("\xff\xd8\xff", at);
+        ASSERT_NE(at, std::string::npos);
+        if (frame >= 10)
+        {
+            bytes.replace(at, 3, "\0\0\0", 3);
+        }
+        at += 3;
+    }
+    write_bytes(dir / "corrupt.avi", bytes);
+    FrameSource source((dir / "corrupt.avi").string());
+    const std::size_t frames = read_all(source);
+    EXPECT_GE(frames, 30u) << "decoding goes on after the damage";
+    EXPECT_LT(frames, 40u);
+    EXPECT_TRUE(source.missing_frames() > 0 || source.ended_early())
+        << frames << " frames read, damage not reported";
+    EXPECT_EQ(frames + source.missing_frames(), 40u);
 }
