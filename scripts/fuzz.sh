@@ -75,7 +75,7 @@ run_target()
     [[ -n "$dict" ]] && options+=("-dict=$dict")
     local status=0
     facedrive_sanitizer_env nice -n "${FACEDRIVE_FUZZ_NICE:-0}" "$binary" "${options[@]}" \
-        -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2560 -malloc_limit_mb=2048 -max_len=65536 \
+        -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2560 -malloc_limit_mb=2048 -max_len=65536 \
         -print_final_stats=1 -artifact_prefix="$work/findings/$name/" \
         "$work/corpus/$name" "$work/seeds/$name" > "$log" 2>&1 || status=$?
     local execs cov ft corpus

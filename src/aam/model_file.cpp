@@ -117,20 +117,19 @@ public:
                  std::to_string(element_bytes) + " bytes, " + std::to_string(size_ - pos_) + " remain");
         }
     }
-}
 
-private : void
-          need(std::size_t n, const char* what) const
-{
-    if (n > size_ - pos_)
+private:
+    void need(std::size_t n, const char* what) const
     {
-        fail(std::string("truncated while reading ") + what);
+        if (n > size_ - pos_)
+        {
+            fail(std::string("truncated while reading ") + what);
+        }
     }
-}
-const char* data_;
-std::size_t size_;
-std::size_t pos_ = 0;
-std::string name_;
+    const char* data_;
+    std::size_t size_;
+    std::size_t pos_ = 0;
+    std::string name_;
 };
 
 void write_level(Writer& w, const AamLevel& level)

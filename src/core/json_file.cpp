@@ -64,7 +64,7 @@ nlohmann::json parse_json(std::string_view text, const std::filesystem::path& so
     }
     const auto depth_guard = [&limits](int depth, nlohmann::json::parse_event_t, nlohmann::json&)
     {
-        if (depth > limits.max_depth)
+        if (depth >= limits.max_depth) // depth counts from 0 at the outermost value
         {
             throw TooDeep{};
         }

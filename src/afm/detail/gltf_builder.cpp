@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -308,23 +310,14 @@ tinygltf::Model load_glb(std::span<const std::uint8_t> bytes, const std::string&
 
 tinygltf::Model load_glb(const std::filesystem::path& path)
 {
-    tinygltf::TinyGLTF loader;
-    // Images stay encoded; the AFM reader copies their bytes.
-    loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                             const unsigned char*, int, void*) { return true; },
-                          nullptr);
-    tinygltf::Model model;
-    std::string err;
-    std::string warn;
-    if (!std::filesystem::exists(path))
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
     {
-        throw Error(path.string() + ": no such file");
+        throw Error(path.string() + (std::filesystem::exists(path) ? ": not readable" : ": no such file"));
     }
-    if (!loader.LoadBinaryFromFile(&model, &err, &warn, path.string()))
-    {
-        throw Error(path.string() + ": not a readable glTF binary (.glb): " + (err.empty() ? warn : err));
-    }
-    return model;
+    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                          std::istreambuf_iterator<char>()};
+    return load_glb(bytes, path.string());
 }
 
 std::span<const std::uint8_t> view_bytes(const tinygltf::Model& model, int view, const std::string& what)
