@@ -73,6 +73,11 @@ void axpy(float* __restrict dst, const float* __restrict src, float w, std::uint
 
 } // namespace
 
+Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au)
+{
+    return fap_rotation(head_yaw, yaw_au) * fap_rotation(head_pitch, pitch_au) * fap_rotation(head_roll, roll_au);
+}
+
 FapBlender::FapBlender(const FaceModel& model, BlendOptions options)
     : model_(model), options_(options), target_of_fap_(mpeg4::fap_count + 1, -1),
       negative_target_of_fap_(mpeg4::fap_count + 1, -1), values_(mpeg4::fap_count + 1, 0.0)
@@ -204,9 +209,8 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         }
         return target_of_fap_[static_cast<std::size_t>(fap)] < 0 && rig_exists ? value : 0.0;
     };
-    pose.head_rotation = fap_rotation(head_yaw, rotation_value(head_yaw, true)) *
-                         fap_rotation(head_pitch, rotation_value(head_pitch, true)) *
-                         fap_rotation(head_roll, rotation_value(head_roll, true));
+    pose.head_rotation = head_rotation(rotation_value(head_pitch, true), rotation_value(head_yaw, true),
+                                       rotation_value(head_roll, true));
     const bool left_rig = !model_.left_eye.vertices.empty();
     const bool right_rig = !model_.right_eye.vertices.empty();
     pose.left_eye_rotation = fap_rotation(yaw_l_eyeball, rotation_value(yaw_l_eyeball, left_rig)) *

@@ -29,6 +29,15 @@ struct MorphTarget
     Eigen::Matrix3Xf normal_deltas;   // 3 x V (may be empty)
 };
 
+// A morph target that FAP playback does not drive: a named shape for other tools, e.g. the 52 ARKit shapes
+// that `build-head --arkit` makes from the FAP targets. Stored after the FAP targets.
+struct NamedTarget
+{
+    std::string name;                 // unique, e.g. "jawOpen"
+    Eigen::Matrix3Xf position_deltas; // 3 x V
+    Eigen::Matrix3Xf normal_deltas;   // 3 x V (may be empty)
+};
+
 // A target's name: the FAP's, with "_neg" when it was made for a negative value (glTF target names must be
 // unique, and a FAP may have a target per direction).
 [[nodiscard]] inline std::string target_name(int fap, double reference_value)
@@ -67,6 +76,7 @@ struct FaceModel
     EyeRig left_eye;                         // the face's own left (+X)
     EyeRig right_eye;
     std::vector<std::string> hidden_parts; // mesh parts not to draw (e.g. transparent eye-occlusion shells)
+    std::vector<NamedTarget> named_targets; // extra morph targets for other tools (FapBlender ignores them)
 
     // The index of the target that a value of FAP `fap` with the sign of `value` uses (its own direction's,
     // else the other direction's), or -1.

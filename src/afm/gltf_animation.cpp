@@ -160,13 +160,15 @@ void write_animated_glb(const std::filesystem::path& path, const FaceModel& mode
         channel.target_path = path_name;
         anim.channels.push_back(channel);
     };
-    if (targets > 0)
+    const std::size_t named = model.named_targets.size(); // not animated: weight 0 in every keyframe
+    if (targets + named > 0)
     {
         std::vector<float> weights;
-        weights.reserve(frames * targets);
+        weights.reserve(frames * (targets + named));
         for (const auto& pose : animation.poses)
         {
             weights.insert(weights.end(), pose.weights.begin(), pose.weights.end());
+            weights.insert(weights.end(), named, 0.0f);
         }
         add_channel(0, "weights", builder.add_float_accessor(weights.data(), weights.size(), 1, false, 0));
     }
@@ -204,6 +206,7 @@ AnimatedFaceModel read_animated_glb(const std::filesystem::path& path)
     }
     const auto& anim = gltf.animations[0];
     const std::size_t targets = out.model.targets.size();
+    const std::size_t stride = targets + out.model.named_targets.size(); // weights per keyframe
     std::vector<float> times;
     auto channel_output = [&](int node, const std::string& path_name, int components) -> std::vector<float>
     {
@@ -225,7 +228,7 @@ AnimatedFaceModel read_animated_glb(const std::filesystem::path& path)
     const auto left = channel_output(find_node(gltf, left_eye_joint_name), "rotation", 4);
     const auto right = channel_output(find_node(gltf, right_eye_joint_name), "rotation", 4);
     const std::size_t frames = times.size();
-    if (frames == 0 || (targets > 0 && weights.size() != frames * targets) || head.size() != frames * 4)
+    if (frames == 0 || (stride > 0 && weights.size() != frames * stride) || head.size() != frames * 4)
     {
         throw Error(what + ": the animation's channels do not match its " + std::to_string(frames) +
                     " keyframes");
@@ -241,8 +244,8 @@ AnimatedFaceModel read_animated_glb(const std::filesystem::path& path)
     for (std::size_t k = 0; k < frames; ++k)
     {
         FramePose pose;
-        pose.weights.assign(weights.begin() + static_cast<std::ptrdiff_t>(k * targets),
-                            weights.begin() + static_cast<std::ptrdiff_t>((k + 1) * targets));
+        pose.weights.assign(weights.begin() + static_cast<std::ptrdiff_t>(k * stride),
+                            weights.begin() + static_cast<std::ptrdiff_t>(k * stride + targets));
         pose.head_rotation = quaternion(head, k);
         pose.left_eye_rotation = quaternion(left, k);
         pose.right_eye_rotation = quaternion(right, k);

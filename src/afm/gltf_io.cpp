@@ -19,7 +19,8 @@ namespace
 
 using nlohmann::json;
 
-constexpr int format_version = 2; // 2: a FAP may have a target per direction
+constexpr int format_version = 3; // 2: a FAP may have a target per direction; 3: named targets
+constexpr int format_version_without_named_targets = 2; // what a file without named targets says
 
 tinygltf::Value to_value(const json& j)
 {
@@ -330,6 +331,20 @@ void validate_face_model(const FaceModel& model, const std::string& what)
                         " finite values");
         }
     }
+    std::set<std::string> named;
+    for (const auto& t : model.named_targets)
+    {
+        const std::string name = what + ": named target '" + t.name + "'";
+        if (t.name.empty() || !named.insert(t.name).second)
+        {
+            throw Error(name + ": names must be non-empty and unique");
+        }
+        if (t.position_deltas.cols() != v || !t.position_deltas.allFinite() ||
+            (t.normal_deltas.cols() != 0 && (t.normal_deltas.cols() != v || !t.normal_deltas.allFinite())))
+        {
+            throw Error(name + ": deltas must be 3 x " + std::to_string(v) + " finite values");
+        }
+    }
     for (const auto* eye : {&model.left_eye, &model.right_eye})
     {
         for (const auto i : eye->vertices)
@@ -382,6 +397,19 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         primitive.targets.push_back(attributes);
         targets.push_back({{"fap", t.fap}, {"name", t.name}, {"reference_value", t.reference_value}});
         names.push_back(t.name.empty() ? "fap_" + std::to_string(t.fap) : t.name);
+    }
+    json named = json::array();
+    for (const auto& t : model.named_targets)
+    {
+        std::map<std::string, int> attributes;
+        attributes["POSITION"] = builder.add_vec3_maybe_sparse(t.position_deltas, true);
+        if (has_normals && t.normal_deltas.cols() != 0)
+        {
+            attributes["NORMAL"] = builder.add_vec3_maybe_sparse(t.normal_deltas, false);
+        }
+        primitive.targets.push_back(attributes);
+        named.push_back(t.name);
+        names.push_back(t.name);
     }
 
     // One primitive per mesh part (sharing the vertex and target accessors) when the parts partition the
@@ -440,10 +468,15 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         primitives.push_back(add_primitive(all, "skin", Eigen::Vector3f(0.8f, 0.62f, 0.52f), false));
     }
 
-    json facedrive = {{"format", "facedrive-afm"},
-                      {"version", format_version},
-                      {"targets", targets},
-                      {"primitive_per_part", per_part}};
+    json facedrive = {
+        {"format", "facedrive-afm"},
+        {"version", model.named_targets.empty() ? format_version_without_named_targets : format_version},
+        {"targets", targets},
+        {"primitive_per_part", per_part}};
+    if (!named.empty())
+    {
+        facedrive["named_targets"] = named;
+    }
     json fapu = json::object();
     for (const auto& [k, value] : model.fapu)
     {
@@ -475,7 +508,7 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     tinygltf::Mesh gltf_mesh;
     gltf_mesh.name = "head";
     gltf_mesh.primitives = std::move(primitives);
-    gltf_mesh.weights.assign(model.targets.size(), 0.0);
+    gltf_mesh.weights.assign(model.targets.size() + model.named_targets.size(), 0.0);
     gltf_mesh.extras = to_value({{"targetNames", names}, {"facedrive", facedrive}});
     gltf.meshes.push_back(gltf_mesh);
     return static_cast<int>(gltf.meshes.size()) - 1;
@@ -548,20 +581,18 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
         mesh.triangles.setZero(3, static_cast<Eigen::Index>(index_count / 3));
 
         const json targets = fd.value("targets", json::array()); // tinygltf drops empty arrays
-        if (targets.size() != primitive.targets.size())
+        const json named = fd.value("named_targets", json::array());
+        if (targets.size() + named.size() != primitive.targets.size())
         {
-            throw Error(what + ": extras list " + std::to_string(targets.size()) +
-                        " targets, the primitive has " + std::to_string(primitive.targets.size()));
+            throw Error(what + ": extras list " + std::to_string(targets.size()) + " FAP and " +
+                        std::to_string(named.size()) + " named targets, the primitive has " +
+                        std::to_string(primitive.targets.size()));
         }
-        for (std::size_t i = 0; i < targets.size(); ++i)
+        // A target's POSITION (and NORMAL) displacements, 3 x v each.
+        auto read_deltas = [&](std::size_t i, const std::string& context, Eigen::Matrix3Xf& positions,
+                               Eigen::Matrix3Xf& normals)
         {
-            MorphTarget t;
-            t.fap = targets[i].at("fap").get<int>();
-            t.name = targets[i].value("name", "");
-            t.reference_value = targets[i].at("reference_value").get<double>();
             const auto& attrs = primitive.targets[i];
-            const std::string context =
-                what + " target " + std::to_string(i) + " (FAP " + std::to_string(t.fap) + ")";
             const auto pos = attrs.find("POSITION");
             if (pos == attrs.end())
             {
@@ -572,14 +603,35 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
             {
                 throw Error(context + ": displacement count differs from the vertex count");
             }
-            t.position_deltas = Eigen::Map<Eigen::Matrix3Xf>(d.data(), 3, v);
+            positions = Eigen::Map<Eigen::Matrix3Xf>(d.data(), 3, v);
             const auto nrm = attrs.find("NORMAL");
             if (nrm != attrs.end())
             {
                 auto n = detail::read_float_accessor(gltf, nrm->second, 3, context);
-                t.normal_deltas = Eigen::Map<Eigen::Matrix3Xf>(n.data(), 3, v);
+                if (static_cast<Eigen::Index>(n.size() / 3) != v)
+                {
+                    throw Error(context + ": normal displacement count differs from the vertex count");
+                }
+                normals = Eigen::Map<Eigen::Matrix3Xf>(n.data(), 3, v);
             }
+        };
+        for (std::size_t i = 0; i < targets.size(); ++i)
+        {
+            MorphTarget t;
+            t.fap = targets[i].at("fap").get<int>();
+            t.name = targets[i].value("name", "");
+            t.reference_value = targets[i].at("reference_value").get<double>();
+            const std::string context =
+                what + " target " + std::to_string(i) + " (FAP " + std::to_string(t.fap) + ")";
+            read_deltas(i, context, t.position_deltas, t.normal_deltas);
             model.targets.push_back(std::move(t));
+        }
+        for (std::size_t i = 0; i < named.size(); ++i)
+        {
+            NamedTarget t;
+            t.name = named[i].get<std::string>();
+            read_deltas(targets.size() + i, what + " named target " + t.name, t.position_deltas, t.normal_deltas);
+            model.named_targets.push_back(std::move(t));
         }
         const json fapu = fd.value("fapu", json::object());
         for (const auto& [k, value] : fapu.items())

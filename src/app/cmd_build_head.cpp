@@ -1,5 +1,6 @@
 // facedrive build-head: synthesise one morph target per FAP on a head description with the anatomical
-// model (src/anatomy) and write the animatable face model as glTF 2.0 (docs/afm-format.md).
+// model (src/anatomy) and write the animatable face model as glTF 2.0 (docs/afm-format.md); with --arkit
+// also the 52 ARKit shapes as named morph targets made from those FAP targets (src/interop).
 #include "afm/gltf_io.hpp"
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/face_model_builder.hpp"
@@ -7,6 +8,7 @@
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
 #include "head/head_description.hpp"
+#include "interop/arkit_targets.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -24,6 +26,7 @@ struct BuildHeadArgs
     std::vector<int> faps;
     bool quiet = false;
     bool no_decouple = false;
+    bool arkit = false;
 };
 
 void print_report(const anatomy::BuildReport& report)
@@ -80,15 +83,37 @@ int run_build_head(const BuildHeadArgs& args)
     options.smoothing_iterations = args.smooth;
     options.decouple = !args.no_decouple;
     anatomy::BuildReport report;
-    const afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
+    afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
+    interop::ArkitTargetsReport arkit;
+    if (args.arkit)
+    {
+        arkit = interop::add_arkit_targets(model, interop::ArkitRetarget::load_default());
+    }
     afm::write_face_model_glb(args.out, model);
     if (!args.quiet)
     {
         print_report(report);
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (args.arkit)
+    {
+        std::string empty, missing;
+        for (const auto& name : arkit.empty_shapes)
+        {
+            empty += " " + name;
+        }
+        for (const int fap : arkit.missing_faps)
+        {
+            missing += " " + std::to_string(fap);
+        }
+        std::printf("ARKit: %zu shapes as named targets; empty (the head cannot show their FAPs):%s; FAPs "
+                    "without a target or rig:%s\n",
+                    model.named_targets.size(), empty.empty() ? " none" : empty.c_str(),
+                    missing.empty() ? " none" : missing.c_str());
+    }
     std::printf("wrote %s: %zu vertices, %zu targets; synthesis %.1f s, total %.1f s\n", args.out.c_str(),
-                model.neutral.vertex_count(), model.targets.size(), report.synthesis_seconds, total);
+                model.neutral.vertex_count(), model.targets.size() + model.named_targets.size(),
+                report.synthesis_seconds, total);
     return 0;
 }
 
@@ -108,6 +133,9 @@ const Registration registration{Subcommand{
             ->check(CLI::Range(0, 200));
         app.add_option("--data", args->data, "anatomy data folder (default: data/anatomy)");
         app.add_flag("--quiet", args->quiet, "do not print the per-target table");
+        app.add_flag("--arkit", args->arkit,
+                     "also write the 52 ARKit blendshapes as morph targets (made from the FAP targets through "
+                     "data/interop/arkit_faps.json) for three.js, Blender, game engines");
         app.add_flag(
             "--no-decouple", args->no_decouple,
             "keep overlapping targets as synthesised (each also moves its neighbours' feature points)");

@@ -1,11 +1,13 @@
 // facedrive live: track a camera or video frame by frame, encode FAPs and animate a head at interactive
 // rate, shown in a window (OpenCV highgui) and/or written as a side-by-side MP4; prints frames/s of the
-// whole chain and of each part on stderr.
+// whole chain and of each part on stderr; with --vmc it also streams every frame to a VMC receiver
+// (VSeeFace, Warudo, ...; interop::FapVmcStream).
 #include "app/live_loop.hpp"
 #include "app/missing_faps.hpp"
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
+#include "interop/vmc_sender.hpp"
 #include "mpeg4/fap_table.hpp"
 
 #include <algorithm>
@@ -33,6 +35,8 @@ struct LiveArgs
     std::string model, head, input, out, size;
     bool window = false, sequential = false, raw = false;
     std::string neutral = "first";
+    std::string vmc, vmc_calibration; // HOST:PORT; a FAP calibration file
+    bool vmc_arkit = false;
     int supersample = 1;
     std::size_t max_frames = 0;
 };
@@ -156,9 +160,24 @@ void print_report(const LiveReport& r)
 
 int run(const LiveArgs& args)
 {
-    if (!args.window && args.out.empty())
+    if (!args.window && args.out.empty() && args.vmc.empty())
     {
-        throw Error("give --window (show it) or --out OUT.mp4 (write it), or both");
+        throw Error("give --window (show it), --out OUT.mp4 (write it) or --vmc HOST:PORT (stream it)");
+    }
+    std::shared_ptr<interop::FapVmcStream> vmc;
+    if (!args.vmc.empty())
+    {
+        std::optional<interop::TakeCalibration> calibration;
+        if (!args.vmc_calibration.empty())
+        {
+            calibration = interop::load_calibration(args.vmc_calibration);
+        }
+        vmc = std::make_shared<interop::FapVmcStream>(args.vmc, interop::ArkitRetarget::load_default(),
+                                                      interop::VmcOptions{args.vmc_arkit}, calibration);
+    }
+    else if (args.vmc_arkit || !args.vmc_calibration.empty())
+    {
+        throw Error("--vmc-arkit and --vmc-calibration need --vmc HOST:PORT");
     }
     if (args.neutral != "first" && args.neutral != "mean")
     {
@@ -197,6 +216,10 @@ int run(const LiveArgs& args)
     {
         options.progress = stderr_progress();
     }
+    if (vmc)
+    {
+        options.fap_sink = [vmc](const mpeg4::FapFrame& faps, double time_s) { vmc->send(faps, time_s); };
+    }
     interrupted.store(false);
     options.stop = &interrupted;
     const auto previous = std::signal(SIGINT, on_interrupt); // Ctrl-C ends the run and keeps the video
@@ -216,6 +239,13 @@ int run(const LiveArgs& args)
         cv::destroyAllWindows();
     }
     print_report(report);
+    if (vmc)
+    {
+        const interop::VmcSender& sender = vmc->sender();
+        std::fprintf(stderr, "live: VMC to %s: %zu frames sent (%zu messages each), %zu dropped\n",
+                     sender.destination().c_str(), sender.frames_sent(), sender.messages_per_frame(),
+                     sender.frames_dropped());
+    }
     if (options.out)
     {
         std::cout << "wrote " << *options.out << " (" << report.frames << " frames, "
@@ -249,6 +279,12 @@ const Registration registration{Subcommand{
                        "FAP neutral face: 'first' tracked frame (default) or the Candide-3 'mean' shape");
         app.add_flag("--raw", args->raw, "no One Euro filter on the FAP values");
         app.add_flag("--sequential", args->sequential, "track and animate on one thread (for comparison)");
+        app.add_option("--vmc", args->vmc,
+                       "also send every frame to a VMC receiver at HOST:PORT (VSeeFace, Warudo: usually "
+                       "127.0.0.1:39539): VRM 0 presets and the head bone, over OSC/UDP");
+        app.add_flag("--vmc-arkit", args->vmc_arkit, "with --vmc: also the 52 ARKit shapes (perfect sync)");
+        app.add_option("--vmc-calibration", args->vmc_calibration,
+                       "with --vmc: FAP range calibration to apply (from track --save-arkit-calibration)");
         return std::function<int()>([args] { return run(*args); });
     },
     550}};

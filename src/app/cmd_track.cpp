@@ -1,8 +1,10 @@
 // facedrive track: tracks a face through a video, an image, a folder of images or a camera with a
-// person-specific AAM and writes the per-frame points (JSONL), optionally an overlay video and an MPEG-4
-// FAP stream.
+// person-specific AAM and writes what the user asks for: the per-frame points (JSONL), an overlay video,
+// an MPEG-4 FAP stream and/or a Live Link Face CSV of ARKit weights (through interop's retargeting).
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
+#include "interop/arkit_retarget.hpp"
+#include "interop/stream_conversion.hpp"
 #include "track/track_run.hpp"
 
 #include <cstdio>
@@ -15,7 +17,8 @@ namespace
 struct TrackArgs
 {
     track::TrackRunOptions run;
-    std::string overlay, fap;
+    std::string points, overlay, fap, arkit_csv, save_calibration;
+    interop::ConversionOptions arkit{"auto", std::nullopt};
 };
 
 int run_track_command(TrackArgs& args)
@@ -24,9 +27,24 @@ int run_track_command(TrackArgs& args)
     {
         args.run.overlay = args.overlay;
     }
+    if (!args.points.empty())
+    {
+        args.run.points = args.points;
+    }
     if (!args.fap.empty())
     {
         args.run.fap = args.fap;
+    }
+    std::unique_ptr<interop::ArkitRetarget> retarget;
+    if (!args.arkit_csv.empty())
+    {
+        retarget = std::make_unique<interop::ArkitRetarget>(interop::ArkitRetarget::load_default());
+        if (!args.save_calibration.empty())
+        {
+            args.arkit.save_calibration = args.save_calibration;
+        }
+        args.run.fap_sequence_sink = [&](const mpeg4::FapSequence& sequence)
+        { interop::write_live_link_csv(args.arkit_csv, interop::faps_to_live_link(sequence, *retarget, args.arkit)); };
     }
     args.run.progress = stderr_progress();
     const track::TrackRunSummary s = track::run_track(args.run);
@@ -38,7 +56,7 @@ int run_track_command(TrackArgs& args)
 }
 
 const Registration registration{Subcommand{
-    "track", "Track a face with a person-specific AAM; write points (JSONL), overlay video, FAP stream",
+    "track", "Track a face with a person-specific AAM; write any of points (JSONL), overlay video, FAPs, ARKit CSV",
     [](CLI::App& app)
     {
         auto args = std::make_shared<TrackArgs>();
@@ -47,12 +65,19 @@ const Registration registration{Subcommand{
             ->required()
             ->check(CLI::ExistingFile);
         app.add_option("--input", run.input, "Video file, image, folder of images, or camera:N")->required();
-        app.add_option("--points", run.points,
-                       "Per-frame points, one JSON object per line (docs/track-jsonl.md)")
-            ->required();
+        app.add_option("--points", args->points,
+                       "Per-frame points, one JSON object per line (docs/track-jsonl.md)");
         app.add_option("--overlay", args->overlay,
                        "Video (.mp4, H.264) with the tracked wireframe and status");
         app.add_option("--fap", args->fap, "MPEG-4 FAP stream (.fap) at the input frame rate");
+        app.add_option("--arkit-csv", args->arkit_csv,
+                       "ARKit-52 weights as a Live Link Face CSV (docs/interop.md), from the FAPs");
+        app.add_option("--arkit-calibration", args->arkit.calibration,
+                       "for --arkit-csv: 'auto' (default: the person's range over the whole take), 'none' or a "
+                       "calibration file")
+            ->capture_default_str();
+        app.add_option("--save-arkit-calibration", args->save_calibration,
+                       "for --arkit-csv: write the calibration used (JSON), to reuse with live --vmc");
         app.add_option("--neutral", run.neutral,
                        "Neutral face for the FAPs: 'auto' (default: the person's relaxed face from the whole "
                        "sequence, docs/fap-encoding.md), 'mean' (the Candide-3 mean shape) or a frame number")

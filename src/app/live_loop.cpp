@@ -58,7 +58,8 @@ public:
     TrackStage(const LiveOptions& options, const aam::AamModel& aam, const candide::Model& candide,
                const candide::FdpMap& fdp_map, track::FrameSource& source)
         : options_(options), candide_(candide), source_(source), fitter_(aam), tracker_(fitter_, detector_),
-          encoder_(candide, fdp_map, encoder_options(options, source))
+          encoder_(candide, fdp_map, encoder_options(options, source)),
+          frame_rate_(source.frame_rate() > 0 ? source.frame_rate() : 25.0)
     {
         // Before the first good fit (and while lost before it) the head stays neutral.
         for (int fap = 3; fap <= mpeg4::fap_count; ++fap)
@@ -96,6 +97,10 @@ public:
         }
         held_.frame_number = frame_.index; // lost frames hold the last values
         packet.faps = held_;
+        if (options_.fap_sink)
+        {
+            options_.fap_sink(held_, frame_.time_s.value_or(frame_.index / frame_rate_));
+        }
         packet.encode_s = seconds_since(t);
         frame_.bgr.copyTo(packet.panel);
         track::draw_tracking_overlay(packet.panel, candide_, frame_, tracked);
@@ -122,6 +127,7 @@ private:
     track::FapEncoder encoder_;
     track::Frame frame_;
     mpeg4::FapFrame held_;
+    double frame_rate_;
     bool has_neutral_ = false;
     std::size_t frames_ = 0;
 };

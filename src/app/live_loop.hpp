@@ -8,6 +8,7 @@
 #pragma once
 
 #include "core/progress.hpp"
+#include "mpeg4/fap_frame.hpp"
 
 #include <atomic>
 #include <cstddef>
@@ -35,6 +36,9 @@ struct LiveOptions
     bool pipelined = true;     // tracking on a second thread
     // Called with each composed image (e.g. cv::imshow); returning false stops the run.
     std::function<bool(const cv::Mat& image)> show;
+    // Called on the tracking thread with every frame's FAPs (held while lost) and its time in seconds, e.g.
+    // to stream them (VMC); must not block. Its time counts as encoding.
+    std::function<void(const mpeg4::FapFrame& faps, double time_s)> fap_sink;
     const std::atomic<bool>* stop = nullptr; // set from outside (e.g. SIGINT) to stop after this frame
     ProgressCallback progress;               // stage "live"
 };

@@ -7,9 +7,12 @@ namespace facedrive::track
 
 TrackOutputs::TrackOutputs(const TrackOutputOptions& options, const candide::Model& model,
                            const candide::FdpMap* fdp, ShapeSequenceSink sequence_sink)
-    : options_(options), points_(options.points, fdp), sink_(std::move(sequence_sink)),
-      filter_(options.smoothing)
+    : options_(options), sink_(std::move(sequence_sink)), filter_(options.smoothing)
 {
+    if (options_.points)
+    {
+        points_ = std::make_unique<PointsWriter>(*options_.points, fdp);
+    }
     if (options_.overlay)
     {
         overlay_ = std::make_unique<OverlayVideoWriter>(*options_.overlay, options_.frame_rate, model);
@@ -33,7 +36,10 @@ void TrackOutputs::write(const Frame& frame, const TrackedFrame& tracked)
         }
         out = &smoothed_;
     }
-    points_.write(frame, *out);
+    if (points_)
+    {
+        points_->write(frame, *out);
+    }
     if (overlay_)
     {
         overlay_->write(frame, *out);
@@ -54,7 +60,10 @@ void TrackOutputs::commit()
     {
         overlay_->commit();
     }
-    points_.commit();
+    if (points_)
+    {
+        points_->commit();
+    }
 }
 
 TrackRunSummary track_frames(FrameSource& source, const TrackStep& step, TrackOutputs& outputs,

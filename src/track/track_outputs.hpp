@@ -34,7 +34,7 @@ using ShapeSequenceSink = std::function<void(const std::vector<RecordedFrame>& f
 
 struct TrackOutputOptions
 {
-    std::filesystem::path points;
+    std::optional<std::filesystem::path> points; // no JSONL when empty
     std::optional<std::filesystem::path> overlay;
     double frame_rate = 25; // of the overlay video and the sequence sink
     bool smooth = false;
@@ -54,7 +54,7 @@ public:
 
 private:
     TrackOutputOptions options_;
-    PointsWriter points_;
+    std::unique_ptr<PointsWriter> points_;
     std::unique_ptr<OverlayVideoWriter> overlay_;
     ShapeSequenceSink sink_;
     std::vector<RecordedFrame> recorded_;

@@ -32,6 +32,10 @@ TrackingModels load_tracking_models(const std::filesystem::path& aam_model)
 TrackRunSummary run_track(const TrackRunOptions& options)
 {
     check_neutral_option(options.neutral);
+    if (!options.points && !options.overlay && !options.fap && !options.fap_sequence_sink)
+    {
+        throw Error("track: nothing to write: give --points, --fap, --arkit-csv or --overlay");
+    }
     FrameSource source(options.input); // first: a bad input fails before the models load
     const TrackingModels models = load_tracking_models(options.model);
     const aam::AamModel& model = models.aam;
@@ -47,7 +51,7 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     output_options.frame_rate = source.frame_rate() > 0 ? source.frame_rate() : 2.0;
     output_options.smooth = options.smooth;
     ShapeSequenceSink fap_sink;
-    if (options.fap)
+    if (options.fap || options.fap_sequence_sink)
     {
         FapStreamOptions fap_options;
         fap_options.neutral = options.neutral;
@@ -57,8 +61,15 @@ TrackRunSummary run_track(const TrackRunOptions& options)
         fap_sink = [&, fap_options](const std::vector<RecordedFrame>& frames, double frame_rate) mutable
         {
             fap_options.frame_rate = frame_rate;
-            mpeg4::write_fap_file(*options.fap,
-                                  encode_fap_stream(frames, candide_model, fdp_map, fap_options));
+            const mpeg4::FapSequence sequence = encode_fap_stream(frames, candide_model, fdp_map, fap_options);
+            if (options.fap_sequence_sink)
+            {
+                options.fap_sequence_sink(sequence);
+            }
+            if (options.fap)
+            {
+                mpeg4::write_fap_file(*options.fap, sequence);
+            }
         };
     }
     TrackOutputs outputs(output_options, candide_model, &fdp_map, fap_sink);

@@ -7,10 +7,12 @@
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "core/progress.hpp"
+#include "mpeg4/fap_frame.hpp"
 #include "track/tracker.hpp"
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -21,9 +23,11 @@ struct TrackRunOptions
 {
     std::filesystem::path model;                  // .aam file
     std::string input;                            // video, image, folder of images or camera:N
-    std::filesystem::path points;                 // OUT.jsonl
+    std::optional<std::filesystem::path> points;  // OUT.jsonl
     std::optional<std::filesystem::path> overlay; // OUT.mp4
     std::optional<std::filesystem::path> fap;     // OUT.fap
+    // Also receives the encoded FAP stream (e.g. to write it in another format) before the .fap is written.
+    std::function<void(const mpeg4::FapSequence&)> fap_sequence_sink;
     std::string neutral = "auto";                 // for the FAPs: "auto" (or ""), "mean" or a frame number
     bool smooth = false;                          // One Euro filter on the tracked vertices
     std::size_t max_frames = 0;                   // stop after this many frames (0: all)
@@ -55,7 +59,7 @@ struct TrackingModels
 };
 [[nodiscard]] TrackingModels load_tracking_models(const std::filesystem::path& aam_model);
 
-// Runs the whole thing; throws Error for a bad model, input or output path.
+// Runs the whole thing; throws Error for a bad model, input or output path, or when no output is asked for.
 TrackRunSummary run_track(const TrackRunOptions& options);
 
 } // namespace facedrive::track

@@ -7,10 +7,13 @@
 #include "afm/synthetic.hpp"
 #include "cli_run.hpp"
 #include "core/assets.hpp"
+#include "interop/vmc_dump.hpp"
+#include "mpeg4/fap_file.hpp"
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
 #include <opencv2/videoio.hpp>
 #include <sys/wait.h>
@@ -103,6 +106,72 @@ TEST_F(LiveIntegration, WindowWithoutDisplayFailsClearly)
     EXPECT_EQ(unreachable.exit_code, 1) << unreachable.output;
     EXPECT_NE(unreachable.output.find("cannot connect to the display DISPLAY=:87"), std::string::npos)
         << unreachable.output;
+}
+
+// live --vmc on a short clip against a real receiver (oscdump): every frame's messages arrive, with the
+// right addresses and argument types, in order, ending with /VMC/Ext/Blend/Apply.
+TEST_F(LiveIntegration, VmcFramesArriveAtOscdump)
+{
+    test_util::OscDump dump;
+    ASSERT_TRUE(dump.start()) << "oscdump (liblo-tools) did not start";
+    const int frames = 20;
+    const CliResult r = run_live(common() + " --input '" + asset_path("video/franck.webm").string() +
+                                 "' --max-frames " + std::to_string(frames) + " --size 96x96 --vmc 127.0.0.1:" +
+                                 std::to_string(dump.port()) + " --vmc-arkit");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("frames/s"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(std::to_string(frames) + " frames sent (69 messages each), 0 dropped"),
+              std::string::npos)
+        << r.output;
+    const auto lines = dump.wait_for("/VMC/Ext/Blend/Apply", frames);
+    const auto parsed = test_util::parse_vmc_frames(lines);
+    ASSERT_EQ(parsed.size(), static_cast<std::size_t>(frames)) << test_util::joined(lines);
+    double previous_time = -1;
+    for (const auto& f : parsed)
+    {
+        EXPECT_EQ(f.error, "");
+        ASSERT_EQ(f.blend_names.size(), 12u + 52u);
+        EXPECT_EQ(f.blend_names.front(), "A");
+        EXPECT_EQ(f.blend_names[11], "Fun");
+        EXPECT_EQ(f.blend_names.back(), "TongueOut");
+        EXPECT_GT(f.time_s, previous_time);
+        previous_time = f.time_s;
+    }
+}
+
+TEST_F(LiveIntegration, VmcNeedsHostAndPort)
+{
+    const CliResult r = run_live(common() + " --input '" + asset_path("video/franck.webm").string() +
+                                 "' --max-frames 2 --vmc localhost");
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("HOST:PORT"), std::string::npos) << r.output;
+}
+
+// track writes only what it is asked for: FAPs and ARKit weights without the JSONL points.
+TEST_F(LiveIntegration, TrackWritesFapAndArkitCsvWithoutPoints)
+{
+    const fs::path fap = dir_ / "only.fap", csv = dir_ / "only.csv", calibration = dir_ / "only.calibration.json";
+    const CliResult r = test_util::run_cli("track --model '" + model_.string() + "' --input '" +
+                                           asset_path("video/franck.webm").string() + "' --max-frames 25 --fap '" +
+                                           fap.string() + "' --arkit-csv '" + csv.string() +
+                                           "' --save-arkit-calibration '" + calibration.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(mpeg4::read_fap_file(fap).sequence.frames.size(), 25u);
+    std::ifstream in(csv);
+    std::string header;
+    std::getline(in, header);
+    EXPECT_EQ(header.rfind("Timecode,BlendShapeCount,EyeBlinkLeft,", 0), 0u);
+    int rows = 0;
+    for (std::string line; std::getline(in, line);)
+    {
+        ++rows;
+    }
+    EXPECT_EQ(rows, 25);
+    EXPECT_TRUE(fs::exists(calibration));
+    const CliResult none = test_util::run_cli("track --model '" + model_.string() + "' --input '" +
+                                              asset_path("video/franck.webm").string() + "' --max-frames 2");
+    EXPECT_NE(none.exit_code, 0);
+    EXPECT_NE(none.output.find("nothing to write"), std::string::npos) << none.output;
 }
 
 } // namespace

@@ -1,0 +1,5 @@
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
+facedrive_module(interop DEPS afm LIBS PkgConfig::LIBLO)
+target_link_libraries(facedrive_interop PRIVATE nlohmann_json::nlohmann_json)
