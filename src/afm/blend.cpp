@@ -75,7 +75,8 @@ void axpy(float* __restrict dst, const float* __restrict src, float w, std::uint
 
 Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au)
 {
-    return fap_rotation(head_yaw, yaw_au) * fap_rotation(head_pitch, pitch_au) * fap_rotation(head_roll, roll_au);
+    return fap_rotation(head_yaw, yaw_au) * fap_rotation(head_pitch, pitch_au) *
+           fap_rotation(head_roll, roll_au);
 }
 
 FapBlender::FapBlender(const FaceModel& model, BlendOptions options)

@@ -75,7 +75,7 @@ struct FaceModel
     std::vector<FapCombination> expressions; // FAP 2 shapes, by index (missing index: neutral)
     EyeRig left_eye;                         // the face's own left (+X)
     EyeRig right_eye;
-    std::vector<std::string> hidden_parts; // mesh parts not to draw (e.g. transparent eye-occlusion shells)
+    std::vector<std::string> hidden_parts;  // mesh parts not to draw (e.g. transparent eye-occlusion shells)
     std::vector<NamedTarget> named_targets; // extra morph targets for other tools (FapBlender ignores them)
 
     // The index of the target that a value of FAP `fap` with the sign of `value` uses (its own direction's,

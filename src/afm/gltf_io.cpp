@@ -589,8 +589,8 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
                         std::to_string(primitive.targets.size()));
         }
         // A target's POSITION (and NORMAL) displacements, 3 x v each.
-        auto read_deltas = [&](std::size_t i, const std::string& context, Eigen::Matrix3Xf& positions,
-                               Eigen::Matrix3Xf& normals)
+        auto read_deltas = [&](std::size_t i, const std::string& context, Eigen::Matrix3Xf& position_deltas,
+                               Eigen::Matrix3Xf& normal_deltas)
         {
             const auto& attrs = primitive.targets[i];
             const auto pos = attrs.find("POSITION");
@@ -603,7 +603,7 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
             {
                 throw Error(context + ": displacement count differs from the vertex count");
             }
-            positions = Eigen::Map<Eigen::Matrix3Xf>(d.data(), 3, v);
+            position_deltas = Eigen::Map<Eigen::Matrix3Xf>(d.data(), 3, v);
             const auto nrm = attrs.find("NORMAL");
             if (nrm != attrs.end())
             {
@@ -612,7 +612,7 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
                 {
                     throw Error(context + ": normal displacement count differs from the vertex count");
                 }
-                normals = Eigen::Map<Eigen::Matrix3Xf>(n.data(), 3, v);
+                normal_deltas = Eigen::Map<Eigen::Matrix3Xf>(n.data(), 3, v);
             }
         };
         for (std::size_t i = 0; i < targets.size(); ++i)
@@ -630,7 +630,8 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
         {
             NamedTarget t;
             t.name = named[i].get<std::string>();
-            read_deltas(targets.size() + i, what + " named target " + t.name, t.position_deltas, t.normal_deltas);
+            read_deltas(targets.size() + i, what + " named target " + t.name, t.position_deltas,
+                        t.normal_deltas);
             model.named_targets.push_back(std::move(t));
         }
         const json fapu = fd.value("fapu", json::object());

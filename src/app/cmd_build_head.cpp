@@ -133,9 +133,10 @@ const Registration registration{Subcommand{
             ->check(CLI::Range(0, 200));
         app.add_option("--data", args->data, "anatomy data folder (default: data/anatomy)");
         app.add_flag("--quiet", args->quiet, "do not print the per-target table");
-        app.add_flag("--arkit", args->arkit,
-                     "also write the 52 ARKit blendshapes as morph targets (made from the FAP targets through "
-                     "data/interop/arkit_faps.json) for three.js, Blender, game engines");
+        app.add_flag(
+            "--arkit", args->arkit,
+            "also write the 52 ARKit blendshapes as morph targets (made from the FAP targets through "
+            "data/interop/arkit_faps.json) for three.js, Blender, game engines");
         app.add_flag(
             "--no-decouple", args->no_decouple,
             "keep overlapping targets as synthesised (each also moves its neighbours' feature points)");

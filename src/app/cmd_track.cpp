@@ -44,7 +44,10 @@ int run_track_command(TrackArgs& args)
             args.arkit.save_calibration = args.save_calibration;
         }
         args.run.fap_sequence_sink = [&](const mpeg4::FapSequence& sequence)
-        { interop::write_live_link_csv(args.arkit_csv, interop::faps_to_live_link(sequence, *retarget, args.arkit)); };
+        {
+            interop::write_live_link_csv(args.arkit_csv,
+                                         interop::faps_to_live_link(sequence, *retarget, args.arkit));
+        };
     }
     args.run.progress = stderr_progress();
     const track::TrackRunSummary s = track::run_track(args.run);
@@ -56,7 +59,8 @@ int run_track_command(TrackArgs& args)
 }
 
 const Registration registration{Subcommand{
-    "track", "Track a face with a person-specific AAM; write any of points (JSONL), overlay video, FAPs, ARKit CSV",
+    "track",
+    "Track a face with a person-specific AAM; write any of points (JSONL), overlay video, FAPs, ARKit CSV",
     [](CLI::App& app)
     {
         auto args = std::make_shared<TrackArgs>();
@@ -72,9 +76,10 @@ const Registration registration{Subcommand{
         app.add_option("--fap", args->fap, "MPEG-4 FAP stream (.fap) at the input frame rate");
         app.add_option("--arkit-csv", args->arkit_csv,
                        "ARKit-52 weights as a Live Link Face CSV (docs/interop.md), from the FAPs");
-        app.add_option("--arkit-calibration", args->arkit.calibration,
-                       "for --arkit-csv: 'auto' (default: the person's range over the whole take), 'none' or a "
-                       "calibration file")
+        app.add_option(
+               "--arkit-calibration", args->arkit.calibration,
+               "for --arkit-csv: 'auto' (default: the person's range over the whole take), 'none' or a "
+               "calibration file")
             ->capture_default_str();
         app.add_option("--save-arkit-calibration", args->save_calibration,
                        "for --arkit-csv: write the calibration used (JSON), to reuse with live --vmc");

@@ -44,11 +44,13 @@ ArkitRetarget ArkitRetarget::load(const std::filesystem::path& file)
             {
                 const int fap = f.at(0).get<int>();
                 const double value = f.at(1).get<double>();
-                if (fap < 3 || fap > mpeg4::fap_count || is_head_fap(fap) || !std::isfinite(value) || value == 0)
+                if (fap < 3 || fap > mpeg4::fap_count || is_head_fap(fap) || !std::isfinite(value) ||
+                    value == 0)
                 {
-                    throw Error(where + ": shapes: '" + name + "': FAP " + std::to_string(fap) +
-                                " must be 3..68 but not 48-50 (head pose comes from the angles), with a finite "
-                                "nonzero value");
+                    throw Error(
+                        where + ": shapes: '" + name + "': FAP " + std::to_string(fap) +
+                        " must be 3..68 but not 48-50 (head pose comes from the angles), with a finite "
+                        "nonzero value");
                 }
                 r.matrix_(*shape, fap - 1) = value;
                 r.driven_.set(static_cast<std::size_t>(fap - 1));
@@ -157,7 +159,8 @@ void ArkitRetarget::to_faps(const ArkitFrame& arkit, mpeg4::FapFrame& out, bool 
         if (head ? arkit.has_head_pose : arkit.has_eye_pose)
         {
             out.mask.set(static_cast<std::size_t>(a.fap.index()));
-            out.values[static_cast<std::size_t>(a.fap.index())] = a.fap_units_per_radian * arkit.angle(a.channel);
+            out.values[static_cast<std::size_t>(a.fap.index())] =
+                a.fap_units_per_radian * arkit.angle(a.channel);
         }
     }
     if (round)

@@ -30,8 +30,8 @@ struct AngleMapping
 
 struct InverseSettings
 {
-    double ridge = 1e-3;   // per squared weight, against residuals in units of each FAP's largest value
-    int max_sweeps = 200;  // coordinate-descent sweeps per frame
+    double ridge = 1e-3;  // per squared weight, against residuals in units of each FAP's largest value
+    int max_sweeps = 200; // coordinate-descent sweeps per frame
     double tolerance = 1e-6;
 };
 
@@ -43,7 +43,7 @@ struct CalibrationSettings
 
 struct VrmPreset
 {
-    std::string name;                           // "A", "Blink_L", ...
+    std::string name;                          // "A", "Blink_L", ...
     std::vector<std::pair<int, float>> shapes; // (ARKit shape index, weight)
 };
 

@@ -38,8 +38,8 @@ std::vector<std::string_view> split_fields(std::string_view line)
     while (true)
     {
         const std::size_t comma = line.find(',', start);
-        fields.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                            : comma - start));
+        fields.push_back(
+            line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
         if (comma == std::string_view::npos)
         {
             return fields;
@@ -64,8 +64,7 @@ std::string_view trim(std::string_view s)
 bool equals_ignoring_case(std::string_view a, std::string_view b)
 {
     return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(),
-                                              [](char x, char y)
-                                              {
+                                              [](char x, char y) {
                                                   return std::tolower(static_cast<unsigned char>(x)) ==
                                                          std::tolower(static_cast<unsigned char>(y));
                                               });
@@ -116,8 +115,7 @@ std::optional<RawTimecode> parse_timecode(std::string_view s)
     }
     const auto h = parse_int(parts[0]), m = parse_int(parts[1]), sec = parse_int(parts[2]);
     const auto f = parse_number(parts[3]);
-    if (!h || !m || !sec || !f || *h < 0 || *m < 0 || *m > 59 || *sec < 0 || *sec > 59 || *f < 0 ||
-        *f >= 120)
+    if (!h || !m || !sec || !f || *h < 0 || *m < 0 || *m > 59 || *sec < 0 || *sec > 59 || *f < 0 || *f >= 120)
     {
         return std::nullopt;
     }
@@ -130,7 +128,8 @@ std::vector<Column> parse_header(std::string_view line, const std::string& sourc
     if (fields.size() < 2 || !equals_ignoring_case(trim(fields[0]), "Timecode") ||
         !equals_ignoring_case(trim(fields[1]), "BlendShapeCount"))
     {
-        throw Error(at_file_line(source, 1, "expected the Live Link Face header 'Timecode,BlendShapeCount,...'"));
+        throw Error(
+            at_file_line(source, 1, "expected the Live Link Face header 'Timecode,BlendShapeCount,...'"));
     }
     std::vector<Column> columns;
     std::array<bool, arkit_shape_count> seen_shape{};
@@ -190,7 +189,8 @@ double typical_step(const std::vector<double>& frames_since_midnight)
     {
         return 0;
     }
-    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                     steps.end());
     return steps[steps.size() / 2];
 }
 
@@ -283,8 +283,8 @@ LiveLinkTake parse_live_link_csv(std::string_view text, const std::string& sourc
         if (fields.size() < field_count)
         {
             throw Error(at_file_line(source_name, line_number,
-                                     "truncated row: " + std::to_string(fields.size()) + " fields, the header has " +
-                                         std::to_string(field_count)));
+                                     "truncated row: " + std::to_string(fields.size()) +
+                                         " fields, the header has " + std::to_string(field_count)));
         }
         if (fields.size() > field_count)
         {
@@ -295,15 +295,17 @@ LiveLinkTake parse_live_link_csv(std::string_view text, const std::string& sourc
         const auto timecode = parse_timecode(fields[0]);
         if (!timecode)
         {
-            throw Error(at_file_line(source_name, line_number,
-                                     "timecode '" + std::string(trim(fields[0])) + "' is not HH:MM:SS:FF.fff"));
+            throw Error(
+                at_file_line(source_name, line_number,
+                             "timecode '" + std::string(trim(fields[0])) + "' is not HH:MM:SS:FF.fff"));
         }
         const auto count = parse_int(fields[1]);
         if (!count || *count != static_cast<int>(columns.size()))
         {
             throw Error(at_file_line(source_name, line_number,
-                                     "BlendShapeCount '" + std::string(trim(fields[1])) + "', the header has " +
-                                         std::to_string(columns.size()) + " value columns"));
+                                     "BlendShapeCount '" + std::string(trim(fields[1])) +
+                                         "', the header has " + std::to_string(columns.size()) +
+                                         " value columns"));
         }
         ArkitFrame frame;
         frame.has_head_pose = has_head;
@@ -314,8 +316,9 @@ LiveLinkTake parse_live_link_csv(std::string_view text, const std::string& sourc
             if (!value)
             {
                 const Column& c = columns[i];
-                const std::string name = c.shape >= 0 ? live_link_name(arkit_shape_names()[c.shape])
-                                                      : std::string(pose_channel_names()[static_cast<int>(*c.angle)]);
+                const std::string name = c.shape >= 0
+                                             ? live_link_name(arkit_shape_names()[c.shape])
+                                             : std::string(pose_channel_names()[static_cast<int>(*c.angle)]);
                 throw Error(at_file_line(source_name, line_number,
                                          "column '" + name + "': '" + std::string(trim(fields[i + 2])) +
                                              "' is not a finite number"));
@@ -336,13 +339,14 @@ LiveLinkTake parse_live_link_csv(std::string_view text, const std::string& sourc
     {
         throw Error(at_file_line(source_name, line_number, "no frames after the header"));
     }
-    const bool sixty = std::any_of(timecodes.begin(), timecodes.end(), [](const RawTimecode& t) { return t.frames >= 30; });
+    const bool sixty =
+        std::any_of(timecodes.begin(), timecodes.end(), [](const RawTimecode& t) { return t.frames >= 30; });
     take.timecode_rate = sixty ? 60 : 30;
     std::vector<double> frames_since_midnight;
     for (const RawTimecode& t : timecodes)
     {
-        frames_since_midnight.push_back((t.hours * 3600.0 + t.minutes * 60.0 + t.seconds) * take.timecode_rate +
-                                        t.frames);
+        frames_since_midnight.push_back(
+            (t.hours * 3600.0 + t.minutes * 60.0 + t.seconds) * take.timecode_rate + t.frames);
         take.times_s.push_back(frames_since_midnight.back() / take.timecode_rate);
     }
     const double step = typical_step(frames_since_midnight);
@@ -390,7 +394,8 @@ void write_live_link_stream(std::ostream& out, const LiveLinkTake& take)
     for (std::size_t k = 0; k < take.frames.size(); ++k)
     {
         const ArkitFrame& f = take.frames[k];
-        out << format_timecode(own_times ? take.times_s[k] : static_cast<double>(k) / rate, take.timecode_rate)
+        out << format_timecode(own_times ? take.times_s[k] : static_cast<double>(k) / rate,
+                               take.timecode_rate)
             << ',' << arkit_shape_count + pose_channel_count;
         for (const float w : f.weights)
         {
@@ -399,7 +404,8 @@ void write_live_link_stream(std::ostream& out, const LiveLinkTake& take)
         for (int c = 0; c < pose_channel_count; ++c)
         {
             const bool head = c < 3;
-            write_value(out, (head ? f.has_head_pose : f.has_eye_pose) ? f.pose[static_cast<std::size_t>(c)] : 0.0);
+            write_value(out, (head ? f.has_head_pose : f.has_eye_pose) ? f.pose[static_cast<std::size_t>(c)]
+                                                                       : 0.0);
         }
         out << '\n';
     }

@@ -37,7 +37,8 @@ std::optional<double> comment_value(const mpeg4::FapSequence& sequence, const st
 std::string extension(const std::filesystem::path& p)
 {
     std::string e = p.extension().string();
-    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(e.begin(), e.end(), e.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return e;
 }
 } // namespace
@@ -61,7 +62,8 @@ TakeCalibration choose_calibration(const ConversionOptions& options, Calibration
         {
             throw Error(options.calibration + ": a calibration of " +
                         (calibration.kind == CalibrationKind::Arkit ? "ARKit weights" : "FAPs") +
-                        ", this conversion needs one of " + (kind == CalibrationKind::Arkit ? "ARKit weights" : "FAPs"));
+                        ", this conversion needs one of " +
+                        (kind == CalibrationKind::Arkit ? "ARKit weights" : "FAPs"));
         }
     }
     if (options.save_calibration)
@@ -96,8 +98,9 @@ LiveLinkTake faps_to_live_link(const mpeg4::FapSequence& sequence, const ArkitRe
 mpeg4::FapSequence live_link_to_faps(const LiveLinkTake& take, const ArkitRetarget& retarget,
                                      const ConversionOptions& options, const std::string& name)
 {
-    const TakeCalibration calibration = choose_calibration(
-        options, CalibrationKind::Arkit, [&] { return calibrate_arkit_take(take.frames, retarget.calibration()); });
+    const TakeCalibration calibration =
+        choose_calibration(options, CalibrationKind::Arkit,
+                           [&] { return calibrate_arkit_take(take.frames, retarget.calibration()); });
     mpeg4::FapSequence sequence;
     sequence.name = name;
     sequence.frame_rate = take.frame_rate;
@@ -120,8 +123,8 @@ mpeg4::FapSequence live_link_to_faps(const LiveLinkTake& take, const ArkitRetarg
     return sequence;
 }
 
-void convert_file(const std::filesystem::path& in, const std::filesystem::path& out, const ArkitRetarget& retarget,
-                  const ConversionOptions& options)
+void convert_file(const std::filesystem::path& in, const std::filesystem::path& out,
+                  const ArkitRetarget& retarget, const ConversionOptions& options)
 {
     const std::string from = extension(in), to = extension(out);
     if (from == ".fap" && to == ".csv")
@@ -138,7 +141,8 @@ void convert_file(const std::filesystem::path& in, const std::filesystem::path& 
     else
     {
         throw Error("convert: expected IN.fap OUT.csv (to Live Link Face) or IN.csv OUT.fap (from Live Link "
-                    "Face), got '" + in.string() + "' -> '" + out.string() + "'");
+                    "Face), got '" +
+                    in.string() + "' -> '" + out.string() + "'");
     }
 }
 

@@ -30,7 +30,8 @@ struct ConversionOptions
 
 // FAP -> ARKit per frame (ArkitSolver), frame rate kept. A stream that came from a Live Link take through
 // live_link_to_faps keeps its timecodes (header comments `live_link_start_s`, `live_link_timecode_rate`).
-[[nodiscard]] LiveLinkTake faps_to_live_link(const mpeg4::FapSequence& sequence, const ArkitRetarget& retarget,
+[[nodiscard]] LiveLinkTake faps_to_live_link(const mpeg4::FapSequence& sequence,
+                                             const ArkitRetarget& retarget,
                                              const ConversionOptions& options = {});
 
 // ARKit -> FAP per frame (ArkitRetarget::to_faps), integer FAP values, frames numbered from 0.

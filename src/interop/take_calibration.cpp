@@ -118,8 +118,8 @@ void apply_calibration(const TakeCalibration& calibration, ArkitFrame& frame)
     assert(calibration.kind == CalibrationKind::Arkit && calibration.channels.size() == arkit_shape_count);
     for (std::size_t k = 0; k < static_cast<std::size_t>(arkit_shape_count); ++k)
     {
-        frame.weights[k] =
-            static_cast<float>(std::clamp(apply_channel(calibration.channels[k], frame.weights[k]), 0.0, 1.0));
+        frame.weights[k] = static_cast<float>(
+            std::clamp(apply_channel(calibration.channels[k], frame.weights[k]), 0.0, 1.0));
     }
 }
 
@@ -170,7 +170,8 @@ TakeCalibration load_calibration(const std::filesystem::path& path)
         {
             throw Error(where + ": kind must be 'arkit' or 'fap', got '" + kind + "'");
         }
-        TakeCalibration out = identity_calibration(kind == "arkit" ? CalibrationKind::Arkit : CalibrationKind::Fap);
+        TakeCalibration out =
+            identity_calibration(kind == "arkit" ? CalibrationKind::Arkit : CalibrationKind::Fap);
         out.source = root.value("source", "");
         std::vector<bool> seen(out.channels.size(), false);
         for (const json& c : root.at("channels"))
@@ -197,8 +198,8 @@ TakeCalibration load_calibration(const std::filesystem::path& path)
             ch.rest = c.at("rest").get<double>();
             ch.positive_gain = c.at("positive_gain").get<double>();
             ch.negative_gain = c.at("negative_gain").get<double>();
-            if (!std::isfinite(ch.rest) || !std::isfinite(ch.positive_gain) || !std::isfinite(ch.negative_gain) ||
-                ch.positive_gain < 0 || ch.negative_gain < 0)
+            if (!std::isfinite(ch.rest) || !std::isfinite(ch.positive_gain) ||
+                !std::isfinite(ch.negative_gain) || ch.positive_gain < 0 || ch.negative_gain < 0)
             {
                 throw Error(where + ": channel '" + name + "': rest and gains must be finite, gains >= 0");
             }

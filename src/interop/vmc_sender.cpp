@@ -31,8 +31,9 @@ std::pair<std::string, std::string> resolve(const std::string& host_port)
     if (colon == std::string::npos || colon == 0 || ec != std::errc() || end != port_end || port < 1 ||
         port > 65535)
     {
-        throw Error("--vmc: expected HOST:PORT with a port 1-65535 (receivers usually listen on 39539), got '" +
-                    host_port + "'");
+        throw Error(
+            "--vmc: expected HOST:PORT with a port 1-65535 (receivers usually listen on 39539), got '" +
+            host_port + "'");
     }
     const std::string host = host_port.substr(0, colon);
     addrinfo hints{};
@@ -44,8 +45,8 @@ std::pair<std::string, std::string> resolve(const std::string& host_port)
         throw Error("--vmc: cannot resolve the host '" + host + "' (an IPv4 address or name)");
     }
     char numeric[NI_MAXHOST] = {};
-    const int rc = ::getnameinfo(found->ai_addr, found->ai_addrlen, numeric, sizeof numeric, nullptr, 0,
-                                 NI_NUMERICHOST);
+    const int rc =
+        ::getnameinfo(found->ai_addr, found->ai_addrlen, numeric, sizeof numeric, nullptr, 0, NI_NUMERICHOST);
     ::freeaddrinfo(found);
     if (rc != 0)
     {
@@ -203,8 +204,9 @@ FapVmcStream::FapVmcStream(const std::string& host_port, ArkitRetarget retarget,
 {
     if (calibration_ && calibration_->kind != CalibrationKind::Fap)
     {
-        throw Error("--vmc: the calibration must be one of FAPs (track --save-arkit-calibration), not of ARKit "
-                    "weights");
+        throw Error(
+            "--vmc: the calibration must be one of FAPs (track --save-arkit-calibration), not of ARKit "
+            "weights");
     }
 }
 

@@ -61,7 +61,8 @@ TrackRunSummary run_track(const TrackRunOptions& options)
         fap_sink = [&, fap_options](const std::vector<RecordedFrame>& frames, double frame_rate) mutable
         {
             fap_options.frame_rate = frame_rate;
-            const mpeg4::FapSequence sequence = encode_fap_stream(frames, candide_model, fdp_map, fap_options);
+            const mpeg4::FapSequence sequence =
+                encode_fap_stream(frames, candide_model, fdp_map, fap_options);
             if (options.fap_sequence_sink)
             {
                 options.fap_sequence_sink(sequence);

@@ -1,6 +1,7 @@
 // One `facedrive track` run: frames from a source (frame_source.hpp) through the tracker (tracker.hpp,
-// driving the AAM POIC fitter) into the outputs: the JSONL point file (docs/track-jsonl.md), an optional
-// overlay video and an optional MPEG-4 .fap stream (fap_encoder.hpp). All outputs are atomic.
+// driving the AAM POIC fitter) into the outputs the caller asks for: the JSONL point file
+// (docs/track-jsonl.md), an overlay video, an MPEG-4 .fap stream (fap_encoder.hpp) and/or a sink for the
+// encoded FAP sequence (e.g. app's Live Link CSV). All outputs are atomic.
 #pragma once
 
 #include "aam/model.hpp"
@@ -28,9 +29,9 @@ struct TrackRunOptions
     std::optional<std::filesystem::path> fap;     // OUT.fap
     // Also receives the encoded FAP stream (e.g. to write it in another format) before the .fap is written.
     std::function<void(const mpeg4::FapSequence&)> fap_sequence_sink;
-    std::string neutral = "auto";                 // for the FAPs: "auto" (or ""), "mean" or a frame number
-    bool smooth = false;                          // One Euro filter on the tracked vertices
-    std::size_t max_frames = 0;                   // stop after this many frames (0: all)
+    std::string neutral = "auto"; // for the FAPs: "auto" (or ""), "mean" or a frame number
+    bool smooth = false;          // One Euro filter on the tracked vertices
+    std::size_t max_frames = 0;   // stop after this many frames (0: all)
     TrackerOptions tracker;
     ProgressCallback progress;
 };

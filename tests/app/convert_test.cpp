@@ -39,17 +39,18 @@ TEST(ConvertCli, LiveLinkToFapAndBackWithCalibration)
 {
     const fs::path dir = fresh("round_trip");
     std::ofstream(dir / "take.csv") << head_of_take(31);
-    const auto to_fap = test_util::run_cli("convert '" + (dir / "take.csv").string() + "' '" +
-                                           (dir / "take.fap").string() + "' --calibration auto --save-calibration '" +
-                                           (dir / "cal.json").string() + "'");
+    const auto to_fap =
+        test_util::run_cli("convert '" + (dir / "take.csv").string() + "' '" + (dir / "take.fap").string() +
+                           "' --calibration auto --save-calibration '" + (dir / "cal.json").string() + "'");
     ASSERT_EQ(to_fap.exit_code, 0) << to_fap.output;
     ASSERT_TRUE(fs::exists(dir / "cal.json"));
     // The saved calibration is of ARKit weights: reusing it on a FAP stream is refused.
-    const auto wrong = test_util::run_cli("convert '" + (dir / "take.fap").string() + "' '" +
-                                          (dir / "back.csv").string() + "' --calibration '" +
-                                          (dir / "cal.json").string() + "'");
+    const auto wrong =
+        test_util::run_cli("convert '" + (dir / "take.fap").string() + "' '" + (dir / "back.csv").string() +
+                           "' --calibration '" + (dir / "cal.json").string() + "'");
     EXPECT_NE(wrong.exit_code, 0);
-    EXPECT_NE(wrong.output.find("cal.json: a calibration of ARKit weights"), std::string::npos) << wrong.output;
+    EXPECT_NE(wrong.output.find("cal.json: a calibration of ARKit weights"), std::string::npos)
+        << wrong.output;
     EXPECT_FALSE(fs::exists(dir / "back.csv"));
     const auto back = test_util::run_cli("convert '" + (dir / "take.fap").string() + "' '" +
                                          (dir / "back.csv").string() + "'");
@@ -68,11 +69,15 @@ TEST(ConvertCli, BadTakeFailsWithFileAndLineAndWritesNothing)
     std::string take = head_of_take(6);
     take.replace(take.rfind(',') + 1, std::string::npos, "x\n"); // the last field of line 6 is not a number
     std::ofstream(dir / "bad.csv") << take;
-    const auto r = test_util::run_cli("convert '" + (dir / "bad.csv").string() + "' '" + (dir / "out.fap").string() + "'");
+    const auto r = test_util::run_cli("convert '" + (dir / "bad.csv").string() + "' '" +
+                                      (dir / "out.fap").string() + "'");
     EXPECT_NE(r.exit_code, 0);
-    EXPECT_NE(r.output.find("bad.csv:6: column 'RightEyeRoll': 'x' is not a finite number"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("bad.csv:6: column 'RightEyeRoll': 'x' is not a finite number"),
+              std::string::npos)
+        << r.output;
     EXPECT_FALSE(fs::exists(dir / "out.fap"));
-    const auto pair = test_util::run_cli("convert '" + (dir / "bad.csv").string() + "' '" + (dir / "out.mp4").string() + "'");
+    const auto pair = test_util::run_cli("convert '" + (dir / "bad.csv").string() + "' '" +
+                                         (dir / "out.mp4").string() + "'");
     EXPECT_NE(pair.exit_code, 0);
     EXPECT_NE(pair.output.find("expected IN.fap OUT.csv"), std::string::npos) << pair.output;
     fs::remove_all(dir);

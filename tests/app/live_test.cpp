@@ -115,9 +115,10 @@ TEST_F(LiveIntegration, VmcFramesArriveAtOscdump)
     test_util::OscDump dump;
     ASSERT_TRUE(dump.start()) << "oscdump (liblo-tools) did not start";
     const int frames = 20;
-    const CliResult r = run_live(common() + " --input '" + asset_path("video/franck.webm").string() +
-                                 "' --max-frames " + std::to_string(frames) + " --size 96x96 --vmc 127.0.0.1:" +
-                                 std::to_string(dump.port()) + " --vmc-arkit");
+    const CliResult r =
+        run_live(common() + " --input '" + asset_path("video/franck.webm").string() + "' --max-frames " +
+                 std::to_string(frames) + " --size 96x96 --vmc 127.0.0.1:" + std::to_string(dump.port()) +
+                 " --vmc-arkit");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("frames/s"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(std::to_string(frames) + " frames sent (69 messages each), 0 dropped"),
@@ -150,11 +151,12 @@ TEST_F(LiveIntegration, VmcNeedsHostAndPort)
 // track writes only what it is asked for: FAPs and ARKit weights without the JSONL points.
 TEST_F(LiveIntegration, TrackWritesFapAndArkitCsvWithoutPoints)
 {
-    const fs::path fap = dir_ / "only.fap", csv = dir_ / "only.csv", calibration = dir_ / "only.calibration.json";
-    const CliResult r = test_util::run_cli("track --model '" + model_.string() + "' --input '" +
-                                           asset_path("video/franck.webm").string() + "' --max-frames 25 --fap '" +
-                                           fap.string() + "' --arkit-csv '" + csv.string() +
-                                           "' --save-arkit-calibration '" + calibration.string() + "'");
+    const fs::path fap = dir_ / "only.fap", csv = dir_ / "only.csv",
+                   calibration = dir_ / "only.calibration.json";
+    const CliResult r = test_util::run_cli(
+        "track --model '" + model_.string() + "' --input '" + asset_path("video/franck.webm").string() +
+        "' --max-frames 25 --fap '" + fap.string() + "' --arkit-csv '" + csv.string() +
+        "' --save-arkit-calibration '" + calibration.string() + "'");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_EQ(mpeg4::read_fap_file(fap).sequence.frames.size(), 25u);
     std::ifstream in(csv);

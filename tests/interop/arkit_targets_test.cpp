@@ -34,7 +34,8 @@ TEST(ArkitTargets, EachIsThePlayersPoseOfTheShapesFaps)
     EXPECT_NE(std::find(empty.begin(), empty.end(), "cheekPuff"), empty.end());
     EXPECT_NE(std::find(empty.begin(), empty.end(), "tongueOut"), empty.end());
     EXPECT_EQ(std::find(empty.begin(), empty.end(), "jawOpen"), empty.end());
-    EXPECT_NE(std::find(report.missing_faps.begin(), report.missing_faps.end(), 39), report.missing_faps.end());
+    EXPECT_NE(std::find(report.missing_faps.begin(), report.missing_faps.end(), 39),
+              report.missing_faps.end());
 }
 
 TEST(ArkitTargets, SurviveTheFileAndPassTheValidator)
@@ -51,8 +52,9 @@ TEST(ArkitTargets, SurviveTheFileAndPassTheValidator)
     for (std::size_t k = 0; k < 52; ++k)
     {
         EXPECT_EQ(back.named_targets[k].name, model.named_targets[k].name);
-        EXPECT_TRUE(back.named_targets[k].position_deltas.isApprox(model.named_targets[k].position_deltas, 1e-6f) ||
-                    back.named_targets[k].position_deltas.isZero())
+        EXPECT_TRUE(
+            back.named_targets[k].position_deltas.isApprox(model.named_targets[k].position_deltas, 1e-6f) ||
+            back.named_targets[k].position_deltas.isZero())
             << model.named_targets[k].name;
     }
     // FAP playback ignores them.

@@ -46,7 +46,10 @@ TEST(ArkitNames, FiftyTwoUniqueNamesInTheThreeSpellings)
 class Retarget : public ::testing::Test
 {
 protected:
-    static void SetUpTestSuite() { retarget_ = std::make_unique<ArkitRetarget>(ArkitRetarget::load_default()); }
+    static void SetUpTestSuite()
+    {
+        retarget_ = std::make_unique<ArkitRetarget>(ArkitRetarget::load_default());
+    }
     static inline std::unique_ptr<ArkitRetarget> retarget_;
     const ArkitRetarget& r() const { return *retarget_; }
 };
@@ -71,16 +74,16 @@ TEST_F(Retarget, ShapesFollowTheFapDirections)
         r().to_faps(f, out);
         return out;
     };
-    EXPECT_GT(faps_of("jawOpen").value({3}), 500);          // open_jaw is downward
-    EXPECT_GT(faps_of("eyeBlinkLeft").value({19}), 500);    // close_t_l_eyelid
-    EXPECT_EQ(faps_of("eyeBlinkLeft").value({20}), 0);      // not the right eye
-    EXPECT_GT(faps_of("mouthSmileRight").value({13}), 0);   // raise_r_cornerlip
-    EXPECT_GT(faps_of("browInnerUp").value({31}), 0);       // raise_l_i_eyebrow
+    EXPECT_GT(faps_of("jawOpen").value({3}), 500);        // open_jaw is downward
+    EXPECT_GT(faps_of("eyeBlinkLeft").value({19}), 500);  // close_t_l_eyelid
+    EXPECT_EQ(faps_of("eyeBlinkLeft").value({20}), 0);    // not the right eye
+    EXPECT_GT(faps_of("mouthSmileRight").value({13}), 0); // raise_r_cornerlip
+    EXPECT_GT(faps_of("browInnerUp").value({31}), 0);     // raise_l_i_eyebrow
     EXPECT_LT(faps_of("browDownLeft").value({33}), 0);
-    EXPECT_LT(faps_of("jawLeft").value({15}), 0);           // shift_jaw is positive to the right
-    EXPECT_GT(faps_of("eyeLookOutLeft").value({23}), 0);    // toward the face's left
+    EXPECT_LT(faps_of("jawLeft").value({15}), 0);        // shift_jaw is positive to the right
+    EXPECT_GT(faps_of("eyeLookOutLeft").value({23}), 0); // toward the face's left
     EXPECT_LT(faps_of("eyeLookOutRight").value({24}), 0);
-    EXPECT_FALSE(faps_of("jawOpen").has({49}));             // no head pose without angles
+    EXPECT_FALSE(faps_of("jawOpen").has({49})); // no head pose without angles
 }
 
 TEST_F(Retarget, AnglesMapOntoRotationFapsBothWays)
@@ -107,9 +110,10 @@ TEST_F(Retarget, AnglesMapOntoRotationFapsBothWays)
 TEST_F(Retarget, SolverRecoversSparseWeightsOfDistinctShapes)
 {
     // Shapes whose FAP vectors no other single shape shares, driven one side at a time.
-    const char* names[] = {"jawOpen", "eyeBlinkLeft", "eyeBlinkRight", "mouthSmileLeft", "browInnerUp",
-                           "browOuterUpRight", "cheekPuff", "mouthPucker", "noseSneerLeft", "jawForward",
-                           "mouthUpperUpRight", "mouthShrugLower", "tongueOut"};
+    const char* names[] = {"jawOpen",       "eyeBlinkLeft",     "eyeBlinkRight",     "mouthSmileLeft",
+                           "browInnerUp",   "browOuterUpRight", "cheekPuff",         "mouthPucker",
+                           "noseSneerLeft", "jawForward",       "mouthUpperUpRight", "mouthShrugLower",
+                           "tongueOut"};
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     ArkitSolver solver(r());
@@ -125,7 +129,8 @@ TEST_F(Retarget, SolverRecoversSparseWeightsOfDistinctShapes)
         const ArkitFrame got = solver.solve(faps);
         for (int k = 0; k < arkit_shape_count; ++k)
         {
-            EXPECT_NEAR(got.weights[static_cast<std::size_t>(k)], truth.weights[static_cast<std::size_t>(k)], 0.01)
+            EXPECT_NEAR(got.weights[static_cast<std::size_t>(k)], truth.weights[static_cast<std::size_t>(k)],
+                        0.01)
                 << arkit_shape_names()[k] << " trial " << trial;
         }
     }
@@ -189,7 +194,8 @@ TEST_F(Retarget, CalibrationFileRoundTripAndBadFiles)
     EXPECT_EQ(back.channels[2].rest, 1.5);
     EXPECT_EQ(back.channels[2].positive_gain, 2.0);
     EXPECT_EQ(back.channels[2].negative_gain, 0.5);
-    std::ofstream(dir / "bad.json") << R"({"format": "facedrive-arkit-calibration", "version": 1, "kind": "arkit",
+    std::ofstream(dir / "bad.json")
+        << R"({"format": "facedrive-arkit-calibration", "version": 1, "kind": "arkit",
         "channels": [{"name": "notAShape", "rest": 0, "positive_gain": 1, "negative_gain": 1}]})";
     try
     {

@@ -130,7 +130,8 @@ TEST(LiveLinkCsv, BadInputNamesFileAndLine)
         << error_of(nan);
     // A truncated last row.
     const std::string truncated = good.substr(0, good.size() - 40);
-    EXPECT_NE(error_of(truncated).find("take.csv:4: truncated row"), std::string::npos) << error_of(truncated);
+    EXPECT_NE(error_of(truncated).find("take.csv:4: truncated row"), std::string::npos)
+        << error_of(truncated);
     // Others: unknown and repeated columns, a bad timecode, no frames, nothing at all.
     EXPECT_NE(error_of("Timecode,BlendShapeCount,Smile\n").find("take.csv:1: column 3 'Smile'"),
               std::string::npos);
@@ -206,10 +207,10 @@ TEST(LiveLinkRoundTripIntegration, RealTakeThroughFapsAndBack)
         int fap;
         double sign, min_r;
     };
-    const Pair pairs[] = {{"jawOpen", 3, 1, 0.95},       {"eyeBlinkLeft", 19, 1, 0.9},
-                          {"eyeBlinkRight", 20, 1, 0.9}, {"mouthSmileLeft", 12, 1, 0.6},
+    const Pair pairs[] = {{"jawOpen", 3, 1, 0.95},         {"eyeBlinkLeft", 19, 1, 0.9},
+                          {"eyeBlinkRight", 20, 1, 0.9},   {"mouthSmileLeft", 12, 1, 0.6},
                           {"mouthSmileRight", 13, 1, 0.6}, {"browInnerUp", 31, 1, 0.6},
-                          {"browDownLeft", 33, -1, 0.6}, {"browOuterUpLeft", 35, 1, 0.6}};
+                          {"browDownLeft", 33, -1, 0.6},   {"browOuterUpLeft", 35, 1, 0.6}};
     std::printf("ARKit shape -> FAP (Pearson r over %zu frames):\n", take.frames.size());
     for (const Pair& p : pairs)
     {

@@ -74,8 +74,8 @@ public:
     // 20 s, whichever comes first.
     std::vector<std::string> wait_for(const std::string& address, std::size_t count)
     {
-        for (int i = 0; i < 400 && lines_with(address + " ").size() + lines_with(address + "\n").size() < count;
-             ++i)
+        for (int i = 0;
+             i < 400 && lines_with(address + " ").size() + lines_with(address + "\n").size() < count; ++i)
         {
             std::this_thread::sleep_for(std::chrono::milliseconds(50));
         }

@@ -33,7 +33,8 @@ TEST(VmcSender, FramesArriveInOrderAtOscdump)
     {
         ArkitFrame f;
         f.weights[17] = 0.2f * static_cast<float>(i); // jawOpen
-        EXPECT_TRUE(sender.send(f, Eigen::Quaternionf(Eigen::AngleAxisf(0.1f, Eigen::Vector3f::UnitY())), i / 30.0));
+        EXPECT_TRUE(
+            sender.send(f, Eigen::Quaternionf(Eigen::AngleAxisf(0.1f, Eigen::Vector3f::UnitY())), i / 30.0));
     }
     const auto lines = dump.wait_for("/VMC/Ext/Blend/Apply", frames);
     const auto parsed = test_util::parse_vmc_frames(lines);
