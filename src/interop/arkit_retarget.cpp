@@ -79,11 +79,11 @@ ArkitRetarget ArkitRetarget::load(const std::filesystem::path& file)
         }
         const json& inv = root.at("inverse");
         r.inverse_.ridge = inv.at("ridge").get<double>();
-        r.inverse_.max_sweeps = inv.at("max_sweeps").get<int>();
+        r.inverse_.max_iterations = inv.at("max_iterations").get<int>();
         r.inverse_.tolerance = inv.at("tolerance").get<double>();
-        if (!(r.inverse_.ridge > 0) || r.inverse_.max_sweeps < 1 || !(r.inverse_.tolerance > 0))
+        if (!(r.inverse_.ridge > 0) || r.inverse_.max_iterations < 1 || !(r.inverse_.tolerance > 0))
         {
-            throw Error(where + ": inverse: ridge and tolerance must be > 0, max_sweeps >= 1");
+            throw Error(where + ": inverse: ridge and tolerance must be > 0, max_iterations >= 1");
         }
         const json& cal = root.at("calibration");
         CalibrationSettings& c = r.calibration_;
@@ -224,20 +224,52 @@ void ArkitSolver::solve(const mpeg4::FapFrame& faps, ArkitFrame& out)
     const Eigen::Map<const Eigen::Matrix<double, mpeg4::fap_count, 1>> values(faps.values.data());
     const Weights b = scaled_ * values;
     const InverseSettings& settings = retarget_.inverse();
-    for (int sweep = 0; sweep < settings.max_sweeps; ++sweep)
+    // Projected Newton on the box [0, 1] (Bertsekas): the variables at a bound whose gradient pushes out
+    // stay fixed, a Newton step moves the others, a projected backtracking line search keeps it descending.
+    // The normal matrix is positive definite (ridge), so every step is well defined; a few iterations
+    // reach the exact minimiser. Fixed-size matrices: nothing is allocated.
+    auto objective = [&](const Weights& w) { return 0.5 * w.dot(normal_ * w) - b.dot(w); };
+    weights_ = weights_.cwiseMax(0.0).cwiseMin(1.0);
+    for (int iteration = 0; iteration < settings.max_iterations; ++iteration)
     {
-        double largest_change = 0;
+        const Weights gradient = normal_ * weights_ - b;
+        double largest = 0;
         for (int i = 0; i < arkit_shape_count; ++i)
         {
-            const double gradient = normal_.row(i).dot(weights_) - b(i);
-            const double next = std::clamp(weights_(i) - gradient / normal_(i, i), 0.0, 1.0);
-            largest_change = std::max(largest_change, std::abs(next - weights_(i)));
-            weights_(i) = next;
+            const double g = gradient(i);
+            active_[i] = (weights_(i) <= 0.0 && g > 0) || (weights_(i) >= 1.0 && g < 0);
+            largest = std::max(largest, active_[i] ? 0.0 : std::abs(g));
         }
-        if (largest_change < settings.tolerance)
+        if (largest < settings.tolerance)
         {
             break;
         }
+        hessian_ = normal_;
+        Weights rhs = -gradient;
+        for (int i = 0; i < arkit_shape_count; ++i)
+        {
+            if (active_[i])
+            {
+                hessian_.row(i).setZero();
+                hessian_.col(i).setZero();
+                hessian_(i, i) = 1.0;
+                rhs(i) = 0.0;
+            }
+        }
+        factor_.compute(hessian_);
+        const Weights step = factor_.solve(rhs);
+        const double f0 = objective(weights_);
+        double alpha = 1.0;
+        Weights next = weights_;
+        for (int k = 0; k < 30; ++k, alpha *= 0.5)
+        {
+            next = (weights_ + alpha * step).cwiseMax(0.0).cwiseMin(1.0);
+            if (objective(next) <= f0 + 1e-4 * gradient.dot(next - weights_))
+            {
+                break;
+            }
+        }
+        weights_ = next;
     }
     for (int i = 0; i < arkit_shape_count; ++i)
     {

@@ -9,7 +9,9 @@
 #include "interop/arkit.hpp"
 #include "mpeg4/fap_frame.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <array>
 #include <bitset>
 #include <filesystem>
 #include <string>
@@ -30,9 +32,9 @@ struct AngleMapping
 
 struct InverseSettings
 {
-    double ridge = 1e-3;  // per squared weight, against residuals in units of each FAP's largest value
-    int max_sweeps = 200; // coordinate-descent sweeps per frame
-    double tolerance = 1e-6;
+    double ridge = 1e-3;     // per squared weight, against residuals in units of each FAP's largest value
+    int max_iterations = 50; // projected Newton iterations per frame
+    double tolerance = 1e-9; // on the largest gradient entry of the free weights
 };
 
 struct CalibrationSettings
@@ -84,7 +86,7 @@ private:
 
 // FAP -> ARKit weights for a stream of frames: bounded least squares (weights in 0..1) over the FAPs each
 // frame sends, each residual in units of that FAP's largest table value, plus a small ridge; solved by
-// projected coordinate descent warm-started from the previous frame. The normal matrix is rebuilt only
+// projected Newton iterations warm-started from the previous frame. The normal matrix is rebuilt only
 // when the set of sent FAPs changes, so a steady stream does not allocate. One solver per stream.
 class ArkitSolver
 {
@@ -105,6 +107,9 @@ private:
     Square normal_ = Square::Zero();
     ShapeFapMatrix scaled_ = ShapeFapMatrix::Zero(); // matrix with each used column divided by its scale^2
     Weights weights_ = Weights::Zero();
+    Square hessian_ = Square::Zero();              // scratch: normal_ with the active bounds fixed
+    Eigen::LLT<Square> factor_{arkit_shape_count}; // fixed size: no allocation
+    std::array<bool, arkit_shape_count> active_{}; // at a bound, gradient pointing out
 };
 
 // The VRM 0 preset values of a frame (clamped to 0..1), index-aligned with retarget.vrm_presets().

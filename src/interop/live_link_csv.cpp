@@ -4,6 +4,8 @@
 #include "core/error.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -380,7 +382,7 @@ std::string format_timecode(double seconds, double timecode_rate)
     const auto per_second = static_cast<long long>(std::llround(timecode_rate * 1000.0));
     const long long total_seconds = milli / per_second;
     const long long rest = milli % per_second;
-    char buffer[48];
+    char buffer[96];
     std::snprintf(buffer, sizeof buffer, "%02lld:%02lld:%02lld:%02lld.%03lld", total_seconds / 3600,
                   total_seconds / 60 % 60, total_seconds % 60, rest / 1000, rest % 1000);
     return buffer;

@@ -107,7 +107,7 @@ mpeg4::FapSequence live_link_to_faps(const LiveLinkTake& take, const ArkitRetarg
     if (!take.times_s.empty())
     {
         char line[96];
-        std::snprintf(line, sizeof line, "%s%.4f", start_key, take.times_s.front());
+        std::snprintf(line, sizeof line, "%s%.9f", start_key, take.times_s.front());
         sequence.comments.push_back(line);
         std::snprintf(line, sizeof line, "%s%g", rate_key, take.timecode_rate);
         sequence.comments.push_back(line);

@@ -60,7 +60,8 @@ TEST(ArkitTargets, SurviveTheFileAndPassTheValidator)
     // FAP playback ignores them.
     mpeg4::FapFrame frame;
     frame.set({3}, 300);
-    afm::FapBlender with(back), without(afm::make_synthetic_face_model());
+    const afm::FaceModel plain = afm::make_synthetic_face_model();
+    afm::FapBlender with(back), without(plain);
     Eigen::Matrix3Xf a, b;
     with.apply(with.pose(frame), a);
     without.apply(without.pose(frame), b);

@@ -109,11 +109,11 @@ TEST_F(Retarget, AnglesMapOntoRotationFapsBothWays)
 
 TEST_F(Retarget, SolverRecoversSparseWeightsOfDistinctShapes)
 {
-    // Shapes whose FAP vectors no other single shape shares, driven one side at a time.
-    const char* names[] = {"jawOpen",       "eyeBlinkLeft",     "eyeBlinkRight",     "mouthSmileLeft",
-                           "browInnerUp",   "browOuterUpRight", "cheekPuff",         "mouthPucker",
-                           "noseSneerLeft", "jawForward",       "mouthUpperUpRight", "mouthShrugLower",
-                           "tongueOut"};
+    // Shapes whose FAP vectors are not (nearly) combinations of other shapes'. Not so: the lip corner
+    // shapes (dimple, mouthLeft/Right, stretch, pucker, funnel, rolls), which share a few lip FAPs.
+    const char* names[] = {"jawOpen",     "eyeBlinkLeft",      "eyeBlinkRight",   "mouthSmileLeft",
+                           "browInnerUp", "browOuterUpRight",  "cheekPuff",       "noseSneerLeft",
+                           "jawForward",  "mouthUpperUpRight", "mouthShrugLower", "tongueOut"};
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     ArkitSolver solver(r());

@@ -239,19 +239,19 @@ TEST(LiveLinkRoundTripIntegration, RealTakeThroughFapsAndBack)
     const LiveLinkTake back = read_live_link_csv(dir / "back.csv");
     ASSERT_EQ(back.frames.size(), take.frames.size());
     std::printf("ARKit -> FAP -> ARKit round trip, Pearson r per channel:\n");
-    int strong = 0;
+    // What FAPs cannot express (docs/interop.md): mouthDimple is the outward corner motion that smile and
+    // stretch also contain (its backward pull has no FAP), so the solve gives much of it to them and
+    // stretch loses some to dimple; the eyeLook shapes travel as the eye angles (which replace them on the
+    // way in), so an eye looking out comes back from the angle, not from the source's own eyeLookOut.
+    const std::set<std::string> partial = {"mouthDimpleLeft",   "mouthDimpleRight", "mouthStretchLeft",
+                                           "mouthStretchRight", "eyeLookOutLeft",   "eyeLookOutRight"};
     for (int k = 0; k < arkit_shape_count; ++k)
     {
-        const char* name = arkit_shape_names()[static_cast<std::size_t>(k)].data();
-        const double r = pearson(shape_series(take, name), shape_series(back, name));
-        std::printf("  %-20s r = %.3f\n", name, r);
-        strong += r > 0.9 ? 1 : 0;
-    }
-    EXPECT_GE(strong, 30);
-    for (const char* name : {"jawOpen", "eyeBlinkLeft", "eyeBlinkRight", "mouthSmileLeft", "mouthSmileRight",
-                             "browInnerUp", "browDownLeft", "browDownRight", "browOuterUpLeft", "cheekPuff"})
-    {
-        EXPECT_GT(pearson(shape_series(take, name), shape_series(back, name)), 0.95) << name;
+        const std::string name(arkit_shape_names()[static_cast<std::size_t>(k)]);
+        const double r = pearson(shape_series(take, name.c_str()), shape_series(back, name.c_str()));
+        std::printf("  %-20s r = %.3f%s\n", name.c_str(), r,
+                    partial.count(name) ? "  (partly expressible)" : "");
+        EXPECT_GT(r, partial.count(name) ? 0.2 : 0.95) << name;
     }
     fs::remove_all(dir);
 }
