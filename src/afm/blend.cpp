@@ -1,5 +1,6 @@
 #include "afm/blend.hpp"
 
+#include "afm/playback_rules.hpp"
 #include "mpeg4/fap_table.hpp"
 #include "mpeg4/fapu.hpp"
 
@@ -149,19 +150,11 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
     }
     if (options_.fill_lip_pairs)
     {
-        static constexpr std::pair<int, int> pairs[] = {{4, 51}, {5, 52},  {6, 53},  {7, 54},  {8, 55},
-                                                        {9, 56}, {10, 57}, {11, 58}, {12, 59}, {13, 60}};
-        for (const auto& [inner, outer] : pairs)
+        for (const auto& [from, to] : lip_pair_fills())
         {
-            const bool has_inner = frame.has(mpeg4::FapId{inner});
-            const bool has_outer = frame.has(mpeg4::FapId{outer});
-            if (has_inner && !has_outer)
+            if (frame.has(mpeg4::FapId{from}) && !frame.has(mpeg4::FapId{to}))
             {
-                values_[static_cast<std::size_t>(outer)] = values_[static_cast<std::size_t>(inner)];
-            }
-            else if (has_outer && !has_inner && inner <= 11)
-            {
-                values_[static_cast<std::size_t>(inner)] = values_[static_cast<std::size_t>(outer)];
+                values_[static_cast<std::size_t>(to)] = values_[static_cast<std::size_t>(from)];
             }
         }
     }
@@ -204,15 +197,24 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         }
         return target_of_fap_[static_cast<std::size_t>(fap)] < 0 && rig_exists ? value : 0.0;
     };
-    pose.head_rotation = fap_rotation(head_yaw, rotation_value(head_yaw, true)) *
-                         fap_rotation(head_pitch, rotation_value(head_pitch, true)) *
-                         fap_rotation(head_roll, rotation_value(head_roll, true));
     const bool left_rig = !model_.left_eye.vertices.empty();
     const bool right_rig = !model_.right_eye.vertices.empty();
-    pose.left_eye_rotation = fap_rotation(yaw_l_eyeball, rotation_value(yaw_l_eyeball, left_rig)) *
-                             fap_rotation(pitch_l_eyeball, rotation_value(pitch_l_eyeball, left_rig));
-    pose.right_eye_rotation = fap_rotation(yaw_r_eyeball, rotation_value(yaw_r_eyeball, right_rig)) *
-                              fap_rotation(pitch_r_eyeball, rotation_value(pitch_r_eyeball, right_rig));
+    for (const RigidRotation& rigid : rigid_rotations())
+    {
+        const bool rig_exists =
+            rigid.part == RigidPart::Head || (rigid.part == RigidPart::LeftEye ? left_rig : right_rig);
+        Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
+        for (const int fap : rigid.faps)
+        {
+            if (fap != 0)
+            {
+                q = q * fap_rotation(fap, rotation_value(fap, rig_exists));
+            }
+        }
+        (rigid.part == RigidPart::Head      ? pose.head_rotation
+         : rigid.part == RigidPart::LeftEye ? pose.left_eye_rotation
+                                            : pose.right_eye_rotation) = q;
+    }
 
     for (int f = 3; f <= mpeg4::fap_count; ++f)
     {

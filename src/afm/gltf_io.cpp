@@ -1,7 +1,9 @@
 #include "afm/gltf_io.hpp"
 
 #include "afm/detail/gltf_builder.hpp"
+#include "afm/playback_rules.hpp"
 #include "core/error.hpp"
+#include "mpeg4/fapu.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -142,6 +144,37 @@ json vec3(const Eigen::Vector3f& v)
 Eigen::Vector3f vec3(const json& j)
 {
     return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()};
+}
+
+// The playback rules (afm/playback_rules.hpp) as data for other players: lip pair fills, and per rigid
+// part its rotation FAPs in product order with their axes (docs/afm-format.md).
+json playback_json()
+{
+    json fills = json::array();
+    for (const auto& fill : lip_pair_fills())
+    {
+        fills.push_back({fill.from_fap, fill.to_fap});
+    }
+    json rigid = json::array();
+    for (const auto& rotation : rigid_rotations())
+    {
+        json faps = json::array();
+        json axes = json::array();
+        for (const int fap : rotation.faps)
+        {
+            if (fap != 0)
+            {
+                faps.push_back(fap);
+                const Eigen::Vector3d axis = mpeg4::fap_info(mpeg4::FapId{fap}).direction;
+                axes.push_back({axis.x(), axis.y(), axis.z()});
+            }
+        }
+        rigid.push_back({{"part", rotation.name}, {"faps", faps}, {"axes", axes}});
+    }
+    return {{"weight", "value / reference_value of the target of the value's sign, else of the other one"},
+            {"lip_pair_fills", fills},
+            {"rigid", rigid},
+            {"radians_per_unit", mpeg4::FapuSet{}.unit_size(mpeg4::FapuKind::AU)}};
 }
 
 json combinations_json(const std::vector<FapCombination>& list)
@@ -460,6 +493,7 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     facedrive["visemes"] = combinations_json(model.visemes);
     facedrive["expressions"] = combinations_json(model.expressions);
     facedrive["eyes"] = {{"left", eye_json(model.left_eye)}, {"right", eye_json(model.right_eye)}};
+    facedrive["playback"] = playback_json();
     json parts = json::array();
     for (const auto& part : mesh.parts)
     {

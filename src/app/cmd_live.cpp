@@ -1,9 +1,11 @@
 // facedrive live: track a camera or video frame by frame, encode FAPs and animate a head at interactive
-// rate, shown in a window (OpenCV highgui) and/or written as a side-by-side MP4; prints frames/s of the
-// whole chain and of each part on stderr.
+// rate, shown in a window (OpenCV highgui), written as a side-by-side MP4 and/or streamed to browsers
+// (--serve: the web player over HTTP, the FAPs over WebSocket); prints frames/s of the whole chain and of
+// each part on stderr.
 #include "app/live_loop.hpp"
 #include "app/missing_faps.hpp"
 #include "app/progress_line.hpp"
+#include "app/serve_session.hpp"
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
 #include "mpeg4/fap_table.hpp"
@@ -31,7 +33,9 @@ namespace
 struct LiveArgs
 {
     std::string model, head, input, out, size;
-    bool window = false, sequential = false, raw = false;
+    bool window = false, sequential = false, raw = false, realtime = false;
+    int serve_port = -1; // --serve PORT
+    std::string host = "127.0.0.1";
     std::string neutral = "first";
     int supersample = 1;
     std::size_t max_frames = 0;
@@ -154,11 +158,37 @@ void print_report(const LiveReport& r)
     warn_missing_faps(r.missing_faps);
 }
 
+serve::FrameSource stream_source(track::FrameStatus status)
+{
+    switch (status)
+    {
+    case track::FrameStatus::Tracked:
+        return serve::FrameSource::Tracked;
+    case track::FrameStatus::Redetected:
+        return serve::FrameSource::Redetected;
+    default:
+        return serve::FrameSource::Lost;
+    }
+}
+
+// The page, the head and the live stream on http://HOST:PORT/ (app/serve_session.hpp).
+std::unique_ptr<serve::StreamServer> start_stream_server(int port, const std::string& host,
+                                                         const std::string& head)
+{
+    ServeSession session;
+    session.head = head;
+    session.live = true;
+    auto server = std::make_unique<serve::StreamServer>(stream_server_options(session, host, port));
+    print_serving(*server, host);
+    return server;
+}
+
 int run(const LiveArgs& args)
 {
-    if (!args.window && args.out.empty())
+    if (!args.window && args.out.empty() && args.serve_port < 0)
     {
-        throw Error("give --window (show it) or --out OUT.mp4 (write it), or both");
+        throw Error("give --window (show it), --out OUT.mp4 (write it) or --serve PORT (stream it to "
+                    "browsers), or several");
     }
     if (args.neutral != "first" && args.neutral != "mean")
     {
@@ -197,6 +227,14 @@ int run(const LiveArgs& args)
     {
         options.progress = stderr_progress();
     }
+    options.realtime = args.realtime;
+    std::unique_ptr<serve::StreamServer> server;
+    if (args.serve_port >= 0)
+    {
+        server = start_stream_server(args.serve_port, args.host, args.head);
+        options.on_faps = [&server](const LiveFapFrame& frame)
+        { server->publish(frame.faps, stream_source(frame.status), frame.capture_time_ms); };
+    }
     interrupted.store(false);
     options.stop = &interrupted;
     const auto previous = std::signal(SIGINT, on_interrupt); // Ctrl-C ends the run and keeps the video
@@ -214,6 +252,16 @@ int run(const LiveArgs& args)
     if (args.window)
     {
         cv::destroyAllWindows();
+    }
+    if (server)
+    {
+        server->publish_end();
+        const auto stats = server->stats();
+        std::fprintf(stderr, "live: streamed %llu frames, %llu messages (%llu bytes) sent, %llu dropped\n",
+                     static_cast<unsigned long long>(stats.frames_published),
+                     static_cast<unsigned long long>(stats.messages_sent),
+                     static_cast<unsigned long long>(stats.bytes_sent),
+                     static_cast<unsigned long long>(stats.frames_dropped));
     }
     print_report(report);
     if (options.out)
@@ -248,6 +296,13 @@ const Registration registration{Subcommand{
         app.add_option("--neutral", args->neutral,
                        "FAP neutral face: 'first' tracked frame (default) or the Candide-3 'mean' shape");
         app.add_flag("--raw", args->raw, "no One Euro filter on the FAP values");
+        app.add_option("--serve", args->serve_port,
+                       "stream the FAPs to browsers: serve the web player and the head on "
+                       "http://127.0.0.1:PORT/ (0: any free port)")
+            ->check(CLI::Range(0, 65535));
+        app.add_option("--host", args->host, "address --serve listens on (default 127.0.0.1)");
+        app.add_flag("--realtime", args->realtime,
+                     "read a video file at its frame rate, as a camera delivers frames");
         app.add_flag("--sequential", args->sequential, "track and animate on one thread (for comparison)");
         return std::function<int()>([args] { return run(*args); });
     },

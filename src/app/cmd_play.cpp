@@ -1,6 +1,7 @@
 // facedrive play: an MPEG-4 FAP stream on an animatable face model, rendered to MP4 / PNG frames (optionally
 // beside the tracked source video) or baked into an animated glTF.
 #include "afm/gltf_io.hpp"
+#include "afm/pose_dump.hpp"
 #include "app/missing_faps.hpp"
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
@@ -20,7 +21,7 @@ namespace
 {
 struct PlayArgs
 {
-    std::string head, fap, out, gltf, size = "640x640", side_by_side, points, contact_sheet;
+    std::string head, fap, out, gltf, dump_weights, size = "640x640", side_by_side, points, contact_sheet;
 };
 
 void print_report(const render::PlayReport& report)
@@ -40,9 +41,9 @@ void print_report(const render::PlayReport& report)
 
 int run_play(const PlayArgs& args)
 {
-    if (args.out.empty() == args.gltf.empty())
+    if (int(!args.out.empty()) + int(!args.gltf.empty()) + int(!args.dump_weights.empty()) != 1)
     {
-        throw Error("give exactly one of --out OUT.mp4|DIR and --gltf OUT.glb");
+        throw Error("give exactly one of --out OUT.mp4|DIR, --gltf OUT.glb and --dump-weights OUT.jsonl");
     }
     if (args.side_by_side.empty() != args.points.empty())
     {
@@ -53,6 +54,13 @@ int run_play(const PlayArgs& args)
     for (const auto& warning : fap.warnings)
     {
         std::cerr << "facedrive: warning: " << warning << "\n";
+    }
+    if (!args.dump_weights.empty())
+    {
+        afm::write_poses_jsonl(args.dump_weights, model, fap.sequence);
+        std::cout << "wrote " << args.dump_weights << " (" << fap.sequence.frames.size() << " frames, "
+                  << model.targets.size() << " weights each)\n";
+        return 0;
     }
     if (!args.gltf.empty())
     {
@@ -95,6 +103,9 @@ const Registration registration{Subcommand{
             ->check(CLI::ExistingFile);
         app.add_option("--out", args->out, "video (.mp4) or directory of PNG frames to render");
         app.add_option("--gltf", args->gltf, "instead: write the head with the animation as glTF (.glb)");
+        app.add_option("--dump-weights", args->dump_weights,
+                       "instead: write each frame's morph weights and rotations as JSON lines (to compare "
+                       "players, e.g. the web player)");
         app.add_option("--size", args->size, "head panel size WIDTHxHEIGHT (default 640x640)");
         app.add_option("--side-by-side", args->side_by_side, "source video shown left of the head")
             ->check(CLI::ExistingFile);

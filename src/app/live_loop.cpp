@@ -42,6 +42,12 @@ double seconds_since(Clock::time_point& start)
     return s;
 }
 
+// Whether the run shows or writes images (else it only tracks, e.g. for LiveOptions::on_faps).
+bool draws(const LiveOptions& options)
+{
+    return options.out.has_value() || static_cast<bool>(options.show);
+}
+
 // What the tracking stage hands to the animation stage for one frame.
 struct TrackedPacket
 {
@@ -75,11 +81,24 @@ public:
         {
             return false;
         }
+        if (options_.realtime && source_.frame_rate() > 0)
+        {
+            if (frames_ == 0)
+            {
+                paced_start_ = Clock::now();
+            }
+            std::this_thread::sleep_until(paced_start_ +
+                                          std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(frames_ / source_.frame_rate())));
+        }
         auto t = Clock::now();
         if (!source_.next(frame_))
         {
             return false;
         }
+        const double capture_time_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
         ++frames_;
         packet.decode_s = seconds_since(t);
         const track::TrackedFrame& tracked = tracker_.process(frame_.gray_u8, frame_.gray_f32);
@@ -96,9 +115,16 @@ public:
         }
         held_.frame_number = frame_.index; // lost frames hold the last values
         packet.faps = held_;
+        if (options_.on_faps)
+        {
+            options_.on_faps(LiveFapFrame{held_, tracked.status, capture_time_ms});
+        }
         packet.encode_s = seconds_since(t);
-        frame_.bgr.copyTo(packet.panel);
-        track::draw_tracking_overlay(packet.panel, candide_, frame_, tracked);
+        if (draws(options_))
+        {
+            frame_.bgr.copyTo(packet.panel);
+            track::draw_tracking_overlay(packet.panel, candide_, frame_, tracked);
+        }
         packet.overlay_s = seconds_since(t);
         return true;
     }
@@ -124,6 +150,7 @@ private:
     mpeg4::FapFrame held_;
     bool has_neutral_ = false;
     std::size_t frames_ = 0;
+    Clock::time_point paced_start_;
 };
 
 // Blend, render, compose, write/show: everything that needs the GL context (kept on the calling thread).
@@ -138,6 +165,11 @@ public:
     // False when the show callback asked to stop.
     bool consume(const TrackedPacket& packet, LiveReport& report)
     {
+        if (!draws(options_))
+        {
+            count(packet, report);
+            return true;
+        }
         if (!renderer_)
         {
             start(packet.panel.size(), report);
@@ -162,13 +194,7 @@ public:
             go_on = options_.show(canvas_);
             report.stages.show += seconds_since(t);
         }
-        report.stages.decode += packet.decode_s;
-        report.stages.fit += packet.fit_s;
-        report.stages.encode += packet.encode_s;
-        ++report.frames;
-        report.tracked += packet.status == track::FrameStatus::Tracked ? 1 : 0;
-        report.redetected += packet.status == track::FrameStatus::Redetected ? 1 : 0;
-        report.lost += packet.status == track::FrameStatus::Lost ? 1 : 0;
+        count(packet, report);
         return go_on;
     }
 
@@ -184,6 +210,17 @@ public:
     }
 
 private:
+    static void count(const TrackedPacket& packet, LiveReport& report)
+    {
+        report.stages.decode += packet.decode_s;
+        report.stages.fit += packet.fit_s;
+        report.stages.encode += packet.encode_s;
+        ++report.frames;
+        report.tracked += packet.status == track::FrameStatus::Tracked ? 1 : 0;
+        report.redetected += packet.status == track::FrameStatus::Redetected ? 1 : 0;
+        report.lost += packet.status == track::FrameStatus::Lost ? 1 : 0;
+    }
+
     // Sizes are known at the first frame: the head panel (square at the input's height unless given),
     // the left panel scaled to its height, the whole image cropped to even sizes for H.264.
     void start(const cv::Size& input, LiveReport& report)

@@ -8,6 +8,8 @@
 #pragma once
 
 #include "core/progress.hpp"
+#include "mpeg4/fap_frame.hpp"
+#include "track/tracker.hpp"
 
 #include <atomic>
 #include <cstddef>
@@ -20,6 +22,14 @@
 
 namespace facedrive::app
 {
+
+// One frame's FAPs as the tracker encoded them (LiveOptions::on_faps).
+struct LiveFapFrame
+{
+    const mpeg4::FapFrame& faps;
+    track::FrameStatus status;
+    double capture_time_ms; // when the frame came from the source, ms since the Unix epoch
+};
 
 struct LiveOptions
 {
@@ -36,7 +46,11 @@ struct LiveOptions
     // Called with each composed image (e.g. cv::imshow); returning false stops the run.
     std::function<bool(const cv::Mat& image)> show;
     const std::atomic<bool>* stop = nullptr; // set from outside (e.g. SIGINT) to stop after this frame
-    ProgressCallback progress;               // stage "live"
+    // Called on the tracking thread with every frame's FAPs right after encoding (e.g. to stream them:
+    // serve::StreamServer::publish); must return quickly. Without out and show, nothing is drawn.
+    std::function<void(const LiveFapFrame& frame)> on_faps;
+    bool realtime = false;     // a video file is read at its frame rate, as a camera would deliver it
+    ProgressCallback progress; // stage "live"
 };
 
 // Wall time summed over all frames, per part of the chain (seconds).
