@@ -20,18 +20,41 @@ facedrive_install_deps()
     fi
 }
 
+facedrive_ensure_npm()
+{
+    if ! command -v npm > /dev/null; then
+        echo "facedrive: installing Node.js and npm (Debian)" >&2
+        local sudo=""
+        [[ $(id -u) -ne 0 ]] && sudo="sudo"
+        DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q nodejs npm >&2 || true
+    fi
+    command -v npm > /dev/null
+}
+
+# npm ci in FOLDER when its node_modules lacks PACKAGE (lock files pin every version; no download URLs).
+facedrive_npm_ci()
+{
+    local folder="$1" package="$2" what="$3"
+    [[ -f "$FACEDRIVE_ROOT/$folder/node_modules/$package/package.json" ]] && return 0
+    facedrive_ensure_npm || { echo "facedrive: warning: no npm; $what not installed" >&2; return 1; }
+    echo "facedrive: installing $what (npm, $folder/)" >&2
+    (cd "$FACEDRIVE_ROOT/$folder" && npm ci --no-audit --no-fund --loglevel=error >&2) ||
+        { echo "facedrive: warning: could not install $what" >&2; return 1; }
+}
+
+# The web player's three.js (web/node_modules), which `facedrive serve` and `live --serve` serve.
+facedrive_install_web_player()
+{
+    facedrive_npm_ci web three "three.js for the web player" || true
+}
+
 facedrive_install_node_tools()
 {
-    # The Khronos glTF-Validator (npm) checks every glTF file facedrive writes.
-    if [[ ! -f "$FACEDRIVE_ROOT/tools/node_modules/gltf-validator/package.json" ]]; then
-        if ! command -v npm > /dev/null; then
-            echo "facedrive: installing Node.js and npm (Debian)" >&2
-            DEBIAN_FRONTEND=noninteractive apt-get install -y -q nodejs npm >&2 || true
-        fi
-        echo "facedrive: installing node tools (gltf-validator)" >&2
-        (cd "$FACEDRIVE_ROOT/tools" && npm ci --no-audit --no-fund --loglevel=error >&2) ||
-            echo "facedrive: warning: could not install gltf-validator; glTF validation tests will be skipped" >&2
-    fi
+    facedrive_install_web_player
+    # The Khronos glTF-Validator checks every glTF file facedrive writes; puppeteer-core drives Debian's
+    # chromium in the web player's browser tests.
+    facedrive_npm_ci tools puppeteer-core "node test tools (gltf-validator, puppeteer-core, ws)" ||
+        echo "facedrive: warning: glTF validation and browser tests will be skipped" >&2
 }
 
 facedrive_build()

@@ -25,3 +25,6 @@ foreach(module ${all_modules} app)
         FACEDRIVE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
+
+# The web player in a real browser (tests/web).
+add_subdirectory(web)

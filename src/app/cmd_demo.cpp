@@ -2,7 +2,8 @@
 // are ordinary facedrive subcommands (so every step is something a user can also run by hand):
 // train a person-specific AAM from franck.webm, track the video into points and a FAP stream, plot the
 // FAPs, build the animatable ICT head, play the stream on it, write the side-by-side video and an HTML
-// page with the results and each stage's timing.
+// page with the results, each stage's timing and the web player's interactive head (when the folder is
+// served: `facedrive serve --root OUT`).
 #include "app/subcommand.hpp"
 #include "core/assets.hpp"
 #include "core/atomic_output.hpp"
@@ -117,6 +118,26 @@ void write_page(const fs::path& out_dir, const std::vector<StageOutcome>& outcom
                    "head's physically synthesised morph targets.</p>\n"
                    "<h2>Source and animated head</h2>\n<video src=\"head.mp4\" controls muted loop></video>\n"
                    "<p><img src=\"contact_sheet.png\" alt=\"frames of the animation\"></p>\n"
+                   "<h2>Interactive head</h2>\n"
+                   "<p>The tracked FAP stream played by the web player (three.js) on the same head, in "
+                   "sync with the tracking video: drag to turn the head, play, pause and seek below "
+                   "it.</p>\n"
+                   "<p id=\"player-note\"></p>\n"
+                   "<iframe id=\"player\" title=\"interactive head\" hidden "
+                   "style=\"width:100%;height:560px;border:1px solid #ccc\"></iframe>\n"
+                   "<script>\n"
+                   "if (location.protocol === 'file:') {\n"
+                   "  document.getElementById('player-note').innerHTML = 'The interactive head needs the "
+                   "page served over HTTP: run <code>./facedrive serve --root "
+                << out_dir.string()
+                << "</code> and open <a "
+                   "href=\"http://127.0.0.1:8080/\">http://127.0.0.1:8080/</a>.';\n"
+                   "} else {\n"
+                   "  const player = document.getElementById('player');\n"
+                   "  player.src = '/web/index.html?head=/ict.afm.glb&fap=/franck.fap&video=/tracking.mp4';\n"
+                   "  player.hidden = false;\n"
+                   "}\n"
+                   "</script>\n"
                    "<h2>Tracking</h2>\n<video src=\"tracking.mp4\" controls muted></video>\n"
                    "<h2>FAP stream</h2>\n<p><a href=\"franck.fap\">franck.fap</a></p><img "
                    "src=\"fap_plot.png\" "
@@ -158,7 +179,9 @@ int run_demo(const DemoOptions& options)
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_page(options.out_dir, outcomes, total);
     std::cout << "demo finished in " << format_seconds(total) << "; open "
-              << (options.out_dir / "index.html").string() << "\n";
+              << (options.out_dir / "index.html").string() << "\n"
+              << "watch the head in a browser: ./facedrive serve --root " << options.out_dir.string()
+              << " (then open http://127.0.0.1:8080/)\n";
     return 0;
 }
 

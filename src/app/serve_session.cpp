@@ -28,16 +28,20 @@ serve::StreamServerOptions stream_server_options(const ServeSession& session, co
     options.port = static_cast<std::uint16_t>(port);
     options.routes.folders.push_back({"/web/", web});
     nlohmann::json json = {{"frame_rate", session.frame_rate}};
-    auto add_file = [&](const std::string& file, const std::string& url, const char* key)
+    // Each file at its URL; the page is told to load it unless `quiet` (a .fap that is streamed live).
+    auto add_file = [&](const std::string& file, const std::string& url, const char* key, bool quiet = false)
     {
         if (!file.empty())
         {
             options.routes.files.push_back({url, file});
-            json[key] = url;
+            if (!quiet)
+            {
+                json[key] = url;
+            }
         }
     };
     add_file(session.head, "/head.afm.glb", "head");
-    add_file(session.fap, "/stream.fap", "fap");
+    add_file(session.fap, "/stream.fap", "fap", session.live);
     add_file(session.video, "/video" + fs::path(session.video).extension().string(), "video");
     if (session.live)
     {

@@ -1,6 +1,7 @@
 #include "serve/http_routes.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cstdlib>
 #include <system_error>

@@ -220,9 +220,15 @@ private:
     bool open_ = false, writing_ = false;
 };
 
-std::string_view request_path(std::string_view target)
+std::string_view to_std(beast::string_view text)
 {
-    return target.substr(0, target.find_first_of("?#"));
+    return {text.data(), text.size()};
+}
+
+std::string_view request_path(beast::string_view target)
+{
+    const std::string_view t = to_std(target);
+    return t.substr(0, t.find_first_of("?#"));
 }
 
 class HttpSession : public std::enable_shared_from_this<HttpSession>
@@ -282,7 +288,7 @@ private:
         {
             return send(string_response(request, http::status::ok, options.session_json, "application/json"));
         }
-        const auto file = resolve_target(options.routes, request.target());
+        const auto file = resolve_target(options.routes, to_std(request.target()));
         if (!file)
         {
             if (path == "/" && !options.root_redirect.empty())
@@ -309,7 +315,7 @@ private:
                                       "cannot open " + file.filename().string() + "\n"));
         }
         const std::uint64_t size = body.size();
-        const auto range_header = request[http::field::range];
+        const std::string_view range_header = to_std(request[http::field::range]);
         if (!range_header.empty())
         {
             const auto range = parse_byte_range(range_header, size);
@@ -348,7 +354,7 @@ private:
     static void decorate(Response& response, std::string_view type, bool keep_alive)
     {
         response.set(http::field::server, server_name);
-        response.set(http::field::content_type, type);
+        response.set(http::field::content_type, beast::string_view(type.data(), type.size()));
         response.set(http::field::cache_control, "no-cache");
         response.set(http::field::accept_ranges, "bytes");
         response.keep_alive(keep_alive);

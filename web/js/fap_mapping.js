@@ -68,6 +68,7 @@ export class FapMapping {
     this.eyeVertices = { left_eye: decodeRuns(eyes.left && eyes.left.vertices), right_eye: decodeRuns(eyes.right && eyes.right.vertices) };
     this.eyeCentres = { left_eye: (eyes.left && eyes.left.centre) || [0, 0, 0], right_eye: (eyes.right && eyes.right.centre) || [0, 0, 0] };
     this.headPivot = facedrive.head_pivot || [0, 0, 0];
+    this.fdp = facedrive.fdp || {};
     this.rigid = playback.rigid.map((r) => {
       if (!Array.isArray(r.faps) || !Array.isArray(r.axes) || r.faps.length !== r.axes.length) fail(`playback.rigid entry '${r.part}' is malformed`);
       const rig = r.part === 'head' ? true : (this.eyeVertices[r.part] || []).length > 0;

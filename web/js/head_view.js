@@ -149,6 +149,12 @@ export class HeadView {
     }
   }
 
+  project(point) {
+    const v = new THREE.Vector3(point[0], point[1], point[2]).project(this.camera);
+    const canvas = this.renderer.domElement;
+    return { x: ((v.x + 1) / 2) * canvas.clientWidth, y: ((1 - v.y) / 2) * canvas.clientHeight };
+  }
+
   appliedWeights() {
     return this.meshes.length ? Array.from(this.meshes[0].morphTargetInfluences) : [];
   }

@@ -13,7 +13,7 @@ export class LiveStream {
     this.callbacks = callbacks;
     this.latest = null; // newest parsed message not yet shown
     this.previous = null; // for holding masked-out values
-    this.received = []; // {session, sequence, frame} per binary message, for the test hook (bounded)
+    this.received = []; // {session, sequence, frame, sum of values} per frame message, for the test hook
     this.stats = { connections: 0, messages: 0, bytes: 0, errors: 0, skipped: 0, ended: false };
     this.session = null;
     this.attempt = 0;
@@ -61,7 +61,9 @@ export class LiveStream {
       if (this.latest) ++this.stats.skipped;
       this.latest = message;
       if (this.received.length >= 20000) this.received.shift();
-      this.received.push({ session: this.session, sequence: message.sequence, frame: message.frame.frameNumber });
+      let sum = 0;
+      for (const v of message.frame.values) sum += v;
+      this.received.push({ session: this.session, sequence: message.sequence, frame: message.frame.frameNumber, sum });
     } catch (e) {
       ++this.stats.errors;
       this.callbacks.onError(`${this.url}: ${e.message}`);

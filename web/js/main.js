@@ -389,6 +389,11 @@ window.facedrive = {
     });
   },
   appliedWeights: () => state.view.appliedWeights(),
+  // Where a neutral feature point ("2.1") is on the canvas, in CSS pixels from its top left.
+  projectFdp(name) {
+    const p = state.mapping && state.mapping.fdp[name];
+    return p ? state.view.project(p) : null;
+  },
   currentFrame: () => state.frame,
   play: () => setPlaying(true),
   pause: () => setPlaying(false),
