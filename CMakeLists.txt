@@ -76,6 +76,7 @@ add_subdirectory(src/afm)
 add_subdirectory(src/render)
 add_subdirectory(src/anatomy)
 add_subdirectory(src/interop)
+add_subdirectory(src/serve)
 
 # libfacedrive: the whole library as one target.
 get_property(all_modules GLOBAL PROPERTY FACEDRIVE_MODULES)

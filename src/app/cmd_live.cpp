@@ -1,10 +1,11 @@
 // facedrive live: track a camera or video frame by frame, encode FAPs and animate a head at interactive
-// rate, shown in a window (OpenCV highgui) and/or written as a side-by-side MP4; prints frames/s of the
-// whole chain and of each part on stderr; with --vmc it also streams every frame to a VMC receiver
-// (VSeeFace, Warudo, ...; interop::FapVmcStream).
+// rate, shown in a window (OpenCV highgui), written as a side-by-side MP4, streamed to browsers (--serve:
+// the web player over HTTP, the FAPs over WebSocket) and/or to a VMC receiver (--vmc: VSeeFace, Warudo,
+// ...; interop::FapVmcStream); prints frames/s of the whole chain and of each part on stderr.
 #include "app/live_loop.hpp"
 #include "app/missing_faps.hpp"
 #include "app/progress_line.hpp"
+#include "app/serve_session.hpp"
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
 #include "interop/vmc_sender.hpp"
@@ -33,7 +34,9 @@ namespace
 struct LiveArgs
 {
     std::string model, head, input, out, size;
-    bool window = false, sequential = false, raw = false;
+    bool window = false, sequential = false, raw = false, realtime = false;
+    int serve_port = -1; // --serve PORT
+    std::string host = "127.0.0.1";
     std::string neutral = "first";
     std::string vmc, vmc_calibration; // HOST:PORT; a FAP calibration file
     bool vmc_arkit = false;
@@ -158,11 +161,37 @@ void print_report(const LiveReport& r)
     warn_missing_faps(r.missing_faps);
 }
 
+serve::FrameSource stream_source(track::FrameStatus status)
+{
+    switch (status)
+    {
+    case track::FrameStatus::Tracked:
+        return serve::FrameSource::Tracked;
+    case track::FrameStatus::Redetected:
+        return serve::FrameSource::Redetected;
+    default:
+        return serve::FrameSource::Lost;
+    }
+}
+
+// The page, the head and the live stream on http://HOST:PORT/ (app/serve_session.hpp).
+std::unique_ptr<serve::StreamServer> start_stream_server(int port, const std::string& host,
+                                                         const std::string& head)
+{
+    ServeSession session;
+    session.head = head;
+    session.live = true;
+    auto server = std::make_unique<serve::StreamServer>(stream_server_options(session, host, port));
+    print_serving(*server, host);
+    return server;
+}
+
 int run(const LiveArgs& args)
 {
-    if (!args.window && args.out.empty() && args.vmc.empty())
+    if (!args.window && args.out.empty() && args.serve_port < 0 && args.vmc.empty())
     {
-        throw Error("give --window (show it), --out OUT.mp4 (write it) or --vmc HOST:PORT (stream it)");
+        throw Error("give --window (show it), --out OUT.mp4 (write it), --serve PORT (stream it to browsers) "
+                    "or --vmc HOST:PORT (stream it to a VMC receiver), or several");
     }
     std::shared_ptr<interop::FapVmcStream> vmc;
     if (!args.vmc.empty())
@@ -216,9 +245,25 @@ int run(const LiveArgs& args)
     {
         options.progress = stderr_progress();
     }
-    if (vmc)
+    options.realtime = args.realtime;
+    std::unique_ptr<serve::StreamServer> server;
+    if (args.serve_port >= 0)
     {
-        options.fap_sink = [vmc](const mpeg4::FapFrame& faps, double time_s) { vmc->send(faps, time_s); };
+        server = start_stream_server(args.serve_port, args.host, args.head);
+    }
+    if (server || vmc)
+    {
+        options.on_faps = [&server, vmc](const LiveFapFrame& frame)
+        {
+            if (server)
+            {
+                server->publish(frame.faps, stream_source(frame.status), frame.capture_time_ms);
+            }
+            if (vmc)
+            {
+                vmc->send(frame.faps, frame.stream_time_s);
+            }
+        };
     }
     interrupted.store(false);
     options.stop = &interrupted;
@@ -237,6 +282,16 @@ int run(const LiveArgs& args)
     if (args.window)
     {
         cv::destroyAllWindows();
+    }
+    if (server)
+    {
+        server->publish_end();
+        const auto stats = server->stats();
+        std::fprintf(stderr, "live: streamed %llu frames, %llu messages (%llu bytes) sent, %llu dropped\n",
+                     static_cast<unsigned long long>(stats.frames_published),
+                     static_cast<unsigned long long>(stats.messages_sent),
+                     static_cast<unsigned long long>(stats.bytes_sent),
+                     static_cast<unsigned long long>(stats.frames_dropped));
     }
     print_report(report);
     if (report.missing_frames > 0)
@@ -290,6 +345,13 @@ const Registration registration{Subcommand{
         app.add_option("--neutral", args->neutral,
                        "FAP neutral face: 'first' tracked frame (default) or the Candide-3 'mean' shape");
         app.add_flag("--raw", args->raw, "no One Euro filter on the FAP values");
+        app.add_option("--serve", args->serve_port,
+                       "stream the FAPs to browsers: serve the web player and the head on "
+                       "http://127.0.0.1:PORT/ (0: any free port)")
+            ->check(CLI::Range(0, 65535));
+        app.add_option("--host", args->host, "address --serve listens on (default 127.0.0.1)");
+        app.add_flag("--realtime", args->realtime,
+                     "read a video file at its frame rate, as a camera delivers frames");
         app.add_flag("--sequential", args->sequential, "track and animate on one thread (for comparison)");
         app.add_option("--vmc", args->vmc,
                        "also send every frame to a VMC receiver at HOST:PORT (VSeeFace, Warudo: usually "

@@ -9,6 +9,7 @@
 
 #include "core/progress.hpp"
 #include "mpeg4/fap_frame.hpp"
+#include "track/tracker.hpp"
 
 #include <atomic>
 #include <cstddef>
@@ -21,6 +22,15 @@
 
 namespace facedrive::app
 {
+
+// One frame's FAPs as the tracker encoded them (LiveOptions::on_faps).
+struct LiveFapFrame
+{
+    const mpeg4::FapFrame& faps;
+    track::FrameStatus status;
+    double capture_time_ms; // when the frame came from the source, ms since the Unix epoch
+    double stream_time_s;   // the frame's time in the source (container time stamp, else index / rate)
+};
 
 struct LiveOptions
 {
@@ -36,11 +46,12 @@ struct LiveOptions
     bool pipelined = true;     // tracking on a second thread
     // Called with each composed image (e.g. cv::imshow); returning false stops the run.
     std::function<bool(const cv::Mat& image)> show;
-    // Called on the tracking thread with every frame's FAPs (held while lost) and its time in seconds, e.g.
-    // to stream them (VMC); must not block. Its time counts as encoding.
-    std::function<void(const mpeg4::FapFrame& faps, double time_s)> fap_sink;
     const std::atomic<bool>* stop = nullptr; // set from outside (e.g. SIGINT) to stop after this frame
-    ProgressCallback progress;               // stage "live"
+    // Called on the tracking thread with every frame's FAPs (held while lost) right after encoding, e.g. to
+    // stream them (serve::StreamServer::publish, VMC); must return quickly; its time counts as encoding. Without out and show, nothing is drawn.
+    std::function<void(const LiveFapFrame& frame)> on_faps;
+    bool realtime = false;     // a video file is read at its frame rate, as a camera would deliver it
+    ProgressCallback progress; // stage "live"
 };
 
 // Wall time summed over all frames, per part of the chain (seconds).
