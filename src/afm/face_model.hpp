@@ -67,6 +67,9 @@ struct FaceModel
     EyeRig left_eye;                         // the face's own left (+X)
     EyeRig right_eye;
     std::vector<std::string> hidden_parts; // mesh parts not to draw (e.g. transparent eye-occlusion shells)
+    // Encoded image (PNG) the eyeball vertices' UVs map into (render/procedural_eyes.hpp: sclera, iris and
+    // pupil for a head without a texture); empty: the eyes use their part colours or the diffuse texture.
+    std::vector<std::uint8_t> eye_texture;
 
     // The index of the target that a value of FAP `fap` with the sign of `value` uses (its own direction's,
     // else the other direction's), or -1.

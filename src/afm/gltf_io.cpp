@@ -221,6 +221,27 @@ Eigen::Matrix3Xf unit_normals(const Eigen::Matrix3Xf& normals)
     return out;
 }
 
+// Embeds an image (PNG/JPEG bytes) with a mipmapping sampler; returns the glTF texture index.
+int add_image_texture(detail::GltfBuilder& builder, const std::vector<std::uint8_t>& bytes, const char* name,
+                      const std::string& what)
+{
+    auto& gltf = builder.model();
+    tinygltf::Image image;
+    image.name = name;
+    image.mimeType = mime_for(bytes, what);
+    image.bufferView = builder.add_view(bytes.data(), bytes.size(), 0);
+    gltf.images.push_back(image);
+    tinygltf::Sampler sampler;
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    gltf.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.source = static_cast<int>(gltf.images.size()) - 1;
+    texture.sampler = static_cast<int>(gltf.samplers.size()) - 1;
+    gltf.textures.push_back(texture);
+    return static_cast<int>(gltf.textures.size()) - 1;
+}
+
 // Embeds the diffuse texture (if any); returns the glTF texture index or -1.
 int add_texture(detail::GltfBuilder& builder, const FaceModel& model)
 {
@@ -235,21 +256,18 @@ int add_texture(detail::GltfBuilder& builder, const FaceModel& model)
     {
         return -1;
     }
-    auto& gltf = builder.model();
-    tinygltf::Image image;
-    image.name = "diffuse";
-    image.mimeType = mime_for(bytes, what);
-    image.bufferView = builder.add_view(bytes.data(), bytes.size(), 0);
-    gltf.images.push_back(image);
-    tinygltf::Sampler sampler;
-    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-    gltf.samplers.push_back(sampler);
-    tinygltf::Texture texture;
-    texture.source = static_cast<int>(gltf.images.size()) - 1;
-    texture.sampler = static_cast<int>(gltf.samplers.size()) - 1;
-    gltf.textures.push_back(texture);
-    return static_cast<int>(gltf.textures.size()) - 1;
+    return add_image_texture(builder, bytes, "diffuse", what);
+}
+
+// True when every vertex of the part belongs to an eye rig (its material then takes the eye texture).
+bool is_eye_part(const head::MeshPart& part, const FaceModel& model)
+{
+    const auto in = [](const std::vector<std::uint32_t>& sorted, std::uint32_t v)
+    { return std::binary_search(sorted.begin(), sorted.end(), v); };
+    return !part.vertices.empty() &&
+           std::all_of(part.vertices.begin(), part.vertices.end(),
+                       [&](std::uint32_t v)
+                       { return in(model.left_eye.vertices, v) || in(model.right_eye.vertices, v); });
 }
 
 bool parts_partition_triangles(const head::Mesh& mesh)
@@ -386,10 +404,13 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
 
     // One primitive per mesh part (sharing the vertex and target accessors) when the parts partition the
     // triangles, so each part keeps its material in glTF viewers; else one primitive.
-    const int texture = add_texture(builder, model);
+    const int diffuse_texture = add_texture(builder, model);
+    const int eye_texture = model.eye_texture.empty() || mesh.uvs.cols() == 0
+                                ? -1
+                                : add_image_texture(builder, model.eye_texture, "eyes", "the eye texture");
     const bool per_part = parts_partition_triangles(mesh);
     auto add_primitive = [&](const std::vector<std::uint32_t>& tris, const std::string& material_name,
-                             const Eigen::Vector3f& colour, bool hidden)
+                             const Eigen::Vector3f& colour, bool hidden, int texture)
     {
         std::vector<std::uint32_t> indices;
         indices.reserve(tris.size() * 3);
@@ -428,16 +449,18 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         {
             const bool hidden = std::find(model.hidden_parts.begin(), model.hidden_parts.end(), part.name) !=
                                 model.hidden_parts.end();
-            primitives.push_back(add_primitive(part.triangles,
-                                               part.material.empty() ? part.name : part.material,
-                                               part.diffuse_color, hidden));
+            const bool eye = eye_texture >= 0 && is_eye_part(part, model);
+            primitives.push_back(
+                add_primitive(part.triangles, part.material.empty() ? part.name : part.material,
+                              part.diffuse_color, hidden, eye ? eye_texture : diffuse_texture));
         }
     }
     else
     {
         std::vector<std::uint32_t> all(static_cast<std::size_t>(mesh.triangles.cols()));
         std::iota(all.begin(), all.end(), 0u);
-        primitives.push_back(add_primitive(all, "skin", Eigen::Vector3f(0.8f, 0.62f, 0.52f), false));
+        primitives.push_back(
+            add_primitive(all, "skin", Eigen::Vector3f(0.8f, 0.62f, 0.52f), false, diffuse_texture));
     }
 
     json facedrive = {{"format", "facedrive-afm"},
@@ -460,6 +483,10 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     facedrive["visemes"] = combinations_json(model.visemes);
     facedrive["expressions"] = combinations_json(model.expressions);
     facedrive["eyes"] = {{"left", eye_json(model.left_eye)}, {"right", eye_json(model.right_eye)}};
+    if (eye_texture >= 0)
+    {
+        facedrive["eye_texture"] = gltf.textures[static_cast<std::size_t>(eye_texture)].source;
+    }
     json parts = json::array();
     for (const auto& part : mesh.parts)
     {
@@ -509,6 +536,7 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
     };
 
     FaceModel model;
+    int eye_image = -1; // images[] index of the eye texture (extras.facedrive.eye_texture)
     try
     {
         auto& mesh = model.neutral;
@@ -594,6 +622,7 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
         model.head_pivot = vec3(fd.at("head_pivot"));
         model.visemes = combinations_from(fd.value("visemes", json::array()));
         model.expressions = combinations_from(fd.value("expressions", json::array()));
+        eye_image = fd.value("eye_texture", -1);
         if (fd.contains("eyes"))
         {
             for (auto [key, eye] : {std::pair{"left", &model.left_eye}, std::pair{"right", &model.right_eye}})
@@ -654,25 +683,30 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
         throw Error(what + ": malformed meshes[0].extras.facedrive: " + e.what());
     }
 
-    // The embedded diffuse texture.
+    const auto image_bytes = [&](int source, std::vector<std::uint8_t>& out)
+    {
+        if (source >= 0 && static_cast<std::size_t>(source) < gltf.images.size())
+        {
+            const auto& image = gltf.images[static_cast<std::size_t>(source)];
+            if (image.bufferView >= 0)
+            {
+                const auto bytes = detail::view_bytes(gltf, image.bufferView, what + " texture");
+                out.assign(bytes.begin(), bytes.end());
+            }
+        }
+    };
+    // The embedded diffuse texture (not the eyes' own).
     if (primitive.material >= 0 && static_cast<std::size_t>(primitive.material) < gltf.materials.size())
     {
         const int tex = gltf.materials[static_cast<std::size_t>(primitive.material)]
                             .pbrMetallicRoughness.baseColorTexture.index;
-        if (tex >= 0 && static_cast<std::size_t>(tex) < gltf.textures.size())
+        if (tex >= 0 && static_cast<std::size_t>(tex) < gltf.textures.size() &&
+            gltf.textures[static_cast<std::size_t>(tex)].source != eye_image)
         {
-            const int source = gltf.textures[static_cast<std::size_t>(tex)].source;
-            if (source >= 0 && static_cast<std::size_t>(source) < gltf.images.size())
-            {
-                const auto& image = gltf.images[static_cast<std::size_t>(source)];
-                if (image.bufferView >= 0)
-                {
-                    const auto bytes = detail::view_bytes(gltf, image.bufferView, what + " texture");
-                    model.neutral.embedded_texture.assign(bytes.begin(), bytes.end());
-                }
-            }
+            image_bytes(gltf.textures[static_cast<std::size_t>(tex)].source, model.neutral.embedded_texture);
         }
     }
+    image_bytes(eye_image, model.eye_texture);
     validate_face_model(model, what);
     return model;
 }

@@ -7,6 +7,7 @@
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
 #include "head/head_description.hpp"
+#include "render/procedural_eyes.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -80,7 +81,11 @@ int run_build_head(const BuildHeadArgs& args)
     options.smoothing_iterations = args.smooth;
     options.decouple = !args.no_decouple;
     anatomy::BuildReport report;
-    const afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
+    afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
+    if (render::add_procedural_eyes(model))
+    {
+        std::cout << "eyes: procedural sclera, iris and pupil texture on the eyeballs (the head has none)\n";
+    }
     afm::write_face_model_glb(args.out, model);
     if (!args.quiet)
     {

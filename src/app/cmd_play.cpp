@@ -9,6 +9,7 @@
 #include "mpeg4/fap_file.hpp"
 #include "mpeg4/fap_table.hpp"
 #include "render/player.hpp"
+#include "render/procedural_eyes.hpp"
 #include "render/tracked_video.hpp"
 
 #include <iostream>
@@ -48,7 +49,8 @@ int run_play(const PlayArgs& args)
     {
         throw Error("--side-by-side VIDEO and --points TRACK.jsonl go together");
     }
-    const afm::FaceModel model = afm::read_face_model_glb(args.head);
+    afm::FaceModel model = afm::read_face_model_glb(args.head);
+    render::add_procedural_eyes(model); // a model built before eyes had a texture, or without texture
     const auto fap = mpeg4::read_fap_file(args.fap);
     for (const auto& warning : fap.warnings)
     {

@@ -1,6 +1,6 @@
 // facedrive track: tracks a face through a video, an image, a folder of images or a camera with a
-// person-specific AAM and writes the per-frame points (JSONL), optionally an overlay video and an MPEG-4
-// FAP stream.
+// person-specific AAM and writes the per-frame points (JSONL, with both irises), optionally an overlay video
+// and an MPEG-4 FAP stream (gaze FAPs 23-26 from the irises included).
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "track/track_run.hpp"
@@ -51,13 +51,15 @@ const Registration registration{Subcommand{
                        "Per-frame points, one JSON object per line (docs/track-jsonl.md)")
             ->required();
         app.add_option("--overlay", args->overlay,
-                       "Video (.mp4, H.264) with the tracked wireframe and status");
+                       "Video (.mp4, H.264) with the tracked wireframe, the irises and the status");
         app.add_option("--fap", args->fap, "MPEG-4 FAP stream (.fap) at the input frame rate");
         app.add_option("--neutral", run.neutral,
                        "Neutral face for the FAPs: 'auto' (default: the person's relaxed face from the whole "
                        "sequence, docs/fap-encoding.md), 'mean' (the Candide-3 mean shape) or a frame number")
             ->capture_default_str();
         app.add_flag("--smooth", run.smooth, "One Euro filter on the tracked vertices (adds little lag)");
+        app.add_flag("!--no-iris", run.irises,
+                     "No iris tracking (no \"iris\" in the points, no pupils on the overlay, no FAPs 23-26)");
         app.add_option("--max-frames", run.max_frames, "Stop after this many frames (0: all)");
         app.add_option("--min-quality", run.tracker.min_quality,
                        "Fit quality (0..1) below which a frame is lost")

@@ -28,15 +28,18 @@ layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
 layout(location = 3) in vec3 in_color;
+layout(location = 4) in float in_eye;
 uniform mat4 u_view;
 uniform mat4 u_projection;
 out vec3 v_position;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec3 v_color;
+out float v_eye;
 void main()
 {
     vec4 p = u_view * vec4(in_position, 1.0);
+    v_eye = in_eye;
     v_position = p.xyz;
     v_normal = mat3(u_view) * in_normal;
     v_uv = in_uv;
@@ -50,8 +53,11 @@ in vec3 v_position;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec3 v_color;
+in float v_eye;
 uniform sampler2D u_texture;
 uniform bool u_textured;
+uniform sampler2D u_eye_texture;
+uniform bool u_eye_textured;
 uniform vec3 u_key_dir;
 uniform vec3 u_fill_dir;
 uniform vec4 u_light; // key, fill, ambient, specular
@@ -62,6 +68,7 @@ void main()
     if (!gl_FrontFacing) n = -n;
     vec3 view = normalize(-v_position);
     vec3 base = u_textured ? texture(u_texture, v_uv).rgb : v_color;
+    if (u_eye_textured && v_eye > 0.5) base = texture(u_eye_texture, v_uv).rgb;
     float diffuse = u_light.z + u_light.x * max(dot(n, u_key_dir), 0.0) + u_light.y * max(dot(n, u_fill_dir), 0.0);
     vec3 h = normalize(u_key_dir + view);
     float spec = u_light.w * pow(max(dot(n, h), 0.0), 24.0);
@@ -199,6 +206,8 @@ struct MeshRenderer::Impl
     std::vector<unsigned char> dummy_buffer = std::vector<unsigned char>(4 * 4 * 4);
     GLuint shade_program = 0, id_program = 0;
     GLuint vao = 0, position_vbo = 0, normal_vbo = 0, uv_vbo = 0, color_vbo = 0, index_ebo = 0, texture = 0;
+    GLuint eye_vbo = 0, eye_texture = 0;
+    bool eye_textured = false;
     Framebuffer color_fb, id_fb;
     Eigen::Index vertex_count = 0;
     GLsizei index_count = 0;
@@ -245,6 +254,10 @@ struct MeshRenderer::Impl
         set_uniforms(shade_program);
         glUniform1i(glGetUniformLocation(shade_program, "u_textured"), textured ? 1 : 0);
         glUniform1i(glGetUniformLocation(shade_program, "u_texture"), 0);
+        glUniform1i(glGetUniformLocation(shade_program, "u_eye_textured"), eye_textured ? 1 : 0);
+        glUniform1i(glGetUniformLocation(shade_program, "u_eye_texture"), 1);
+        glActiveTexture(GL_TEXTURE1);
+        glBindTexture(GL_TEXTURE_2D, eye_texture);
         const Eigen::Vector3f key = options.key_light_dir.normalized(),
                               fill = options.fill_light_dir.normalized();
         glUniform3fv(glGetUniformLocation(shade_program, "u_key_dir"), 1, key.data());
@@ -356,10 +369,11 @@ MeshRenderer::~MeshRenderer()
         impl_->make_current();
         impl_->color_fb.destroy();
         impl_->id_fb.destroy();
-        const GLuint buffers[] = {impl_->position_vbo, impl_->normal_vbo, impl_->uv_vbo, impl_->color_vbo,
-                                  impl_->index_ebo};
-        glDeleteBuffers(5, buffers);
+        const GLuint buffers[] = {impl_->position_vbo, impl_->normal_vbo, impl_->uv_vbo,
+                                  impl_->color_vbo,    impl_->index_ebo,  impl_->eye_vbo};
+        glDeleteBuffers(6, buffers);
         glDeleteTextures(1, &impl_->texture);
+        glDeleteTextures(1, &impl_->eye_texture);
         glDeleteVertexArrays(1, &impl_->vao);
         glDeleteProgram(impl_->shade_program);
         glDeleteProgram(impl_->id_program);
@@ -386,6 +400,25 @@ GLuint upload_attribute(GLuint vbo, GLuint location, int components, const float
     glEnableVertexAttribArray(location);
     glVertexAttribPointer(location, components, GL_FLOAT, GL_FALSE, 0, nullptr);
     return vbo;
+}
+// Uploads a BGR image as an RGB mipmapped texture (image row 0 at t = 1, the Mesh::uvs convention).
+void upload_texture(GLuint& texture, const cv::Mat& bgr)
+{
+    cv::Mat rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    cv::flip(rgb, rgb, 0); // texture row 0 at t = 0, the image bottom (Mesh::uvs convention)
+    if (texture == 0)
+    {
+        glGenTextures(1, &texture);
+    }
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, rgb.cols, rgb.rows, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb.data);
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
 }
 } // namespace
 
@@ -446,26 +479,39 @@ void MeshRenderer::set_mesh(const head::Mesh& mesh)
         const cv::Mat image = read_texture(mesh);
         if (!image.empty())
         {
-            cv::Mat rgb;
-            cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
-            cv::flip(rgb, rgb, 0); // texture row 0 at t = 0, the image bottom (Mesh::uvs convention)
-            if (s.texture == 0)
-            {
-                glGenTextures(1, &s.texture);
-            }
-            glBindTexture(GL_TEXTURE_2D, s.texture);
-            glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-            glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, rgb.cols, rgb.rows, 0, GL_RGB, GL_UNSIGNED_BYTE,
-                         rgb.data);
-            glGenerateMipmap(GL_TEXTURE_2D);
-            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+            upload_texture(s.texture, image);
             s.textured = true;
         }
     }
+    s.eye_textured = false;
     update_positions(mesh.positions, mesh.normals.cols() == v ? &mesh.normals : nullptr);
+}
+
+void MeshRenderer::set_eye_texture(const cv::Mat& bgr, const std::vector<std::uint32_t>& vertices)
+{
+    auto& s = *impl_;
+    s.make_current();
+    s.eye_textured = !bgr.empty() && !vertices.empty() && s.vertex_count > 0;
+    if (!s.eye_textured)
+    {
+        return;
+    }
+    if (bgr.type() != CV_8UC3)
+    {
+        throw Error("render: the eye texture must be 8-bit BGR");
+    }
+    std::vector<float> flags(static_cast<std::size_t>(s.vertex_count), 0.0f);
+    for (const auto v : vertices)
+    {
+        if (v >= flags.size())
+        {
+            throw Error("render: an eye-texture vertex index is out of range");
+        }
+        flags[v] = 1.0f;
+    }
+    glBindVertexArray(s.vao);
+    s.eye_vbo = upload_attribute(s.eye_vbo, 4, 1, flags.data(), s.vertex_count, GL_STATIC_DRAW);
+    upload_texture(s.eye_texture, bgr);
 }
 
 void MeshRenderer::update_positions(const Eigen::Matrix3Xf& positions, const Eigen::Matrix3Xf* normals)

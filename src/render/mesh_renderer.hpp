@@ -54,6 +54,10 @@ public:
     // Uploads topology, UVs, part colours and the texture (read from mesh.diffuse_texture; Error if
     // unreadable) and the initial positions/normals (normals computed when empty).
     void set_mesh(const head::Mesh& mesh);
+    // A second texture for some vertices (e.g. the eyeballs' procedural eye texture,
+    // render/procedural_eyes.hpp), sampled at their UVs from set_mesh instead of the diffuse texture or part
+    // colour: CV_8UC3 BGR; an empty image or vertex list turns it off. Call after set_mesh.
+    void set_eye_texture(const cv::Mat& bgr, const std::vector<std::uint32_t>& vertices);
     // Per-frame update (3 x V, same V as set_mesh). Normals recomputed when `normals` is null.
     void update_positions(const Eigen::Matrix3Xf& positions, const Eigen::Matrix3Xf* normals = nullptr);
 

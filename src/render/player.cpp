@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace facedrive::render
@@ -110,6 +111,22 @@ private:
 
 } // namespace
 
+void set_model_eye_texture(MeshRenderer& renderer, const afm::FaceModel& model)
+{
+    if (model.eye_texture.empty())
+    {
+        return;
+    }
+    const cv::Mat texture = cv::imdecode(model.eye_texture, cv::IMREAD_COLOR);
+    if (texture.empty())
+    {
+        throw Error("the face model's eye texture is not an image OpenCV can decode");
+    }
+    std::vector<std::uint32_t> eyes = model.left_eye.vertices;
+    eyes.insert(eyes.end(), model.right_eye.vertices.begin(), model.right_eye.vertices.end());
+    renderer.set_eye_texture(texture, eyes);
+}
+
 bool is_video_path(const std::filesystem::path& out)
 {
     auto ext = out.extension().string();
@@ -155,6 +172,7 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     render_options.hidden_parts = model.hidden_parts;
     MeshRenderer renderer(render_options);
     renderer.set_mesh(model.neutral);
+    set_model_eye_texture(renderer, model);
     renderer.set_camera(player_camera(model, options.width, options.height));
 
     afm::FapBlender blender(model, options.blend);

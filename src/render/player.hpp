@@ -9,6 +9,7 @@
 #include "core/progress.hpp"
 #include "mpeg4/fap_frame.hpp"
 #include "render/camera.hpp"
+#include "render/mesh_renderer.hpp"
 
 #include <filesystem>
 #include <functional>
@@ -55,6 +56,9 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
 // Bakes the stream into an animated glTF (afm::write_animated_glb) at its frame rate.
 PlayReport export_fap_animation(const afm::FaceModel& model, const mpeg4::FapSequence& sequence,
                                 const std::filesystem::path& out_glb, const afm::BlendOptions& blend = {});
+
+// Gives the renderer (after set_mesh) the model's eye texture for its eyeball vertices, if it has one.
+void set_model_eye_texture(MeshRenderer& renderer, const afm::FaceModel& model);
 
 // The camera the player uses: frontal, framed on the feature points (x1.35) or else the whole mesh.
 [[nodiscard]] Camera player_camera(const afm::FaceModel& model, int width, int height);

@@ -21,11 +21,16 @@ struct Panel
     std::vector<mpeg4::FapId> faps;
 };
 
-// Panel of a FAP: jaw and inner lips, outer lips, eyes, brows, head, the rest.
-int panel_of(mpeg4::FapGroup group)
+// Panel of a FAP: jaw and inner lips, outer lips, eyes, brows, head, the rest, and gaze (the eyeball
+// rotations 23-26 share the eye group but are angles, so they get their own scale).
+int panel_of(mpeg4::FapId id)
 {
     using G = mpeg4::FapGroup;
-    switch (group)
+    if (id.number >= 23 && id.number <= 26)
+    {
+        return 3;
+    }
+    switch (mpeg4::fap_info(id).group)
     {
     case G::JawChinInnerLips:
         return 0;
@@ -34,17 +39,17 @@ int panel_of(mpeg4::FapGroup group)
     case G::Eyes:
         return 2;
     case G::Eyebrows:
-        return 3;
-    case G::HeadRotation:
         return 4;
-    default:
+    case G::HeadRotation:
         return 5;
+    default:
+        return 6;
     }
 }
 
-const char* const panel_titles[] = {
-    "jaw, chin and inner lips",  "outer lips", "eyes", "eyebrows", "head rotation",
-    "cheeks, nose, tongue, ears"};
+const char* const panel_titles[] = {"jaw, chin and inner lips",     "outer lips", "eyes",
+                                    "gaze (eyeball yaw and pitch)", "eyebrows",   "head rotation",
+                                    "cheeks, nose, tongue, ears"};
 
 // Distinct colours (BGR) that read on white.
 const cv::Scalar palette[] = {{180, 119, 31},  {14, 127, 255}, {44, 160, 44},   {40, 39, 214},
@@ -111,7 +116,7 @@ cv::Mat render_fap_plot(const mpeg4::FapSequence& sequence, const FapPlotOptions
     }
     for (const auto id : chosen)
     {
-        panels[static_cast<std::size_t>(panel_of(mpeg4::fap_info(id).group))].faps.push_back(id);
+        panels[static_cast<std::size_t>(panel_of(id))].faps.push_back(id);
     }
     std::erase_if(panels, [](const Panel& p) { return p.faps.empty(); });
 

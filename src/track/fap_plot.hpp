@@ -1,5 +1,6 @@
 // A picture of a FAP stream a person can read at a glance: one panel per FAP group (jaw and inner lips, outer
-// lips, eyes, eyebrows, head rotation, then cheeks/nose/tongue/ears when chosen), each FAP a coloured curve
+// lips, eyes, gaze (eyeball yaw and pitch, FAPs 23-26, an angle scale of their own), eyebrows, head rotation,
+// then cheeks/nose/tongue/ears when chosen), each FAP a coloured curve
 // over time in seconds with a zero line, the value range and a legend naming the FAP. Frames where a FAP is
 // masked out leave a gap in its curve.
 #pragma once

@@ -2,7 +2,9 @@
 
 #include "core/error.hpp"
 #include "track/fap_encoder.hpp"
+#include "track/gaze_encoder.hpp"
 
+#include <algorithm>
 #include <charconv>
 
 namespace facedrive::track
@@ -42,6 +44,36 @@ const RecordedFrame& neutral_frame(const std::vector<RecordedFrame>& frames, con
     throw Error("--neutral " + neutral + ": there is no frame " + neutral + " (the input has " +
                 std::to_string(frames.size()) + ")");
 }
+// FAPs 23-26 on every frame of `sequence` (index-aligned with `frames`) from the recorded irises.
+void add_gaze(mpeg4::FapSequence& sequence, const std::vector<RecordedFrame>& frames,
+              const std::vector<candide::Pose>& poses, const candide::FdpMap& fdp_map,
+              const Eigen::Matrix3Xf& neutral)
+{
+    GazeEncoder gaze(fdp_map, neutral, load_gaze_options());
+    std::vector<IrisPair> irises;
+    std::vector<candide::Pose> calibration_poses;
+    for (std::size_t k = 0; k < frames.size(); ++k)
+    {
+        if (usable(frames[k]) && frames[k].has_irises)
+        {
+            irises.push_back(frames[k].irises);
+            calibration_poses.push_back(poses[k]);
+        }
+    }
+    gaze.calibrate(irises, calibration_poses);
+    std::size_t held_eye_frames = 0;
+    const IrisPair none{};
+    for (std::size_t k = 0; k < frames.size(); ++k)
+    {
+        // Lost frames and frames without irises count as closed: the last gaze holds.
+        const bool seen = usable(frames[k]) && frames[k].has_irises;
+        held_eye_frames += static_cast<std::size_t>(
+            gaze.encode(seen ? frames[k].irises : none, poses[k], sequence.frames[k]));
+    }
+    sequence.comments.push_back("gaze (FAPs 23-26): iris tracking; " + std::to_string(held_eye_frames) +
+                                " eye-frames held the last gaze (eye closed, blinking or not found)");
+}
+
 } // namespace
 
 void check_neutral_option(const std::string& neutral)
@@ -122,8 +154,10 @@ mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, c
     }
     std::vector<int> lost;
     sequence.frames.reserve(frames.size());
-    for (const auto& f : frames)
+    std::vector<candide::Pose> poses(frames.size());
+    for (std::size_t k = 0; k < frames.size(); ++k)
     {
+        const auto& f = frames[k];
         if (!usable(f))
         {
             lost.push_back(f.index);
@@ -132,7 +166,12 @@ mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, c
             continue;
         }
         held = encoder.encode(f.shape, f.index);
+        poses[k] = encoder.last_pose();
         sequence.frames.push_back(held);
+    }
+    if (options.gaze && std::any_of(frames.begin(), frames.end(), [](const auto& f) { return f.has_irises; }))
+    {
+        add_gaze(sequence, frames, poses, fdp_map, encoder.neutral_shape());
     }
     if (!lost.empty())
     {

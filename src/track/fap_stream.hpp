@@ -3,7 +3,10 @@
 // person's relaxed face estimated from the statistics of all tracked frames (two passes: estimate, then
 // encode; lost frames are left out), or the Candide-3 mean shape ("mean", the paper's choice), or a given
 // frame. Lost frames hold the previous frame's values (the neutral face before the first good frame) and
-// the header comments say which frames those are. docs/fap-encoding.md explains the choice.
+// the header comments say which frames those are. docs/fap-encoding.md explains the choice. When the frames
+// carry irises (the eye stage), gaze FAPs 23-26 come from the gaze encoder (gaze_encoder.hpp), calibrated
+// on the same sequence and fed each frame's head pose from the FAP encoder; closed eyes and lost frames
+// hold the last gaze.
 #pragma once
 
 #include "candide/fdp_map.hpp"
@@ -23,6 +26,7 @@ struct FapStreamOptions
     double frame_rate = 25;
     std::string name = "facedrive";
     std::vector<std::string> comments; // extra header comments (e.g. input and model)
+    bool gaze = true;                  // FAPs 23-26 from the recorded irises (when there are any)
 };
 
 // Throws Error when `neutral` is not "auto", "", "mean" or a frame number (before any work is done).

@@ -3,14 +3,40 @@
 #include "candide/overlay.hpp"
 #include "core/error.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 namespace facedrive::track
 {
 
+void draw_irises(cv::Mat& image, const IrisPair& irises)
+{
+    constexpr int shift = 4; // sub-pixel drawing: coordinates x 16
+    const auto fixed = [](float v) { return static_cast<int>(std::lround(v * (1 << shift))); };
+    for (const auto& iris : irises)
+    {
+        if (!iris.found)
+        {
+            continue;
+        }
+        const cv::Scalar colour = iris.open ? cv::Scalar(0, 230, 255) : cv::Scalar(0, 0, 255);
+        const cv::Point c(fixed(iris.centre_px.x()), fixed(iris.centre_px.y()));
+        if (iris.circle_fit && iris.open)
+        {
+            cv::circle(image, c, fixed(iris.radius_px), colour, 1, cv::LINE_AA, shift);
+        }
+        const int arm = fixed(iris.open ? 2.5f : 4.0f);
+        cv::line(image, c - cv::Point(arm, 0), c + cv::Point(arm, 0), colour, 1, cv::LINE_AA, shift);
+        if (iris.open)
+        {
+            cv::line(image, c - cv::Point(0, arm), c + cv::Point(0, arm), colour, 1, cv::LINE_AA, shift);
+        }
+    }
+}
+
 void draw_tracking_overlay(cv::Mat& image, const candide::Model& model, const Frame& frame,
-                           const TrackedFrame& tracked)
+                           const TrackedFrame& tracked, const IrisPair* irises)
 {
     const bool lost = tracked.status == FrameStatus::Lost || tracked.shape.cols() == 0;
     const cv::Scalar colour = lost                                        ? cv::Scalar(0, 0, 255)
@@ -19,6 +45,10 @@ void draw_tracking_overlay(cv::Mat& image, const candide::Model& model, const Fr
     if (!lost && tracked.shape.cols() == model.vertex_count())
     {
         candide::draw_wireframe(image, model, tracked.shape, colour, 1);
+        if (irises != nullptr)
+        {
+            draw_irises(image, *irises);
+        }
     }
     char text[96];
     std::snprintf(text, sizeof text, "%d %s q=%.2f", frame.index,
@@ -36,7 +66,7 @@ OverlayVideoWriter::OverlayVideoWriter(const std::filesystem::path& target, doub
 {
 }
 
-void OverlayVideoWriter::write(const Frame& frame, const TrackedFrame& tracked)
+void OverlayVideoWriter::write(const Frame& frame, const TrackedFrame& tracked, const IrisPair* irises)
 {
     if (!writer_.isOpened())
     {
@@ -51,7 +81,7 @@ void OverlayVideoWriter::write(const Frame& frame, const TrackedFrame& tracked)
         }
     }
     frame.bgr.copyTo(canvas_);
-    draw_tracking_overlay(canvas_, model_, frame, tracked);
+    draw_tracking_overlay(canvas_, model_, frame, tracked, irises);
     if (canvas_.size() != size_)
     {
         cv::resize(canvas_, scaled_, size_, 0, 0, cv::INTER_AREA);

@@ -1,11 +1,14 @@
-// The tracking overlay: each frame with the tracked Candide-3 wireframe drawn on it and the frame's status
-// (tracked / redetected / lost, quality) written in a corner, encoded as H.264 MP4 (OpenCV VideoWriter,
-// fourcc 'avc1', which browsers play) to a temporary file that is renamed onto the target at the end.
+// The tracking overlay: each frame with the tracked Candide-3 wireframe (and, when the eye stage ran, each
+// iris: its circle and a cross at its centre, yellow when open, red when the eye is closed) drawn on it and
+// the frame's status (tracked / redetected / lost, quality) written in a corner, encoded as H.264 MP4 (OpenCV
+// VideoWriter, fourcc 'avc1', which browsers play) to a temporary file that is renamed onto the target at the
+// end.
 #pragma once
 
 #include "candide/model.hpp"
 #include "core/atomic_output.hpp"
 #include "track/frame_source.hpp"
+#include "track/iris_locator.hpp"
 #include "track/tracker.hpp"
 
 #include <filesystem>
@@ -16,7 +19,10 @@ namespace facedrive::track
 
 // Draws the wireframe (when the frame has a shape) and the status line onto `image` (8-bit BGR).
 void draw_tracking_overlay(cv::Mat& image, const candide::Model& model, const Frame& frame,
-                           const TrackedFrame& tracked);
+                           const TrackedFrame& tracked, const IrisPair* irises = nullptr);
+
+// Draws the irises found (circle and centre cross; yellow open, red closed) onto `image` (8-bit BGR).
+void draw_irises(cv::Mat& image, const IrisPair& irises);
 
 class OverlayVideoWriter
 {
@@ -26,7 +32,7 @@ public:
 
     // Draws onto a copy of frame.bgr and appends it. Frames of another size than the first are scaled.
     // Throws Error when the encoder cannot be opened.
-    void write(const Frame& frame, const TrackedFrame& tracked);
+    void write(const Frame& frame, const TrackedFrame& tracked, const IrisPair* irises = nullptr);
     void commit();
 
     // The last image written (for tests and thumbnails).

@@ -54,10 +54,43 @@ void append_string(std::string& out, const std::string& text)
     }
     out += '"';
 }
+
+// "iris":{"left":{...} or null,"right":...}: null for an eye the locator did not find.
+void append_irises(std::string& line, const IrisPair& irises)
+{
+    line += ",\"iris\":{";
+    for (int e = 0; e < 2; ++e)
+    {
+        const IrisObservation& iris = irises[static_cast<std::size_t>(e)];
+        line += e == 0 ? "\"left\":" : ",\"right\":";
+        if (!iris.found)
+        {
+            line += "null";
+            continue;
+        }
+        line += "{\"centre\":";
+        append_point(line, iris.centre_px.x(), iris.centre_px.y());
+        line += ",\"radius\":";
+        if (iris.circle_fit)
+        {
+            append_number(line, iris.radius_px, 2);
+        }
+        else
+        {
+            line += "null";
+        }
+        line += ",\"openness\":";
+        append_number(line, iris.openness, 3);
+        line += ",\"contrast\":";
+        append_number(line, iris.contrast, 3);
+        line += iris.open ? ",\"open\":true}" : ",\"open\":false}";
+    }
+    line += '}';
+}
 } // namespace
 
 void append_points_line(std::string& line, const Frame& frame, const TrackedFrame& tracked,
-                        const candide::FdpMap* fdp)
+                        const candide::FdpMap* fdp, const IrisPair* irises)
 {
     line += "{\"frame\":";
     line += std::to_string(frame.index);
@@ -87,7 +120,7 @@ void append_points_line(std::string& line, const Frame& frame, const TrackedFram
     line += ",\"vertices\":";
     if (!has_shape)
     {
-        line += "null,\"fdp\":null}\n";
+        line += irises != nullptr ? "null,\"fdp\":null,\"iris\":null}\n" : "null,\"fdp\":null}\n";
         return;
     }
     line += '[';
@@ -122,7 +155,12 @@ void append_points_line(std::string& line, const Frame& frame, const TrackedFram
             append_point(line, p.x(), p.y());
         }
     }
-    line += "}}\n";
+    line += '}';
+    if (irises != nullptr)
+    {
+        append_irises(line, *irises);
+    }
+    line += "}\n";
 }
 
 PointsWriter::PointsWriter(const std::filesystem::path& target, const candide::FdpMap* fdp)
@@ -134,10 +172,10 @@ PointsWriter::PointsWriter(const std::filesystem::path& target, const candide::F
     }
 }
 
-void PointsWriter::write(const Frame& frame, const TrackedFrame& tracked)
+void PointsWriter::write(const Frame& frame, const TrackedFrame& tracked, const IrisPair* irises)
 {
     line_.clear();
-    append_points_line(line_, frame, tracked, fdp_);
+    append_points_line(line_, frame, tracked, fdp_, irises);
     stream_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
 }
 

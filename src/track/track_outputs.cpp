@@ -14,6 +14,10 @@ TrackOutputs::TrackOutputs(const TrackOutputOptions& options, const candide::Mod
     {
         overlay_ = std::make_unique<OverlayVideoWriter>(*options_.overlay, options_.frame_rate, model);
     }
+    if (options_.irises && fdp != nullptr)
+    {
+        eyes_ = std::make_unique<EyeTracker>(*fdp);
+    }
 }
 
 void TrackOutputs::write(const Frame& frame, const TrackedFrame& tracked)
@@ -33,14 +37,20 @@ void TrackOutputs::write(const Frame& frame, const TrackedFrame& tracked)
         }
         out = &smoothed_;
     }
-    points_.write(frame, *out);
+    const IrisPair* irises = nullptr;
+    if (eyes_)
+    {
+        irises = &eyes_->process(frame.gray_f32, out->shape); // a lost frame has no shape: none found
+    }
+    points_.write(frame, *out, irises);
     if (overlay_)
     {
-        overlay_->write(frame, *out);
+        overlay_->write(frame, *out, irises);
     }
     if (sink_)
     {
-        recorded_.push_back({frame.index, out->status, out->quality, out->shape});
+        recorded_.push_back({frame.index, out->status, out->quality, out->shape,
+                             irises ? *irises : IrisPair{}, irises != nullptr});
     }
 }
 

@@ -6,6 +6,7 @@
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "core/progress.hpp"
+#include "track/eye_tracker.hpp"
 #include "track/frame_source.hpp"
 #include "track/one_euro_filter.hpp"
 #include "track/overlay_video.hpp"
@@ -27,6 +28,8 @@ struct RecordedFrame
     FrameStatus status = FrameStatus::Lost;
     double quality = 0;
     Eigen::Matrix2Xf shape; // empty when lost
+    IrisPair irises{};      // the eye stage's irises (when it ran: has_irises)
+    bool has_irises = false;
 };
 
 // Receives every frame's (smoothed) shape when the outputs are committed, e.g. to encode FAPs.
@@ -39,12 +42,13 @@ struct TrackOutputOptions
     double frame_rate = 25; // of the overlay video and the sequence sink
     bool smooth = false;
     OneEuroOptions smoothing;
+    bool irises = true; // run the eye stage (eye_tracker.hpp) on the tracked shape (needs the FDP map)
 };
 
 class TrackOutputs
 {
 public:
-    // `fdp` may be null; `sequence_sink` may be empty (nothing recorded).
+    // `fdp` may be null (then no FDPs and no irises); `sequence_sink` may be empty (nothing recorded).
     TrackOutputs(const TrackOutputOptions& options, const candide::Model& model, const candide::FdpMap* fdp,
                  ShapeSequenceSink sequence_sink = {});
 
@@ -60,6 +64,7 @@ private:
     std::vector<RecordedFrame> recorded_;
     OneEuroFilter filter_;
     TrackedFrame smoothed_;
+    std::unique_ptr<EyeTracker> eyes_;
 };
 
 // The tracker's per-frame step (a Tracker::process bound to its fitter and detector).

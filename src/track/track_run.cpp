@@ -46,6 +46,7 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     output_options.overlay = options.overlay;
     output_options.frame_rate = source.frame_rate() > 0 ? source.frame_rate() : 2.0;
     output_options.smooth = options.smooth;
+    output_options.irises = options.irises;
     ShapeSequenceSink fap_sink;
     if (options.fap)
     {

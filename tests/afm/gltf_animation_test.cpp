@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <functional>
 #include <gtest/gtest.h>
+#include <set>
 
 namespace facedrive::afm
 {
@@ -155,6 +156,86 @@ TEST(AfmGltfAnimation, PassesKhronosValidator)
     write_animated_glb(path, model, performance(model, blender));
     std::string report;
     EXPECT_EQ(test::run_gltf_validator(path, report), 0) << report;
+}
+
+} // namespace
+} // namespace facedrive::afm
+
+namespace facedrive::afm
+{
+namespace
+{
+
+// The synthetic head without a diffuse texture, its eye triangles split into an "eyes" part that maps into
+// an eye texture (the synthetic texture's PNG bytes stand in for render's procedural one).
+FaceModel model_with_eye_texture()
+{
+    SyntheticModelOptions options;
+    options.with_texture = false;
+    FaceModel model = make_synthetic_face_model(options);
+    model.eye_texture = make_synthetic_face_model().neutral.embedded_texture;
+    auto& mesh = model.neutral;
+    std::vector<bool> eye(static_cast<std::size_t>(mesh.positions.cols()), false);
+    for (const auto* rig : {&model.left_eye, &model.right_eye})
+    {
+        for (const auto v : rig->vertices)
+        {
+            eye[v] = true;
+        }
+    }
+    head::MeshPart skin{"skin", {}, {}}, eyes{"eyes", {}, {}};
+    std::set<std::uint32_t> skin_vertices, eye_vertices;
+    for (std::uint32_t t = 0; t < static_cast<std::uint32_t>(mesh.triangles.cols()); ++t)
+    {
+        const bool all_eye =
+            eye[mesh.triangles(0, t)] && eye[mesh.triangles(1, t)] && eye[mesh.triangles(2, t)];
+        (all_eye ? eyes : skin).triangles.push_back(t);
+        for (int c = 0; c < 3; ++c)
+        {
+            (all_eye ? eye_vertices : skin_vertices).insert(mesh.triangles(c, t));
+        }
+    }
+    skin.vertices.assign(skin_vertices.begin(), skin_vertices.end());
+    eyes.vertices.assign(eye_vertices.begin(), eye_vertices.end());
+    mesh.parts = {skin, eyes};
+    return model;
+}
+
+TEST(AfmGltfAnimation, EyeTextureRoundTripsAndOnlyTheEyesUseIt)
+{
+    const FaceModel model = model_with_eye_texture();
+    ASSERT_FALSE(model.eye_texture.empty());
+    ASSERT_FALSE(model.neutral.parts[1].triangles.empty()) << "the synthetic eyes have whole triangles";
+    const auto path = temp_file("eye_texture.afm.glb");
+    write_face_model_glb(path, model);
+    const FaceModel back = read_face_model_glb(path);
+    EXPECT_EQ(back.eye_texture, model.eye_texture);
+    EXPECT_TRUE(back.neutral.embedded_texture.empty()) << "the eye texture is not the diffuse texture";
+    const tinygltf::Model gltf = detail::load_glb(path);
+    ASSERT_EQ(gltf.meshes[0].primitives.size(), 2u);
+    const auto texture_of = [&](std::size_t p)
+    {
+        return gltf.materials[static_cast<std::size_t>(gltf.meshes[0].primitives[p].material)]
+            .pbrMetallicRoughness.baseColorTexture.index;
+    };
+    EXPECT_LT(texture_of(0), 0) << "skin keeps its colour";
+    EXPECT_GE(texture_of(1), 0) << "the eyes use the eye texture";
+}
+
+TEST(AfmGltfAnimation, AnimatedExportWithEyeTexturePassesKhronosValidator)
+{
+    if (!test::gltf_validator_available())
+    {
+        GTEST_SKIP() << "node or tools/node_modules/gltf-validator not installed";
+    }
+    const FaceModel model = model_with_eye_texture();
+    FapBlender blender(model);
+    const auto path = temp_file("animated_eyes_validate.glb");
+    write_animated_glb(path, model, performance(model, blender));
+    std::string report;
+    EXPECT_EQ(test::run_gltf_validator(path, report), 0) << report;
+    const AnimatedFaceModel back = read_animated_glb(path);
+    EXPECT_EQ(back.model.eye_texture, model.eye_texture);
 }
 
 } // namespace

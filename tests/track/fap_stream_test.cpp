@@ -117,3 +117,55 @@ TEST(FapStream, IntegrationAutoNeutralIgnoresLostFrames)
     const mpeg4::FapSequence against_mean = encode_fap_stream(frames, model, fdp, mean);
     EXPECT_GT(against_mean.frames[0].value(open_jaw), 20.0) << "3 px below the mean shape's jaw";
 }
+
+TEST(FapStream, IntegrationIrisesGiveGazeFapsAndBlinksHold)
+{
+    const auto model = candide::load_default_model();
+    const auto fdp = candide::load_default_fdp_map();
+    const auto pupil = [&](const Eigen::Matrix2Xf& shape, const char* name)
+    { return *fdp.position_2d(name, shape); };
+    std::vector<RecordedFrame> frames;
+    // Both irises at Candide's pupils, except frames 4-6 looking to the image's right (the face's left) and
+    // frame 8, a blink (closed) with the iris estimate thrown far off.
+    for (int i = 0; i < 12; ++i)
+    {
+        RecordedFrame f{i, FrameStatus::Tracked, 0.9, face(model, 0)};
+        f.has_irises = true;
+        for (int e = 0; e < 2; ++e)
+        {
+            IrisObservation& iris = f.irises[static_cast<std::size_t>(e)];
+            iris.found = iris.open = true;
+            iris.openness = 0.3f;
+            iris.contrast = 0.4f;
+            iris.centre_px = pupil(f.shape, e == 0 ? "3.5" : "3.6");
+            if (i >= 4 && i <= 6)
+            {
+                iris.centre_px.x() += 4;
+            }
+            if (i == 8)
+            {
+                iris.open = false;
+                iris.centre_px.y() += 10;
+            }
+        }
+        frames.push_back(f);
+    }
+    FapStreamOptions options;
+    const mpeg4::FapSequence seq = encode_fap_stream(frames, model, fdp, options);
+    ASSERT_EQ(seq.frames.size(), frames.size());
+    for (const auto& f : seq.frames)
+    {
+        for (const int fap : {23, 24, 25, 26})
+        {
+            EXPECT_TRUE(f.has(mpeg4::FapId{fap})) << "frame " << f.frame_number << " FAP " << fap;
+        }
+    }
+    EXPECT_NEAR(seq.frames[1].value(mpeg4::FapId{23}), 0, 200) << "straight ahead is the usual gaze";
+    EXPECT_GT(seq.frames[5].value(mpeg4::FapId{23}), 5000) << "yaw > 0: the face's own left";
+    EXPECT_GT(seq.frames[5].value(mpeg4::FapId{24}), 5000);
+    EXPECT_EQ(seq.frames[8].value(mpeg4::FapId{25}), seq.frames[7].value(mpeg4::FapId{25})) << "blink holds";
+    EXPECT_EQ(seq.frames[8].value(mpeg4::FapId{26}), seq.frames[7].value(mpeg4::FapId{26}));
+
+    options.gaze = false;
+    EXPECT_FALSE(encode_fap_stream(frames, model, fdp, options).frames[5].has(mpeg4::FapId{23}));
+}

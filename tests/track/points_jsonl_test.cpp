@@ -104,3 +104,32 @@ TEST(PointsJsonl, WriterIsAtomic)
     EXPECT_EQ(nlohmann::json::parse(b)["frame"], 1);
     EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1) << "no temporary files left";
 }
+
+TEST(PointsJsonl, IrisesAreWrittenPerEyeAndNullWhenNotFound)
+{
+    Frame frame;
+    frame.index = 3;
+    IrisPair irises{};
+    irises[0].found = irises[0].open = irises[0].circle_fit = true;
+    irises[0].centre_px = Eigen::Vector2f(41.25f, 30.5f);
+    irises[0].radius_px = 4.5f;
+    irises[0].openness = 0.31f;
+    irises[0].contrast = 0.4f;
+    std::string line;
+    append_points_line(line, frame, tracked_frame(4), nullptr, &irises);
+    const auto j = nlohmann::json::parse(line);
+    ASSERT_TRUE(j.contains("iris"));
+    EXPECT_DOUBLE_EQ(j["iris"]["left"]["centre"][0].get<double>(), 41.25);
+    EXPECT_DOUBLE_EQ(j["iris"]["left"]["radius"].get<double>(), 4.5);
+    EXPECT_TRUE(j["iris"]["left"]["open"].get<bool>());
+    EXPECT_TRUE(j["iris"]["right"].is_null());
+
+    TrackedFrame lost;
+    lost.status = FrameStatus::Lost;
+    line.clear();
+    append_points_line(line, frame, lost, nullptr, &irises);
+    EXPECT_TRUE(nlohmann::json::parse(line)["iris"].is_null());
+    line.clear();
+    append_points_line(line, frame, tracked_frame(4), nullptr);
+    EXPECT_FALSE(nlohmann::json::parse(line).contains("iris")) << "no eye stage, no key";
+}

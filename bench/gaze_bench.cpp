@@ -1,0 +1,364 @@
+// Gaze against ground truth (issue 22): the ICT head (its animatable model: $FACEDRIVE_BENCH_AFM, else
+// out/demo/ict.afm.glb, else built here by the anatomy module) is played by the project's own player from a
+// generated FAP stream whose eyes look at known places: yaw and pitch sweeps over +-25 degrees, random
+// fixations with the head still and with the head turning (yaw +-15, pitch +-8, roll +-5 degrees), and
+// blinks (FAPs 19-22 closing both lids for 5 frames) in the middle of fixations. The frames are rendered,
+// a person-specific AAM is trained on them automatically (as `train --images DIR --auto`), the frames are
+// tracked (`track --fap`), and FAPs 23-26 are compared with the truth per bin of gaze eccentricity, with and
+// without head rotation; a blink must not move the reported gaze. The generator is fixed (seed 22), so
+// every run renders the same frames. Outputs under $FACEDRIVE_GAZE_BENCH_OUT (default
+// /tmp/facedrive_gaze_bench): truth.fap, frames/, model.aam, track.jsonl, track.fap, overlay.mp4.
+// Then the Google Benchmark case: IrisLocator::locate on one eye of a rendered frame.
+#include "aam/model_file.hpp"
+#include "aam/training_pipeline.hpp"
+#include "afm/gltf_io.hpp"
+#include "anatomy/anatomy_config.hpp"
+#include "anatomy/face_model_builder.hpp"
+#include "candide/fdp_map.hpp"
+#include "core/assets.hpp"
+#include "head/head_description.hpp"
+#include "mpeg4/fap_file.hpp"
+#include "render/player.hpp"
+#include "render/procedural_eyes.hpp"
+#include "track/eye_tracker.hpp"
+#include "track/track_run.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <benchmark/benchmark.h>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+
+namespace
+{
+using namespace facedrive;
+namespace fs = std::filesystem;
+
+constexpr double degree = std::numbers::pi / 180.0;
+constexpr double au = 1e-5;
+
+struct Truth
+{
+    double yaw_deg = 0, pitch_deg = 0;
+    bool head_moving = false;
+    bool blink = false; // lids closing or closed
+    int fixation = -1;  // index of the fixation the frame belongs to (-1: sweep)
+};
+
+// The generated stream and its truth, frame by frame.
+void make_truth(mpeg4::FapSequence& sequence, std::vector<Truth>& truth)
+{
+    std::mt19937 random(22);
+    std::uniform_real_distribution<double> angle(-25.0, 25.0);
+    sequence.name = "gaze_truth";
+    sequence.frame_rate = 25;
+    sequence.comments = {"facedrive bench_gaze: eyes looking at known places (seed 22)"};
+    int fixation = 0;
+    auto add = [&](double yaw, double pitch, bool head, double blink_amount, int fix)
+    {
+        mpeg4::FapFrame f;
+        f.frame_number = static_cast<int>(sequence.frames.size());
+        const double t = f.frame_number / sequence.frame_rate;
+        for (const int fap : {23, 24})
+        {
+            f.set(mpeg4::FapId{fap}, std::round(yaw * degree / au));
+        }
+        for (const int fap : {25, 26})
+        {
+            f.set(mpeg4::FapId{fap}, std::round(pitch * degree / au));
+        }
+        f.set(mpeg4::FapId{48},
+              head ? std::round(8 * degree * std::sin(2 * std::numbers::pi * t / 3.1) / au) : 0);
+        f.set(mpeg4::FapId{49},
+              head ? std::round(15 * degree * std::sin(2 * std::numbers::pi * t / 4.3) / au) : 0);
+        f.set(mpeg4::FapId{50},
+              head ? std::round(5 * degree * std::sin(2 * std::numbers::pi * t / 5.7) / au) : 0);
+        // Both upper lids down by one IRISD0 (the neutral lid gap) close the eye; the lower lids rise a
+        // little.
+        for (const int fap : {19, 20})
+        {
+            f.set(mpeg4::FapId{fap}, std::round(1100 * blink_amount));
+        }
+        for (const int fap : {21, 22})
+        {
+            f.set(mpeg4::FapId{fap}, std::round(150 * blink_amount));
+        }
+        sequence.frames.push_back(f);
+        truth.push_back({yaw, pitch, head, blink_amount > 0, fix});
+    };
+    // Sweeps, head still: yaw, then pitch, -25..25 in 2.5 degree steps, 3 frames each.
+    for (int axis = 0; axis < 2; ++axis)
+    {
+        for (int k = 0; k <= 20; ++k)
+        {
+            const double a = -25.0 + 2.5 * k;
+            for (int r = 0; r < 3; ++r)
+            {
+                add(axis == 0 ? a : 0.0, axis == 1 ? a : 0.0, false, 0.0, -1);
+            }
+        }
+    }
+    // Random fixations, 4 frames each, head still then turning; every 6th holds 9 frames with a blink.
+    for (int head = 0; head < 2; ++head)
+    {
+        for (int k = 0; k < 36; ++k, ++fixation)
+        {
+            const double yaw = angle(random), pitch = angle(random);
+            if (k % 6 == 3)
+            {
+                const double lids[] = {0, 0, 0.5, 1, 1, 1, 0.5, 0, 0};
+                for (const double b : lids)
+                {
+                    add(yaw, pitch, head == 1, b, fixation);
+                }
+            }
+            else
+            {
+                for (int r = 0; r < 4; ++r)
+                {
+                    add(yaw, pitch, head == 1, 0.0, fixation);
+                }
+            }
+        }
+    }
+}
+
+afm::FaceModel load_or_build_head()
+{
+    const char* env = std::getenv("FACEDRIVE_BENCH_AFM");
+    const fs::path demo = "out/demo/ict.afm.glb";
+    if (env != nullptr && *env != '\0')
+    {
+        return afm::read_face_model_glb(env);
+    }
+    if (fs::exists(demo))
+    {
+        return afm::read_face_model_glb(demo);
+    }
+    std::fprintf(stderr,
+                 "bench_gaze: building the ICT head (anatomy; set FACEDRIVE_BENCH_AFM to reuse one)\n");
+    const auto description = head::load_head_description(data_path("heads/ict.head.json"));
+    return anatomy::build_face_model(description, head::load_head_mesh(description),
+                                     anatomy::load_anatomy_config(), anatomy::BuildOptions{});
+}
+
+struct Estimate
+{
+    bool valid = false;
+    double yaw_deg[2] = {0, 0}, pitch_deg[2] = {0, 0};
+};
+
+std::vector<Estimate> read_estimates(const fs::path& fap, std::size_t frames)
+{
+    const auto file = mpeg4::read_fap_file(fap);
+    std::vector<Estimate> out(frames);
+    for (const auto& f : file.sequence.frames)
+    {
+        if (f.frame_number < 0 || static_cast<std::size_t>(f.frame_number) >= frames ||
+            !f.has(mpeg4::FapId{23}))
+        {
+            continue;
+        }
+        Estimate& e = out[static_cast<std::size_t>(f.frame_number)];
+        e.valid = true;
+        for (int eye = 0; eye < 2; ++eye)
+        {
+            e.yaw_deg[eye] = f.value(mpeg4::FapId{23 + eye}) * au / degree;
+            e.pitch_deg[eye] = f.value(mpeg4::FapId{25 + eye}) * au / degree;
+        }
+    }
+    return out;
+}
+
+double angle_between_deg(double yaw1, double pitch1, double yaw2, double pitch2)
+{
+    const auto dir = [](double yaw, double pitch)
+    {
+        return Eigen::Vector3d(Eigen::AngleAxisd(yaw * degree, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(pitch * degree, Eigen::Vector3d::UnitX()) *
+                               Eigen::Vector3d::UnitZ());
+    };
+    return std::acos(std::clamp(dir(yaw1, pitch1).dot(dir(yaw2, pitch2)), -1.0, 1.0)) / degree;
+}
+
+double median(std::vector<double> v)
+{
+    if (v.empty())
+    {
+        return std::nan("");
+    }
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+double percentile(std::vector<double> v, double p)
+{
+    if (v.empty())
+    {
+        return std::nan("");
+    }
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(std::floor(p / 100.0 * static_cast<double>(v.size() - 1)))];
+}
+
+void report(const std::vector<Truth>& truth, const std::vector<Estimate>& estimates)
+{
+    // Bins of eccentricity: the larger of |yaw| and |pitch|.
+    const double edges[] = {0, 5, 10, 15, 20, 25.01};
+    std::printf(
+        "\ngaze error per eye-frame (degrees: angle between true and tracked gaze; yaw and pitch alone)\n");
+    std::printf("%-12s %-8s %6s %8s %8s %8s %8s\n", "head", "bin", "n", "median", "p90", "yaw_med",
+                "pitch_med");
+    for (int moving = 0; moving < 3; ++moving)
+    {
+        for (int b = 0; b < 6; ++b)
+        {
+            const double lo = b < 5 ? edges[b] : 0, hi = b < 5 ? edges[b + 1] : 20.0;
+            std::vector<double> err, yaw_err, pitch_err;
+            for (std::size_t k = 0; k < truth.size(); ++k)
+            {
+                const Truth& t = truth[k];
+                const double ecc = std::max(std::abs(t.yaw_deg), std::abs(t.pitch_deg));
+                if (t.blink || !estimates[k].valid || (moving < 2 && t.head_moving != (moving == 1)) ||
+                    ecc < lo || ecc >= hi + (b == 5 ? 1e-9 : 0))
+                {
+                    continue;
+                }
+                for (int e = 0; e < 2; ++e)
+                {
+                    err.push_back(angle_between_deg(t.yaw_deg, t.pitch_deg, estimates[k].yaw_deg[e],
+                                                    estimates[k].pitch_deg[e]));
+                    yaw_err.push_back(std::abs(estimates[k].yaw_deg[e] - t.yaw_deg));
+                    pitch_err.push_back(std::abs(estimates[k].pitch_deg[e] - t.pitch_deg));
+                }
+            }
+            char bin[16];
+            std::snprintf(bin, sizeof bin, b < 5 ? "%g-%g" : "<=%g", b < 5 ? lo : hi, hi > 25 ? 25.0 : hi);
+            std::printf("%-12s %-8s %6zu %8.2f %8.2f %8.2f %8.2f\n",
+                        moving == 0   ? "still"
+                        : moving == 1 ? "turning"
+                                      : "all",
+                        bin, err.size(), median(err), percentile(err, 90), median(yaw_err),
+                        median(pitch_err));
+        }
+    }
+    // Blinks: the largest change of the reported gaze over a blink, from the frame before the lids move.
+    std::printf("\nblinks: reported gaze change during each blink (degrees, the larger eye)\n");
+    double worst = 0;
+    int blinks = 0;
+    for (std::size_t k = 1; k < truth.size(); ++k)
+    {
+        if (!truth[k].blink || truth[k - 1].blink)
+        {
+            continue;
+        }
+        ++blinks;
+        double change = 0;
+        for (std::size_t j = k; j < truth.size() && truth[j].blink; ++j)
+        {
+            for (int e = 0; e < 2; ++e)
+            {
+                change = std::max(
+                    change, angle_between_deg(estimates[k - 1].yaw_deg[e], estimates[k - 1].pitch_deg[e],
+                                              estimates[j].yaw_deg[e], estimates[j].pitch_deg[e]));
+            }
+        }
+        worst = std::max(worst, change);
+        std::printf("  blink at frame %zu (%s head): %.2f\n", k, truth[k].head_moving ? "turning" : "still",
+                    change);
+    }
+    std::printf("%d blinks, largest gaze change during a blink %.2f degrees\n\n", blinks, worst);
+}
+
+fs::path out_dir()
+{
+    const char* env = std::getenv("FACEDRIVE_GAZE_BENCH_OUT");
+    return env != nullptr && *env != '\0' ? fs::path(env)
+                                          : fs::temp_directory_path() / "facedrive_gaze_bench";
+}
+
+void run_ground_truth()
+{
+    const fs::path out = out_dir();
+    fs::create_directories(out);
+    mpeg4::FapSequence sequence;
+    std::vector<Truth> truth;
+    make_truth(sequence, truth);
+    mpeg4::write_fap_file(out / "truth.fap", sequence);
+    const fs::path frames = out / "frames";
+    if (!fs::exists(frames / ("frame_" + std::string(5 - std::to_string(truth.size() - 1).size(), '0') +
+                              std::to_string(truth.size() - 1) + ".png")))
+    {
+        afm::FaceModel model = load_or_build_head();
+        render::add_procedural_eyes(model);
+        render::PlayOptions play;
+        play.width = play.height = 480;
+        std::fprintf(stderr, "bench_gaze: rendering %zu frames\n", truth.size());
+        (void)render::play_fap_sequence(model, sequence, frames, play);
+    }
+    const fs::path aam = out / "model.aam";
+    if (!fs::exists(aam))
+    {
+        std::fprintf(stderr, "bench_gaze: training the AAM on the rendered frames\n");
+        aam::PipelineOptions train;
+        train.frames = 40;
+        aam::save_model(aam::train_from_images_auto(frames, train), aam);
+    }
+    track::TrackRunOptions run;
+    run.model = aam;
+    run.input = frames.string();
+    run.points = out / "track.jsonl";
+    run.fap = out / "track.fap";
+    run.overlay = out / "overlay.mp4";
+    const auto summary = track::run_track(run);
+    std::printf("tracked %zu frames (%zu lost)\n", summary.frames, summary.lost);
+    report(truth, read_estimates(out / "track.fap", truth.size()));
+}
+
+// One eye of the first rendered frame, located repeatedly.
+void locate_one_eye(benchmark::State& state)
+{
+    const fs::path out = out_dir();
+    cv::Mat gray = cv::imread((out / "frames" / "frame_00000.png").string(), cv::IMREAD_GRAYSCALE);
+    std::ifstream points(out / "track.jsonl");
+    std::string line;
+    if (gray.empty() || !std::getline(points, line))
+    {
+        state.SkipWithError("no rendered frame / track: run the ground-truth part first");
+        return;
+    }
+    const auto j = nlohmann::json::parse(line);
+    Eigen::Matrix2Xf shape(2, static_cast<Eigen::Index>(j["vertices"].size()));
+    for (std::size_t i = 0; i < j["vertices"].size(); ++i)
+    {
+        shape.col(static_cast<Eigen::Index>(i)) =
+            Eigen::Vector2f(j["vertices"][i][0].get<float>(), j["vertices"][i][1].get<float>());
+    }
+    cv::Mat gray_f32;
+    gray.convertTo(gray_f32, CV_32F);
+    const auto landmarks = track::EyeLandmarks::from_fdp_map(candide::load_default_fdp_map());
+    const track::EyeOutline outline = landmarks.outline(0, shape);
+    track::IrisLocator locator;
+    for (auto _ : state)
+    {
+        benchmark::DoNotOptimize(locator.locate(gray_f32, outline));
+    }
+}
+BENCHMARK(locate_one_eye)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    run_ground_truth();
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

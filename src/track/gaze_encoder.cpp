@@ -1,0 +1,181 @@
+#include "track/gaze_encoder.hpp"
+
+#include "candide/detail/json_io.hpp"
+#include "core/assets.hpp"
+#include "core/error.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace facedrive::track
+{
+namespace
+{
+
+constexpr double angle_unit_rad = 1e-5; // AU (MPEG4_FBA.md 2)
+// FAPs 23-26 by eye (0: left) and axis.
+constexpr mpeg4::FapId yaw_fap[2] = {mpeg4::FapId{23}, mpeg4::FapId{24}};
+constexpr mpeg4::FapId pitch_fap[2] = {mpeg4::FapId{25}, mpeg4::FapId{26}};
+
+const char* const corner_names[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
+const char* const iris_names[2] = {"3.5", "3.6"};
+
+Eigen::Vector3d point(const candide::FdpMap& fdp_map, const Eigen::Matrix3Xf& shape, const char* name)
+{
+    const auto p = fdp_map.position_3d(name, shape);
+    if (!p)
+    {
+        throw Error(std::string("gaze: the Candide FDP map has no feature point ") + name);
+    }
+    return p->cast<double>();
+}
+
+template <typename T>
+T median(std::vector<T>& values)
+{
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    return *mid;
+}
+
+// The view-frame position (model units, y up) of an image point under the pose's scale and translation.
+Eigen::Vector2d to_view(const Eigen::Vector2f& u, const candide::Pose& pose)
+{
+    return {(u.x() - pose.translation_px.x()) / pose.scale_px,
+            -(u.y() - pose.translation_px.y()) / pose.scale_px};
+}
+
+} // namespace
+
+GazeOptions load_gaze_options(const std::filesystem::path& path)
+{
+    const std::filesystem::path file = path.empty() ? data_path("track/gaze.json") : path;
+    const nlohmann::json doc = candide::detail::read_json_file(file);
+    GazeOptions options;
+    const auto read = [&](const char* key, float& value, float lo, float hi)
+    {
+        if (!doc.contains(key))
+        {
+            return;
+        }
+        if (!doc[key].is_number() || doc[key].get<double>() < lo || doc[key].get<double>() > hi)
+        {
+            throw Error(file.string() + ": \"" + key + "\" must be a number in [" + std::to_string(lo) +
+                        ", " + std::to_string(hi) + "]");
+        }
+        value = doc[key].get<float>();
+    };
+    read("eyeball_radius_per_eye_width", options.eyeball_radius_per_eye_width, 0.1f, 2.0f);
+    read("closing_openness_ratio", options.closing_openness_ratio, 0.0f, 1.0f);
+    read("max_angle_rad", options.max_angle_rad, 0.05f, 1.5f);
+    return options;
+}
+
+GazeEncoder::GazeEncoder(const candide::FdpMap& fdp_map, const Eigen::Matrix3Xf& neutral_model,
+                         const GazeOptions& options)
+    : options_(options)
+{
+    for (int e = 0; e < 2; ++e)
+    {
+        const Eigen::Vector3d outer = point(fdp_map, neutral_model, corner_names[e][0]);
+        const Eigen::Vector3d inner = point(fdp_map, neutral_model, corner_names[e][1]);
+        const Eigen::Vector3d iris = point(fdp_map, neutral_model, iris_names[e]);
+        const double r = options_.eyeball_radius_per_eye_width * (outer - inner).norm();
+        radius_[static_cast<std::size_t>(e)] = r;
+        centre_[static_cast<std::size_t>(e)] = Eigen::Vector3d(iris.x(), iris.y(), iris.z() - r);
+    }
+}
+
+void GazeEncoder::calibrate(std::span<const IrisPair> irises, std::span<const candide::Pose> poses)
+{
+    const std::size_t n = std::min(irises.size(), poses.size());
+    for (int e = 0; e < 2; ++e)
+    {
+        const auto ei = static_cast<std::size_t>(e);
+        std::vector<float> openness;
+        for (std::size_t f = 0; f < n; ++f)
+        {
+            if (irises[f][ei].open)
+            {
+                openness.push_back(irises[f][ei].openness);
+            }
+        }
+        median_openness_[ei] = openness.empty() ? 0.0f : median(openness);
+        // The centre a straight gaze implies: [R (c + r z)]_xy = q, solved for c_x, c_y at the model's c_z.
+        std::vector<double> xs, ys;
+        const double r = radius_[ei];
+        for (std::size_t f = 0; f < n; ++f)
+        {
+            const IrisObservation& iris = irises[f][ei];
+            if (!iris.open || iris.openness < options_.closing_openness_ratio * median_openness_[ei])
+            {
+                continue;
+            }
+            const Eigen::Matrix3d rotation = candide::rotation_matrix(poses[f].rotation_rad);
+            const Eigen::Vector2d q = to_view(iris.centre_px, poses[f]);
+            const Eigen::Vector2d rhs = q - rotation.block<2, 1>(0, 2) * (centre_[ei].z() + r);
+            const Eigen::Matrix2d a = rotation.block<2, 2>(0, 0);
+            if (std::abs(a.determinant()) < 1e-6)
+            {
+                continue;
+            }
+            const Eigen::Vector2d c = a.inverse() * rhs;
+            xs.push_back(c.x());
+            ys.push_back(c.y());
+        }
+        if (!xs.empty())
+        {
+            centre_[ei].x() = median(xs);
+            centre_[ei].y() = median(ys);
+        }
+        held_[ei] = {};
+    }
+}
+
+std::optional<EyeGaze> GazeEncoder::gaze(int e, const IrisObservation& iris, const candide::Pose& pose) const
+{
+    const auto ei = static_cast<std::size_t>(e);
+    if (!iris.open || iris.openness < options_.closing_openness_ratio * median_openness_[ei] ||
+        !(pose.scale_px > 0))
+    {
+        return std::nullopt;
+    }
+    const Eigen::Matrix3d rotation = candide::rotation_matrix(pose.rotation_rad);
+    const Eigen::Vector2d q = to_view(iris.centre_px, pose);
+    const Eigen::Vector3d c = rotation * centre_[ei];
+    Eigen::Vector2d w_xy = (q - c.head<2>()) / radius_[ei];
+    const double len = w_xy.norm();
+    if (len > 0.999)
+    {
+        w_xy *= 0.999 / len;
+    }
+    const Eigen::Vector3d w(w_xy.x(), w_xy.y(), std::sqrt(1.0 - w_xy.squaredNorm()));
+    const Eigen::Vector3d g = rotation.transpose() * w;
+    const double limit = options_.max_angle_rad;
+    return EyeGaze{std::clamp(std::atan2(g.x(), g.z()), -limit, limit),
+                   std::clamp(std::asin(std::clamp(-g.y(), -1.0, 1.0)), -limit, limit)};
+}
+
+int GazeEncoder::encode(const IrisPair& irises, const candide::Pose& pose, mpeg4::FapFrame& frame)
+{
+    int held = 0;
+    for (int e = 0; e < 2; ++e)
+    {
+        const auto ei = static_cast<std::size_t>(e);
+        if (const auto g = gaze(e, irises[ei], pose))
+        {
+            held_[ei] = *g;
+        }
+        else
+        {
+            ++held;
+        }
+        frame.set(yaw_fap[e], std::round(held_[ei].yaw_rad / angle_unit_rad));
+        frame.set(pitch_fap[e], std::round(held_[ei].pitch_rad / angle_unit_rad));
+    }
+    return held;
+}
+
+} // namespace facedrive::track

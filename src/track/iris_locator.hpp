@@ -1,0 +1,84 @@
+// Iris and pupil localisation inside one eye of a tracked face, every frame, without allocating: the eye's
+// outline (corners and lid points of the tracked shape) fixes an upright patch along the corner line, which
+// is resampled at a fixed size; the eye centre is the maximum of Timm & Barth's gradient objective (Timm &
+// Barth, "Accurate eye centre localisation by means of gradients", VISAPP 2011: the centre c maximises
+// the mean of max(0, d_i . g_i)^2 over strong gradients g_i, d_i the unit vector from c to pixel i, weighted
+// by the darkness at c) inside the lid opening; then the limbus is searched along rays from that centre
+// (strongest dark-to-bright step within the iris radius range, only where the lids leave it visible) and a
+// least-squares circle through the edge points refines centre and radius to sub-pixel precision. An eye
+// whose lids are nearly shut, or whose iris is not darker than its surroundings, is reported closed (the
+// gaze stage then holds the last gaze).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace facedrive::track
+{
+
+// One eye's outline in image pixels, from the tracked shape: the two corners and the lid margins.
+struct EyeOutline
+{
+    Eigen::Vector2f outer_corner = Eigen::Vector2f::Zero();
+    Eigen::Vector2f inner_corner = Eigen::Vector2f::Zero();
+    std::array<Eigen::Vector2f, 2> upper_lid{}; // centre of the upper lid, then its outer half
+    std::array<Eigen::Vector2f, 2> lower_lid{}; // centre of the lower lid, then its outer half
+};
+
+struct IrisLocatorOptions
+{
+    int patch_width_px = 64;       // the eye patch (corner to corner plus margins) is resampled to this
+    int patch_height_px = 32;      // ... and this (rows across the corner line)
+    float margin = 0.12f;          // patch extends this fraction of the eye width beyond each corner
+    float gradient_sigma = 0.3f;   // gradients weaker than mean + this * std are ignored (Timm & Barth)
+    float min_radius = 0.12f;      // iris radius search range, fraction of the eye width
+    float max_radius = 0.30f;      //
+    int rays = 36;                 // limbus search rays around the centre
+    float min_openness = 0.12f;    // lid gap / eye width below this: closed
+    float min_contrast = 0.08f;    // (surround - iris) / patch range below this: closed (no dark iris)
+    float max_circle_shift = 0.2f; // circle centre farther than this x eye width from the gradient centre:
+                                   // the fit is rejected and the gradient centre kept
+};
+
+// Where one eye's iris is in one frame.
+struct IrisObservation
+{
+    bool found = false; // a centre was located (false: degenerate outline or patch)
+    bool open = false;  // found, lids open and a dark iris: the gaze stage may use it
+    Eigen::Vector2f centre_px = Eigen::Vector2f::Zero(); // image pixels
+    float radius_px = 0;                                 // iris radius (0 when the circle fit was rejected)
+    float openness = 0;                                  // lid gap (upper to lower lid centre) / eye width
+    float contrast = 0;      // how much darker the iris disc is than the rest of the opening (0..1)
+    bool circle_fit = false; // the limbus circle refined the centre
+};
+
+// Both eyes of a frame: index 0 the face's own left eye (FDP 3.5), 1 the right (3.6).
+using IrisPair = std::array<IrisObservation, 2>;
+
+// Thread safety: one locator per thread (it owns its scratch buffers). All buffers are sized by the
+// constructor, so locate() does not allocate.
+class IrisLocator
+{
+public:
+    explicit IrisLocator(const IrisLocatorOptions& options = {});
+
+    // `gray_f32`: CV_32FC1 image (any intensity scale). Never throws; a degenerate outline gives
+    // found = false.
+    [[nodiscard]] IrisObservation locate(const cv::Mat& gray_f32, const EyeOutline& eye);
+
+    [[nodiscard]] const IrisLocatorOptions& options() const noexcept { return options_; }
+
+private:
+    struct Frame2; // patch <-> image transform
+    IrisLocatorOptions options_;
+    int w_ = 0, h_ = 0;
+    std::vector<float> patch_, smooth_, gx_, gy_;
+    std::vector<unsigned char> mask_;
+    std::vector<int> gradient_index_; // strong-gradient pixels of the current patch
+    std::vector<float> edge_x_, edge_y_;
+    std::vector<float> lid_top_, lid_bottom_; // per patch column, the lid opening
+};
+
+} // namespace facedrive::track

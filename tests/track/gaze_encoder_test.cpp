@@ -1,0 +1,182 @@
+#include "candide/fdp_map.hpp"
+#include "candide/model.hpp"
+#include "core/error.hpp"
+#include "track/fap_encoder.hpp"
+#include "track/gaze_encoder.hpp"
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+
+using namespace facedrive;
+using namespace facedrive::track;
+
+namespace
+{
+
+struct Fixture
+{
+    candide::Model model = candide::load_default_model();
+    candide::FdpMap fdp = candide::load_default_fdp_map();
+    FapEncoder encoder{model, fdp};
+};
+
+Fixture& fixture()
+{
+    static Fixture f;
+    return f;
+}
+
+// The image point of eye e's iris when it looks along yaw/pitch (the player's eye rotation R_yaw R_pitch of
+// +Z, built here with Eigen's angle-axis, independently of the encoder) under `pose`.
+IrisObservation seen(const GazeEncoder& gaze, int e, double yaw, double pitch, const candide::Pose& pose,
+                     float openness = 0.3f)
+{
+    const Eigen::Vector3d g = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
+                              Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d iris = gaze.eyeball_centre(e) + gaze.eyeball_radius(e) * g;
+    IrisObservation o;
+    o.found = o.open = true;
+    o.openness = openness;
+    o.contrast = 0.5f;
+    o.centre_px = candide::project(pose, iris).cast<float>();
+    return o;
+}
+
+candide::Pose pose(double pitch, double yaw, double roll)
+{
+    candide::Pose p;
+    p.rotation_rad = Eigen::Vector3d(pitch, yaw, roll);
+    p.scale_px = 180.0;
+    p.translation_px = Eigen::Vector2d(320, 240);
+    return p;
+}
+
+} // namespace
+
+TEST(GazeEncoder, RecoversGazeWithTheHeadRotationRemoved)
+{
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    for (const auto& head : {pose(0, 0, 0), pose(0.15, -0.35, 0.1), pose(-0.2, 0.3, -0.15)})
+    {
+        for (const double yaw : {-0.4, -0.1, 0.0, 0.25})
+        {
+            for (const double pitch : {-0.3, 0.0, 0.2})
+            {
+                for (int e = 0; e < 2; ++e)
+                {
+                    const auto g = gaze.gaze(e, seen(gaze, e, yaw, pitch, head), head);
+                    ASSERT_TRUE(g.has_value());
+                    EXPECT_NEAR(g->yaw_rad, yaw, 1e-4);
+                    EXPECT_NEAR(g->pitch_rad, pitch, 1e-4);
+                }
+            }
+        }
+    }
+}
+
+TEST(GazeEncoder, SignsFollowMpeg4Conventions)
+{
+    // MPEG4_FBA.md 0: yaw > 0 turns the gaze to the face's own left, which in a frontal, non-mirrored image
+    // is the image's right; pitch > 0 turns it down (image y grows).
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    const candide::Pose frontal = pose(0, 0, 0);
+    IrisPair right, down;
+    for (int e = 0; e < 2; ++e)
+    {
+        const IrisObservation ahead = seen(gaze, e, 0, 0, frontal);
+        right[static_cast<std::size_t>(e)] = down[static_cast<std::size_t>(e)] = ahead;
+        right[static_cast<std::size_t>(e)].centre_px.x() += 3;
+        down[static_cast<std::size_t>(e)].centre_px.y() += 3;
+    }
+    mpeg4::FapFrame frame;
+    gaze.encode(right, frontal, frame);
+    EXPECT_GT(frame.value(mpeg4::FapId{23}), 0) << "yaw_l_eyeball";
+    EXPECT_GT(frame.value(mpeg4::FapId{24}), 0) << "yaw_r_eyeball";
+    EXPECT_NEAR(frame.value(mpeg4::FapId{25}), 0, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 0, 2);
+    gaze.encode(down, frontal, frame);
+    EXPECT_GT(frame.value(mpeg4::FapId{25}), 0) << "pitch_l_eyeball";
+    EXPECT_GT(frame.value(mpeg4::FapId{26}), 0) << "pitch_r_eyeball";
+    EXPECT_NEAR(frame.value(mpeg4::FapId{23}), 0, 2);
+    EXPECT_TRUE(frame.has(mpeg4::FapId{23}) && frame.has(mpeg4::FapId{26}));
+}
+
+TEST(GazeEncoder, ValuesAreInAngleUnits)
+{
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    const candide::Pose frontal = pose(0, 0, 0);
+    mpeg4::FapFrame frame;
+    gaze.encode({seen(gaze, 0, 0.2, -0.1, frontal), seen(gaze, 1, -0.05, 0.3, frontal)}, frontal, frame);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{23}), 20000, 2); // 0.2 rad = 20000 AU (1e-5 rad)
+    EXPECT_NEAR(frame.value(mpeg4::FapId{25}), -10000, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{24}), -5000, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 30000, 2);
+}
+
+TEST(GazeEncoder, ClosedEyesHoldTheLastGaze)
+{
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    const candide::Pose frontal = pose(0, 0, 0);
+    mpeg4::FapFrame frame;
+    EXPECT_EQ(
+        gaze.encode({seen(gaze, 0, 0.2, 0.1, frontal), seen(gaze, 1, 0.2, 0.1, frontal)}, frontal, frame), 0);
+    IrisObservation closed = seen(gaze, 0, -0.5, 0.5, frontal);
+    closed.open = false;
+    EXPECT_EQ(gaze.encode({closed, closed}, frontal, frame), 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{23}), 20000, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 10000, 2);
+}
+
+TEST(GazeEncoder, CalibrationTakesTheUsualGazeAsStraightAheadAndBlinksFromTheLidGap)
+{
+    GazeEncoder truth(fixture().fdp, fixture().encoder.neutral_shape());
+    // A person whose eyeball centres sit 0.01 units higher than the model's (the observations say so):
+    // irises seen looking straight ahead under varied head poses.
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    std::vector<IrisPair> irises;
+    std::vector<candide::Pose> poses;
+    for (int k = 0; k < 21; ++k)
+    {
+        const candide::Pose p = pose(0.02 * (k % 5), 0.05 * (k % 7) - 0.15, 0.0);
+        IrisPair pair;
+        for (int e = 0; e < 2; ++e)
+        {
+            const double yaw = k % 4 == 0 ? 0.3 : 0.0; // a few glances aside
+            IrisObservation o = seen(truth, e, yaw, 0.0, p);
+            o.centre_px.y() -= static_cast<float>(0.01 * p.scale_px);
+            pair[static_cast<std::size_t>(e)] = o;
+        }
+        irises.push_back(pair);
+        poses.push_back(p);
+    }
+    gaze.calibrate(irises, poses);
+    EXPECT_NEAR(gaze.eyeball_centre(0).y(), truth.eyeball_centre(0).y() + 0.01, 2e-3);
+    const auto ahead = gaze.gaze(0, irises[1][0], poses[1]);
+    ASSERT_TRUE(ahead.has_value());
+    EXPECT_NEAR(ahead->yaw_rad, 0.0, 5e-3);
+    EXPECT_NEAR(ahead->pitch_rad, 0.0, 5e-3);
+    // A lid gap well below the usual one is a blink: held, whatever the iris estimate says.
+    IrisObservation closing = irises[1][0];
+    closing.openness = 0.1f;
+    EXPECT_FALSE(gaze.gaze(0, closing, poses[1]).has_value());
+}
+
+TEST(GazeEncoder, OptionsLoadFromDataAndBadEntriesNameTheFile)
+{
+    const GazeOptions defaults = load_gaze_options();
+    EXPECT_GT(defaults.eyeball_radius_per_eye_width, 0.2f);
+    const auto path = std::filesystem::temp_directory_path() / "facedrive_gaze_bad.json";
+    std::ofstream(path) << R"({"eyeball_radius_per_eye_width": -1})";
+    try
+    {
+        (void)load_gaze_options(path);
+        FAIL() << "expected an error";
+    }
+    catch (const Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos);
+    }
+    std::filesystem::remove(path);
+}

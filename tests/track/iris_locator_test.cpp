@@ -1,0 +1,162 @@
+#include "track/iris_locator.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <gtest/gtest.h>
+#include <new>
+#include <opencv2/imgproc.hpp>
+
+using namespace facedrive::track;
+
+// Counts heap allocations on this thread while armed (to check that locate() allocates nothing).
+namespace
+{
+thread_local bool counting = false;
+thread_local int allocations = 0;
+} // namespace
+
+void* operator new(std::size_t size)
+{
+    if (counting)
+    {
+        ++allocations;
+    }
+    if (void* p = std::malloc(size == 0 ? 1 : size))
+    {
+        return p;
+    }
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept
+{
+    std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept
+{
+    std::free(p);
+}
+
+namespace
+{
+
+// A drawn eye: skin, an almond-shaped opening (the lids are parabolas through the corners), a sclera, an
+// iris of radius `iris_r` at `iris` with a pupil a third of its size, clipped by the lids; drawn at 16x and
+// area-averaged, so the iris sits at sub-pixel positions. The face's own left eye: its outer corner is on
+// the image's right.
+struct DrawnEye
+{
+    cv::Mat gray_f32;
+    EyeOutline outline;
+};
+
+DrawnEye draw_eye(Eigen::Vector2f iris, float iris_r, float lid_half_height, bool iris_visible = true,
+                  float roll_rad = 0.0f)
+{
+    constexpr int w = 240, h = 180, up = 16;
+    const Eigen::Vector2f centre(120.0f, 90.0f);
+    const float half_width = 30.0f;
+    const Eigen::Vector2f u(std::cos(roll_rad), std::sin(roll_rad)), v(-u.y(), u.x());
+    cv::Mat big(h * up, w * up, CV_8UC1, cv::Scalar(150));
+    for (int y = 0; y < big.rows; ++y)
+    {
+        auto* row = big.ptr<unsigned char>(y);
+        for (int x = 0; x < big.cols; ++x)
+        {
+            const Eigen::Vector2f p((x + 0.5f) / up - 0.5f, (y + 0.5f) / up - 0.5f);
+            const Eigen::Vector2f d = p - centre;
+            const float s = d.dot(u) / half_width, t = d.dot(v);
+            const float lid = lid_half_height * (1 - s * s);
+            if (std::abs(s) >= 1 || std::abs(t) > lid)
+            {
+                continue; // skin
+            }
+            const float r = (p - iris).norm();
+            row[x] = !iris_visible ? 150 : r < iris_r / 3 ? 25 : r < iris_r ? 80 : 215;
+        }
+    }
+    DrawnEye eye;
+    cv::Mat small;
+    cv::resize(big, small, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    small.convertTo(eye.gray_f32, CV_32F);
+    const auto at = [&](float s, float t) -> Eigen::Vector2f
+    { return centre + s * half_width * u + t * lid_half_height * (1 - s * s) * v; };
+    eye.outline.outer_corner = at(1, 0);
+    eye.outline.inner_corner = at(-1, 0);
+    eye.outline.upper_lid = {at(0, -1), at(0.5f, -1)};
+    eye.outline.lower_lid = {at(0, 1), at(0.5f, 1)};
+    return eye;
+}
+
+} // namespace
+
+TEST(IrisLocator, FindsTheIrisOfADrawnEyeToSubPixelPrecision)
+{
+    IrisLocator locator;
+    double worst = 0;
+    for (const float dx : {-11.3f, -6.6f, 0.0f, 4.25f, 9.7f})
+    {
+        for (const float dy : {-2.4f, 0.0f, 1.8f})
+        {
+            const Eigen::Vector2f truth(120.0f + dx, 90.0f + dy);
+            const DrawnEye eye = draw_eye(truth, 12.0f, 13.0f);
+            const IrisObservation iris = locator.locate(eye.gray_f32, eye.outline);
+            ASSERT_TRUE(iris.found);
+            EXPECT_TRUE(iris.open) << "openness " << iris.openness << " contrast " << iris.contrast;
+            EXPECT_TRUE(iris.circle_fit);
+            const double error = (iris.centre_px - truth).norm();
+            worst = std::max(worst, error);
+            EXPECT_LT(error, 0.6) << "iris at " << truth.transpose() << " found at "
+                                  << iris.centre_px.transpose();
+            EXPECT_NEAR(iris.radius_px, 12.0, 1.2);
+        }
+    }
+    RecordProperty("worst_error_px", std::to_string(worst));
+}
+
+TEST(IrisLocator, FollowsARolledEye)
+{
+    IrisLocator locator;
+    const Eigen::Vector2f truth(126.0f, 93.0f);
+    const DrawnEye eye = draw_eye(truth, 12.0f, 13.0f, true, 0.35f);
+    const IrisObservation iris = locator.locate(eye.gray_f32, eye.outline);
+    ASSERT_TRUE(iris.found);
+    EXPECT_TRUE(iris.open);
+    EXPECT_LT((iris.centre_px - truth).norm(), 0.8);
+}
+
+TEST(IrisLocator, ClosedLidsAreReportedClosed)
+{
+    IrisLocator locator;
+    const DrawnEye shut = draw_eye({120.0f, 90.0f}, 12.0f, 1.5f);
+    const IrisObservation a = locator.locate(shut.gray_f32, shut.outline);
+    EXPECT_FALSE(a.open);
+    EXPECT_LT(a.openness, locator.options().min_openness);
+
+    // The tracked lids stay open but the image shows skin only (a blink the shape did not follow).
+    const DrawnEye skin = draw_eye({120.0f, 90.0f}, 12.0f, 13.0f, false);
+    const IrisObservation b = locator.locate(skin.gray_f32, skin.outline);
+    EXPECT_FALSE(b.open) << "contrast " << b.contrast;
+}
+
+TEST(IrisLocator, DegenerateOutlineIsNotFound)
+{
+    IrisLocator locator;
+    const DrawnEye eye = draw_eye({120.0f, 90.0f}, 12.0f, 13.0f);
+    EyeOutline collapsed = eye.outline;
+    collapsed.inner_corner = collapsed.outer_corner;
+    EXPECT_FALSE(locator.locate(eye.gray_f32, collapsed).found);
+    EXPECT_FALSE(locator.locate(cv::Mat(), eye.outline).found);
+}
+
+TEST(IrisLocator, LocateDoesNotAllocate)
+{
+    IrisLocator locator;
+    const DrawnEye eye = draw_eye({125.0f, 91.0f}, 12.0f, 13.0f);
+    (void)locator.locate(eye.gray_f32, eye.outline);
+    allocations = 0;
+    counting = true;
+    const IrisObservation iris = locator.locate(eye.gray_f32, eye.outline);
+    counting = false;
+    EXPECT_TRUE(iris.found);
+    EXPECT_EQ(allocations, 0);
+}
