@@ -61,14 +61,32 @@ void add_gaze(mpeg4::FapSequence& sequence, const std::vector<RecordedFrame>& fr
         }
     }
     gaze.calibrate(irises, calibration_poses);
-    std::size_t held_eye_frames = 0;
+    // Lost frames and frames without irises count as closed. A blink also holds the frame before and
+    // after it: the lids of the tracked shape lag the real ones by about a frame, and a lid half over the
+    // iris pulls its estimate down.
     const IrisPair none{};
+    const auto observed = [&](std::size_t k) -> const IrisPair&
+    { return usable(frames[k]) && frames[k].has_irises ? frames[k].irises : none; };
+    std::vector<std::array<bool, 2>> closed(frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k)
     {
-        // Lost frames and frames without irises count as closed: the last gaze holds.
-        const bool seen = usable(frames[k]) && frames[k].has_irises;
-        held_eye_frames += static_cast<std::size_t>(
-            gaze.encode(seen ? frames[k].irises : none, poses[k], sequence.frames[k]));
+        for (int e = 0; e < 2; ++e)
+        {
+            closed[k][static_cast<std::size_t>(e)] =
+                !gaze.gaze(e, observed(k)[static_cast<std::size_t>(e)], poses[k]).has_value();
+        }
+    }
+    std::size_t held_eye_frames = 0;
+    for (std::size_t k = 0; k < frames.size(); ++k)
+    {
+        std::array<bool, 2> hold{};
+        for (std::size_t e = 0; e < 2; ++e)
+        {
+            hold[e] =
+                closed[k][e] || (k > 0 && closed[k - 1][e]) || (k + 1 < frames.size() && closed[k + 1][e]);
+        }
+        held_eye_frames +=
+            static_cast<std::size_t>(gaze.encode(observed(k), poses[k], sequence.frames[k], hold));
     }
     sequence.comments.push_back("gaze (FAPs 23-26): iris tracking; " + std::to_string(held_eye_frames) +
                                 " eye-frames held the last gaze (eye closed, blinking or not found)");

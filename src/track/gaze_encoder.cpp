@@ -70,6 +70,14 @@ GazeOptions load_gaze_options(const std::filesystem::path& path)
     read("eyeball_radius_per_eye_width", options.eyeball_radius_per_eye_width, 0.1f, 2.0f);
     read("closing_openness_ratio", options.closing_openness_ratio, 0.0f, 1.0f);
     read("max_angle_rad", options.max_angle_rad, 0.05f, 1.5f);
+    if (doc.contains("conjugate"))
+    {
+        if (!doc["conjugate"].is_boolean())
+        {
+            throw Error(file.string() + ": \"conjugate\" must be true or false");
+        }
+        options.conjugate = doc["conjugate"].get<bool>();
+    }
     return options;
 }
 
@@ -158,15 +166,30 @@ std::optional<EyeGaze> GazeEncoder::gaze(int e, const IrisObservation& iris, con
                    std::clamp(std::asin(std::clamp(-g.y(), -1.0, 1.0)), -limit, limit)};
 }
 
-int GazeEncoder::encode(const IrisPair& irises, const candide::Pose& pose, mpeg4::FapFrame& frame)
+int GazeEncoder::encode(const IrisPair& irises, const candide::Pose& pose, mpeg4::FapFrame& frame,
+                        std::array<bool, 2> hold)
 {
+    std::array<std::optional<EyeGaze>, 2> seen;
+    for (int e = 0; e < 2; ++e)
+    {
+        if (!hold[static_cast<std::size_t>(e)])
+        {
+            seen[static_cast<std::size_t>(e)] = gaze(e, irises[static_cast<std::size_t>(e)], pose);
+        }
+    }
+    if (options_.conjugate && seen[0] && seen[1])
+    {
+        const EyeGaze mean{0.5 * (seen[0]->yaw_rad + seen[1]->yaw_rad),
+                           0.5 * (seen[0]->pitch_rad + seen[1]->pitch_rad)};
+        seen[0] = seen[1] = mean;
+    }
     int held = 0;
     for (int e = 0; e < 2; ++e)
     {
         const auto ei = static_cast<std::size_t>(e);
-        if (const auto g = gaze(e, irises[ei], pose))
+        if (seen[ei])
         {
-            held_[ei] = *g;
+            held_[ei] = *seen[ei];
         }
         else
         {

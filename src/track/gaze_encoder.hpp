@@ -32,6 +32,7 @@ struct GazeOptions
     float eyeball_radius_per_eye_width = 0.38f; // r = this x the neutral corner-to-corner eye width
     float closing_openness_ratio = 0.6f;        // lid gap below this x its median: blinking, hold the gaze
     float max_angle_rad = 0.8f;                 // angles are clamped to this
+    bool conjugate = true; // both eyes open: both get the mean of their gazes (eyes move together)
 };
 
 // Reads data/track/gaze.json (or `path`); throws Error naming the file for a bad entry.
@@ -61,9 +62,10 @@ public:
     [[nodiscard]] std::optional<EyeGaze> gaze(int e, const IrisObservation& iris,
                                               const candide::Pose& pose) const;
 
-    // Sets FAPs 23-26 (rounded AU) on `frame`; a closed eye holds its last gaze (0 before the first open
-    // frame). Returns how many eyes held.
-    int encode(const IrisPair& irises, const candide::Pose& pose, mpeg4::FapFrame& frame);
+    // Sets FAPs 23-26 (rounded AU) on `frame`; a closed eye, or one whose `hold` is set (e.g. next to a
+    // blink), holds its last gaze (0 before the first open frame). Returns how many eyes held.
+    int encode(const IrisPair& irises, const candide::Pose& pose, mpeg4::FapFrame& frame,
+               std::array<bool, 2> hold = {false, false});
 
     // The eyeball centre (model frame) and radius (model units) of eye e, for drawing and tests.
     [[nodiscard]] const Eigen::Vector3d& eyeball_centre(int e) const noexcept

@@ -144,20 +144,6 @@ TEST(AfmGltfAnimation, ViewerSemanticsReproduceThePlayer)
     }
 }
 
-TEST(AfmGltfAnimation, PassesKhronosValidator)
-{
-    if (!test::gltf_validator_available())
-    {
-        GTEST_SKIP() << "node or tools/node_modules/gltf-validator not installed";
-    }
-    const FaceModel model = make_synthetic_face_model();
-    FapBlender blender(model);
-    const auto path = temp_file("animated_validate.glb");
-    write_animated_glb(path, model, performance(model, blender));
-    std::string report;
-    EXPECT_EQ(test::run_gltf_validator(path, report), 0) << report;
-}
-
 } // namespace
 } // namespace facedrive::afm
 
@@ -222,20 +208,23 @@ TEST(AfmGltfAnimation, EyeTextureRoundTripsAndOnlyTheEyesUseIt)
     EXPECT_GE(texture_of(1), 0) << "the eyes use the eye texture";
 }
 
-TEST(AfmGltfAnimation, AnimatedExportWithEyeTexturePassesKhronosValidator)
+// The plain synthetic head and the one whose eyes have their own texture and material.
+TEST(AfmGltfAnimation, PassesKhronosValidator)
 {
     if (!test::gltf_validator_available())
     {
         GTEST_SKIP() << "node or tools/node_modules/gltf-validator not installed";
     }
-    const FaceModel model = model_with_eye_texture();
-    FapBlender blender(model);
-    const auto path = temp_file("animated_eyes_validate.glb");
-    write_animated_glb(path, model, performance(model, blender));
-    std::string report;
-    EXPECT_EQ(test::run_gltf_validator(path, report), 0) << report;
-    const AnimatedFaceModel back = read_animated_glb(path);
-    EXPECT_EQ(back.model.eye_texture, model.eye_texture);
+    for (const bool eye_texture : {false, true})
+    {
+        const FaceModel model = eye_texture ? model_with_eye_texture() : make_synthetic_face_model();
+        FapBlender blender(model);
+        const auto path = temp_file(eye_texture ? "animated_eyes_validate.glb" : "animated_validate.glb");
+        write_animated_glb(path, model, performance(model, blender));
+        std::string report;
+        EXPECT_EQ(test::run_gltf_validator(path, report), 0) << report;
+        EXPECT_EQ(read_animated_glb(path).model.eye_texture, model.eye_texture);
+    }
 }
 
 } // namespace

@@ -103,9 +103,11 @@ TEST(GazeEncoder, SignsFollowMpeg4Conventions)
     EXPECT_TRUE(frame.has(mpeg4::FapId{23}) && frame.has(mpeg4::FapId{26}));
 }
 
-TEST(GazeEncoder, ValuesAreInAngleUnits)
+TEST(GazeEncoder, ValuesAreInAngleUnitsAndConjugateEyesAverage)
 {
-    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    GazeOptions independent;
+    independent.conjugate = false;
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape(), independent);
     const candide::Pose frontal = pose(0, 0, 0);
     mpeg4::FapFrame frame;
     gaze.encode({seen(gaze, 0, 0.2, -0.1, frontal), seen(gaze, 1, -0.05, 0.3, frontal)}, frontal, frame);
@@ -113,6 +115,13 @@ TEST(GazeEncoder, ValuesAreInAngleUnits)
     EXPECT_NEAR(frame.value(mpeg4::FapId{25}), -10000, 2);
     EXPECT_NEAR(frame.value(mpeg4::FapId{24}), -5000, 2);
     EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 30000, 2);
+
+    GazeEncoder together(fixture().fdp, fixture().encoder.neutral_shape());
+    together.encode({seen(together, 0, 0.2, -0.1, frontal), seen(together, 1, -0.05, 0.3, frontal)}, frontal,
+                    frame);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{23}), 7500, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{24}), 7500, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 10000, 2);
 }
 
 TEST(GazeEncoder, ClosedEyesHoldTheLastGaze)
