@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "head/head_description.hpp"
 #include "interop/arkit_targets.hpp"
+#include "render/procedural_eyes.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -84,6 +85,10 @@ int run_build_head(const BuildHeadArgs& args)
     options.decouple = !args.no_decouple;
     anatomy::BuildReport report;
     afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
+    if (render::add_procedural_eyes(model))
+    {
+        std::cout << "eyes: procedural sclera, iris and pupil texture on the eyeballs (the head has none)\n";
+    }
     interop::ArkitTargetsReport arkit;
     if (args.arkit)
     {

@@ -1,6 +1,7 @@
 // facedrive track: tracks a face through a video, an image, a folder of images or a camera with a
-// person-specific AAM and writes what the user asks for: the per-frame points (JSONL), an overlay video,
-// an MPEG-4 FAP stream and/or a Live Link Face CSV of ARKit weights (through interop's retargeting).
+// person-specific AAM and writes what the user asks for: the per-frame points (JSONL, with both irises),
+// an overlay video, an MPEG-4 FAP stream (gaze FAPs 23-26 from the irises included) and/or a Live Link
+// Face CSV of ARKit weights (through interop's retargeting).
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "interop/arkit_retarget.hpp"
@@ -87,7 +88,7 @@ const Registration registration{Subcommand{
         app.add_option("--points", args->points,
                        "Per-frame points, one JSON object per line (docs/track-jsonl.md)");
         app.add_option("--overlay", args->overlay,
-                       "Video (.mp4, H.264) with the tracked wireframe and status");
+                       "Video (.mp4, H.264) with the tracked wireframe, the irises and the status");
         app.add_option("--fap", args->fap, "MPEG-4 FAP stream (.fap) at the input frame rate");
         app.add_option("--arkit-csv", args->arkit_csv,
                        "ARKit-52 weights as a Live Link Face CSV (docs/interop.md), from the FAPs");
@@ -103,6 +104,8 @@ const Registration registration{Subcommand{
                        "sequence, docs/fap-encoding.md), 'mean' (the Candide-3 mean shape) or a frame number")
             ->capture_default_str();
         app.add_flag("--smooth", run.smooth, "One Euro filter on the tracked vertices (adds little lag)");
+        app.add_flag("!--no-iris", run.irises,
+                     "No iris tracking (no \"iris\" in the points, no pupils on the overlay, no FAPs 23-26)");
         app.add_option("--max-frames", run.max_frames, "Stop after this many frames (0: all)");
         app.add_option("--min-quality", run.tracker.min_quality,
                        "Fit quality (0..1) below which a frame is lost")
