@@ -1,6 +1,7 @@
 #include "aam/poic_fitter.hpp"
 
 #include "aam/level_sampling.hpp"
+#include "aam/simultaneous_update.hpp"
 #include "core/error.hpp"
 
 #include <Eigen/LU>
@@ -77,6 +78,7 @@ struct LevelState
 struct PoicFitter::Workspace
 {
     std::vector<LevelState> levels;
+    std::vector<SimultaneousUpdate> simultaneous; // per level, built on first use
     ImagePyramid pyramid;
     Eigen::Matrix2Xf shape_octave; // current shape in the sampled octave's pixels
     Eigen::Matrix2Xf shape_image;  // current shape in image pixels
@@ -287,6 +289,13 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
     const int coarsest =
         options.coarsest_level < 0 ? level_count - 1 : std::min(options.coarsest_level, level_count - 1);
     w.pyramid.build(image, octaves_for_size(image.size()));
+    if (options.algorithm == FitAlgorithm::Simultaneous && w.simultaneous.empty())
+    {
+        for (const AamLevel& level : model_->levels)
+        {
+            w.simultaneous.emplace_back(level);
+        }
+    }
     w.shape_image = start_shape;
     const float start_scale = align_no_alloc(model_->levels.front().shape.mean, start_shape).scale();
 
@@ -319,7 +328,14 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
                 result.status = FitStatus::Diverged;
                 break;
             }
-            s.dp.noalias() = level.update * s.residual;
+            if (options.algorithm == FitAlgorithm::Simultaneous)
+            {
+                w.simultaneous[static_cast<std::size_t>(l)].step(s.residual, options.huber, s.dp);
+            }
+            else
+            {
+                s.dp.noalias() = level.update * s.residual;
+            }
             s.ds.noalias() = s.basis * s.dp;
             compose_inverse(level.shape, s, w.shape_octave, s.composed);
             project_onto_model(level.shape, s, s.composed, options.clamp_sigmas, pose, s.next);

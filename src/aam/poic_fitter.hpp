@@ -30,8 +30,19 @@ struct FitParams
     Eigen::VectorXf shape; // p, one per level-0 shape mode (may be empty = all zero)
 };
 
+// How an iteration computes its increment: POIC's fixed update matrix (the default, Matthews & Baker), or the
+// simultaneous algorithm's project-out Gauss-Newton step with the appearance-dependent Jacobian
+// (aam/simultaneous_update.hpp; Tzimiropoulos & Pantic 2013).
+enum class FitAlgorithm
+{
+    ProjectOut,
+    Simultaneous,
+};
+
 struct FitOptions
 {
+    FitAlgorithm algorithm = FitAlgorithm::ProjectOut;
+    float huber = 0; // Simultaneous only: Huber weighting at this many robust sd (0: least squares)
     // Iteration caps, coarsest level first; missing entries use the last one. {10, 5} = 10 at the coarse
     // level, 5 at the fine one (TRACKING.md section 4.8).
     std::vector<int> max_iterations = {10, 5};

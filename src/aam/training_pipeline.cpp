@@ -2,6 +2,7 @@
 
 #include "aam/frame_selection.hpp"
 #include "candide/fit.hpp"
+#include "candide/landmark_correction.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
 #include "candide/visibility.hpp"
@@ -62,6 +63,17 @@ std::optional<cv::Rect> face_box_for(const detect::FaceDetector& detector, const
     return std::nullopt;
 }
 
+// The training shape for `points`: the Candide fit, corrected onto the points unless switched off.
+Eigen::Matrix2Xf training_shape(const Mesh& mesh, const candide::LandmarkScheme& scheme,
+                                const candide::FitResult& fit, const Eigen::Matrix2Xf& points,
+                                const PipelineOptions& options)
+{
+    return options.correct_shapes ? candide::correct_to_landmarks(fit.shape_2d, mesh.model.triangles,
+                                                                  mesh.triangles, scheme, points)
+                                        .shape
+                                  : fit.shape_2d;
+}
+
 // A frame annotated automatically.
 struct Candidate
 {
@@ -112,7 +124,7 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
     {
         report_progress(options.training.progress, "Candide fit", i, candidates.size());
         const candide::FitResult fit = fitter.fit(candidates[i].landmarks);
-        candidates[i].shape = fit.shape_2d;
+        candidates[i].shape = training_shape(mesh, scheme, fit, candidates[i].landmarks, options);
         candidates[i].fit_rms_rel = fit.rms_px / std::max(1, candidates[i].box.width);
     }
     report_progress(options.training.progress, "Candide fit", candidates.size(), candidates.size());
@@ -224,7 +236,7 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
         const Eigen::Matrix2Xf points = facedrive::read_pts(landmark_file_for(images[i], scheme_name));
         TrainingSample sample;
         sample.image = read_gray(images[i]);
-        sample.shape = fitter.fit(points).shape_2d;
+        sample.shape = training_shape(mesh, scheme, fitter.fit(points), points, options);
         sample.face_box = face_box_for(detector, sample.image, points);
         samples.push_back(std::move(sample));
     }

@@ -1,7 +1,7 @@
 // The `facedrive train` pipeline: from a directory of annotated images (landmark scheme cootes58 or
 // ibug68) or automatically from a video / image directory (Viola-Jones + dlib 68 landmarks + frame
-// selection covering the shape variety), fit Candide-3 to every chosen image's landmarks, keep the
-// triangles that face the camera, and train the AAM (train.hpp).
+// selection covering the shape variety), fit Candide-3 to every chosen image's landmarks, correct the fit
+// so it passes through them, keep the triangles that face the camera, and train the AAM (train.hpp).
 #pragma once
 
 #include "aam/train.hpp"
@@ -20,6 +20,9 @@ struct PipelineOptions
     int candidates = 400; // automatic annotation of a video: frames examined, evenly spaced over the clip
     // A candidate whose Candide fit residual exceeds this many times the median is a landmark failure.
     float fit_outlier_factor = 3.0f;
+    // Correct each fitted Candide shape so it passes through its landmarks (candide/landmark_correction.hpp);
+    // false trains on the least-squares fits as they are.
+    bool correct_shapes = true;
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
 };

@@ -15,7 +15,7 @@ namespace
 struct TrackArgs
 {
     track::TrackRunOptions run;
-    std::string overlay, fap;
+    std::string overlay, fap, fitter = "poic";
 };
 
 int run_track_command(TrackArgs& args)
@@ -28,6 +28,7 @@ int run_track_command(TrackArgs& args)
     {
         args.run.fap = args.fap;
     }
+    args.run.fitter.set_algorithm(args.fitter);
     args.run.progress = stderr_progress();
     const track::TrackRunSummary s = track::run_track(args.run);
     std::printf("frames %zu  tracked %zu  redetected %zu  lost %zu (%zu episodes)  %.1f frames/s  "
@@ -64,6 +65,11 @@ const Registration registration{Subcommand{
             ->check(CLI::Range(0.0, 1.0));
         app.add_option("--redetect-every", run.tracker.redetect_every,
                        "Also restart from face detection every N tracked frames (0: only when lost)");
+        app.add_option("--fitter", args->fitter,
+                       "AAM fitting: poic (project-out inverse compositional, fastest), sic (simultaneous, "
+                       "project-out form: slower, follows appearance change) or sic-huber (robust)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"poic", "sic", "sic-huber"}));
         return std::function<int()>([args] { return run_track_command(*args); });
     },
     400}};

@@ -83,6 +83,10 @@ const Registration registration{Subcommand{
         app.add_option("--candidates", o.candidates, "Automatic video: frames examined (evenly spaced)")
             ->capture_default_str()
             ->check(CLI::Range(2, 100000));
+        app.add_flag(
+            "--no-correction{false}", o.correct_shapes,
+            "Train on the least-squares Candide fits as they are (default: each fit corrected to pass "
+            "through its landmarks)");
         app.add_option("--out", args->out, "Model file to write (.aam)")->required();
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()

@@ -8,10 +8,65 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace facedrive::candide
 {
+
+namespace
+{
+
+// Optional "groups": [{"name", "first", "last"}] and "normaliser": [a, b].
+void read_groups(const nlohmann::json& doc, const std::filesystem::path& path, LandmarkScheme& scheme)
+{
+    const auto in_range = [&](int i) { return i >= 0 && i < scheme.landmark_count; };
+    try
+    {
+        if (doc.contains("groups"))
+        {
+            for (const auto& g : doc.at("groups"))
+            {
+                LandmarkGroup group{g.at("name").get<std::string>(), g.at("first").get<int>(),
+                                    g.at("last").get<int>()};
+                if (!in_range(group.first) || !in_range(group.last) || group.first > group.last)
+                {
+                    throw Error(path.string() + ": group '" + group.name +
+                                "' is not a landmark range in 0.." +
+                                std::to_string(scheme.landmark_count - 1));
+                }
+                scheme.groups.push_back(std::move(group));
+            }
+        }
+        if (doc.contains("normaliser"))
+        {
+            const auto pair = doc.at("normaliser").get<std::vector<int>>();
+            if (pair.size() != 2 || !in_range(pair[0]) || !in_range(pair[1]) || pair[0] == pair[1])
+            {
+                throw Error(path.string() + ": \"normaliser\" must be two different landmark indices");
+            }
+            scheme.normaliser = {pair[0], pair[1]};
+        }
+    }
+    catch (const nlohmann::json::exception& e)
+    {
+        throw Error(path.string() + ": malformed \"groups\" or \"normaliser\": " + e.what());
+    }
+}
+
+} // namespace
+
+Eigen::Matrix2Xf landmarks_on(const Eigen::Matrix2Xf& shape, const LandmarkScheme& scheme)
+{
+    Eigen::Matrix2Xf out(2, scheme.landmark_count);
+    for (int l = 0; l < scheme.landmark_count; ++l)
+    {
+        const auto& point = scheme.points[static_cast<std::size_t>(l)];
+        out.col(l) = point ? Eigen::Vector2f(point->on(shape))
+                           : Eigen::Vector2f::Constant(std::numeric_limits<float>::quiet_NaN());
+    }
+    return out;
+}
 
 LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count)
 {
@@ -39,6 +94,7 @@ LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_co
     {
         throw Error(path.string() + ": needs a \"landmarks\" array");
     }
+    read_groups(doc, path, scheme);
     std::size_t entry_index = 0;
     for (const auto& entry : doc.at("landmarks"))
     {

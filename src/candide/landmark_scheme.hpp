@@ -7,6 +7,7 @@
 #include "core/pts_file.hpp"
 
 #include <Eigen/Core>
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -15,6 +16,14 @@
 
 namespace facedrive::candide
 {
+
+// A named run of landmarks (first..last, inclusive) evaluated together, e.g. "brows".
+struct LandmarkGroup
+{
+    std::string name;
+    int first = 0;
+    int last = 0;
+};
 
 struct LandmarkScheme
 {
@@ -26,14 +35,22 @@ struct LandmarkScheme
     std::vector<std::string> notes; // per landmark, what it is ("outer corner of the face's left eye")
     // Relative weight of each landmark in the fit (1 by default; lower for less reliable contours).
     std::vector<float> weights;
+    // Point groups for accuracy tables and the two landmarks whose distance normalises errors (the outer
+    // eye corners); empty / {-1, -1} when the file gives none.
+    std::vector<LandmarkGroup> groups;
+    std::array<int, 2> normaliser{-1, -1};
 };
+
+// The scheme's landmarks on a mesh shape (2 x N): 2 x landmark_count, NaN columns for unmapped landmarks.
+[[nodiscard]] Eigen::Matrix2Xf landmarks_on(const Eigen::Matrix2Xf& shape, const LandmarkScheme& scheme);
 
 // Loads data/landmarks/<name>_to_candide.json for name "ibug68" or "cootes58"; throws Error for an
 // unknown name or a malformed file.
 [[nodiscard]] LandmarkScheme load_scheme(std::string_view name);
 
 // Loads a scheme file and validates it against a model with `vertex_count` vertices (ids in range,
-// weights summing to 1, landmark indices unique and < landmark_count). Throws Error "FILE: entry K: ...".
+// weights summing to 1, landmark indices unique and < landmark_count, groups and normaliser in range). Throws
+// Error "FILE: entry K: ...".
 [[nodiscard]] LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_count = 113);
 
 } // namespace facedrive::candide

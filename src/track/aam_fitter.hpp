@@ -6,6 +6,8 @@
 #include "aam/poic_fitter.hpp"
 #include "track/tracker.hpp"
 
+#include <string_view>
+
 namespace facedrive::track
 {
 
@@ -13,6 +15,10 @@ struct AamFitterOptions
 {
     aam::FitOptions from_shape;                 // tracking: start at the previous frame's fit
     aam::FitOptions from_box = detection_fit(); // after a detection: a rougher start
+    // Starts tried after a detection (1: the box's own start; up to 9: also the box shifted by 6% of its
+    // width left, right, up, down and scaled by 0.93 and 1.07, then the diagonals); the fit with the best
+    // quality score is kept.
+    int detection_starts = 1;
 
     [[nodiscard]] static aam::FitOptions detection_fit()
     {
@@ -20,6 +26,10 @@ struct AamFitterOptions
         o.max_iterations = {20, 10};
         return o;
     }
+
+    // The same algorithm for both kinds of start: "poic" (default), "sic" (simultaneous, project-out
+    // form) or "sic-huber" (with Huber weighting). Throws Error for another name.
+    void set_algorithm(std::string_view name);
 };
 
 class AamShapeFitter
@@ -35,10 +45,7 @@ public:
     {
         return outcome(fitter_.fit(gray_f32, start, options_.from_shape));
     }
-    [[nodiscard]] FitOutcome fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box)
-    {
-        return outcome(fitter_.fit(gray_f32, fitter_.start_from_box(box), options_.from_box));
-    }
+    [[nodiscard]] FitOutcome fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box);
 
     [[nodiscard]] aam::PoicFitter& fitter() noexcept { return fitter_; }
     // The quality details of the last fit (residual, shape parameter bound).

@@ -38,7 +38,7 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     const candide::Model& candide_model = models.candide;
     const candide::FdpMap& fdp_map = models.fdp_map;
     const detect::FaceDetector detector;
-    AamShapeFitter fitter(model);
+    AamShapeFitter fitter(model, options.fitter);
     Tracker tracker(fitter, detector, options.tracker);
 
     TrackOutputOptions output_options;

@@ -7,6 +7,7 @@
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "core/progress.hpp"
+#include "track/aam_fitter.hpp"
 #include "track/tracker.hpp"
 
 #include <cstddef>
@@ -28,6 +29,7 @@ struct TrackRunOptions
     bool smooth = false;                          // One Euro filter on the tracked vertices
     std::size_t max_frames = 0;                   // stop after this many frames (0: all)
     TrackerOptions tracker;
+    AamFitterOptions fitter; // iteration caps and algorithm (--fitter)
     ProgressCallback progress;
 };
 

@@ -52,8 +52,9 @@ float rms_px(const Eigen::Matrix2Xf& a, const Eigen::Matrix2Xf& b)
 }
 
 // Images synthesised at known model parameters; the fitter starts from perturbed ones (a few pixels of
-// translation, 8% scale, 0.08 rad, 1.5 sd of shape) and must recover the true shape to within 0.5 px.
-TEST(PoicFitter, RecoversKnownParametersFromAPerturbedStart)
+// translation, 8% scale, 0.08 rad, 1.5 sd of shape) and must recover the true shape to within 0.5 px, with
+// each fitting algorithm.
+void expect_recovery(FitAlgorithm algorithm, float huber)
 {
     const Trained& t = trained();
     PoicFitter fitter(t.model);
@@ -85,6 +86,8 @@ TEST(PoicFitter, RecoversKnownParametersFromAPerturbedStart)
         const float start_error = rms_px(fitter.shape_for(start), true_shape);
 
         FitOptions options;
+        options.algorithm = algorithm;
+        options.huber = huber;
         options.max_iterations = {20, 20};
         options.min_shape_change_px = 0.01f;
         const FitResult result = fitter.fit(image, start, options);
@@ -101,6 +104,21 @@ TEST(PoicFitter, RecoversKnownParametersFromAPerturbedStart)
         }
     }
     EXPECT_GE(recovered, trials - 1);
+}
+
+TEST(PoicFitter, RecoversKnownParametersFromAPerturbedStart)
+{
+    expect_recovery(FitAlgorithm::ProjectOut, 0);
+}
+
+TEST(PoicFitter, SimultaneousRecoversKnownParametersFromAPerturbedStart)
+{
+    expect_recovery(FitAlgorithm::Simultaneous, 0);
+}
+
+TEST(PoicFitter, RobustSimultaneousRecoversKnownParametersFromAPerturbedStart)
+{
+    expect_recovery(FitAlgorithm::Simultaneous, 1.345f);
 }
 
 TEST(PoicFitter, UnrelatedImageGivesPoorQuality)

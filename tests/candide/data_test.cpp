@@ -8,8 +8,10 @@
 #include "mpeg4/fapu.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <tuple>
 
 namespace facedrive::candide
 {
@@ -89,6 +91,23 @@ TEST(CandideLandmarkScheme, LoadsBothSchemes)
     EXPECT_EQ(ibug.points[45]->vertices[0], 20); // 3.7
     EXPECT_EQ(ibug.points[48]->vertices[0], 64); // 8.4
     EXPECT_EQ(ibug.points[54]->vertices[0], 31); // 8.3
+    // Groups tile each scheme in order; errors are normalised by the outer eye corners.
+    for (const auto& [name, a, b] : {std::tuple{"ibug68", 36, 45}, std::tuple{"cootes58", 10, 22}})
+    {
+        const LandmarkScheme s = load_scheme(name);
+        ASSERT_EQ(s.groups.size(), 5u) << name;
+        std::vector<int> covered(static_cast<std::size_t>(s.landmark_count), 0);
+        for (const auto& g : s.groups)
+        {
+            for (int l = g.first; l <= g.last; ++l)
+            {
+                ++covered[static_cast<std::size_t>(l)];
+            }
+        }
+        EXPECT_EQ(std::count(covered.begin(), covered.end(), 1), s.landmark_count) << name;
+        EXPECT_EQ(s.normaliser[0], a);
+        EXPECT_EQ(s.normaliser[1], b);
+    }
 }
 
 TEST(CandideLandmarkScheme, RejectsBadSchemes)
@@ -101,6 +120,12 @@ TEST(CandideLandmarkScheme, RejectsBadSchemes)
     EXPECT_THROW((void)load_scheme_file(range), Error);
     auto json = write_temp("scheme_json.json", R"({"scheme": "x", )");
     EXPECT_THROW((void)load_scheme_file(json), Error);
+    auto group = write_temp("scheme_group.json", R"({"scheme": "x", "landmark_count": 2, "groups": [
+        {"name": "g", "first": 1, "last": 2}], "landmarks": [{"index": 0, "vertex": 1}]})");
+    EXPECT_THROW((void)load_scheme_file(group), Error);
+    auto normaliser = write_temp("scheme_norm.json", R"({"scheme": "x", "landmark_count": 2,
+        "normaliser": [1, 1], "landmarks": [{"index": 0, "vertex": 1}]})");
+    EXPECT_THROW((void)load_scheme_file(normaliser), Error);
 }
 
 TEST(CandidePts, ReadsAndRejects)

@@ -1,0 +1,453 @@
+// Landmark accuracy side by side (issue 15): leave-k-out over Cootes' 19 annotated stills. Each fold trains
+// on the other stills and fits the held-out ones from their Viola-Jones box:
+//   - facedrive: `train --images --scheme cootes58` (corrected training shapes), then the tracker's fit from
+//     a detection (track::AamShapeFitter::fit_from_box); the 58 points read off the mesh through
+//     data/landmarks/cootes58_to_candide.json;
+//   - facedrive with the least-squares Candide shapes as they were before the correction;
+//   - OpenCV's cv::face::FacemarkAAM (Fast-SIC) trained on the same stills' 58 points, started from the
+//     same box through the same box-to-shape relation;
+//   - dlib's generic 68-point predictor on the same box, carried to the 58 points through a Candide fit
+//     (ibug68 scheme, corrected) and the cootes58 map.
+// Error: mean point distance / outer-eye-corner distance of the markup, per point group and overall. Also
+// prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points).
+//   bench_landmark_accuracy [--k K] [--overlay DIR] [--fitter NAME] [--no-peers]
+#include "aam/training_pipeline.hpp"
+#include "candide/fit.hpp"
+#include "candide/landmark_correction.hpp"
+#include "candide/overlay.hpp"
+#include "candide/visibility.hpp"
+#include "core/assets.hpp"
+#include "core/pts_file.hpp"
+#include "detect/face_detector.hpp"
+#include "detect/landmark_detector.hpp"
+#include "track/aam_fitter.hpp"
+#include "track/landmark_accuracy.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <opencv2/face.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+namespace
+{
+namespace fs = std::filesystem;
+using namespace facedrive;
+using Clock = std::chrono::steady_clock;
+
+struct Still
+{
+    fs::path image;
+    cv::Mat bgr, gray_u8, gray_f32;
+    Eigen::Matrix2Xf points; // 2 x 58
+    cv::Rect box;            // Viola-Jones box holding the points' centre
+};
+
+std::vector<Still> load_stills()
+{
+    const fs::path dir = asset_path("faces/cootes");
+    const detect::FaceDetector detector;
+    std::vector<Still> out;
+    for (const fs::path& image : aam::list_images(dir))
+    {
+        const fs::path pts = aam::landmark_file_for(image, "cootes58");
+        if (!fs::exists(pts))
+        {
+            continue;
+        }
+        Still s;
+        s.image = image;
+        s.bgr = cv::imread(image.string());
+        cv::cvtColor(s.bgr, s.gray_u8, cv::COLOR_BGR2GRAY);
+        s.gray_u8.convertTo(s.gray_f32, CV_32F);
+        s.points = read_pts(pts);
+        const Eigen::Vector2f c = s.points.rowwise().mean();
+        for (const cv::Rect& box : detector.detect(s.gray_u8))
+        {
+            if (box.contains(cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y()))))
+            {
+                s.box = box;
+                break;
+            }
+        }
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+struct MethodResult
+{
+    track::LandmarkErrorSummary errors;
+    std::vector<double> fit_ms;
+    int missed = 0; // held-out stills without a result (no box, diverged)
+};
+
+std::vector<cv::Point2f> to_points(const Eigen::Matrix2Xf& m)
+{
+    std::vector<cv::Point2f> out;
+    for (Eigen::Index i = 0; i < m.cols(); ++i)
+    {
+        out.emplace_back(m(0, i), m(1, i));
+    }
+    return out;
+}
+
+Eigen::Matrix2Xf from_points(const std::vector<cv::Point2f>& p)
+{
+    Eigen::Matrix2Xf out(2, static_cast<Eigen::Index>(p.size()));
+    for (std::size_t i = 0; i < p.size(); ++i)
+    {
+        out.col(static_cast<Eigen::Index>(i)) = Eigen::Vector2f(p[i].x, p[i].y);
+    }
+    return out;
+}
+
+// FacemarkAAM with the box-to-shape relation learnt from the same training stills (mean centroid offset
+// and size ratio of the markup to the Viola-Jones box), so that it starts where facedrive starts.
+struct FacemarkPeer
+{
+    cv::Ptr<cv::face::FacemarkAAM> facemark;
+    float scale_per_box = 0, offset_x = 0, offset_y = 0;
+
+    FacemarkPeer(const std::vector<const Still*>& train)
+    {
+        cv::face::FacemarkAAM::Params params;
+        params.verbose = false;
+        params.save_model = false;
+        params.scales = {1.0f};
+        facemark = cv::face::FacemarkAAM::create(params);
+        for (const Still* s : train)
+        {
+            facemark->addTrainingSample(s->gray_u8, to_points(s->points));
+        }
+        facemark->training();
+        cv::face::FacemarkAAM::Data data;
+        facemark->getData(&data);
+        const Eigen::Matrix2Xf s0 = from_points(data.s0);
+        const float s0_size = std::sqrt((s0.colwise() - s0.rowwise().mean()).squaredNorm());
+        int used = 0;
+        for (const Still* s : train)
+        {
+            if (s->box.empty())
+            {
+                continue;
+            }
+            const Eigen::Vector2f c = s->points.rowwise().mean();
+            const float size = std::sqrt((s->points.colwise() - c).squaredNorm());
+            const float w = static_cast<float>(s->box.width);
+            scale_per_box += size / s0_size / w;
+            offset_x += (c.x() - (s->box.x + 0.5f * w)) / w;
+            offset_y += (c.y() - (s->box.y + 0.5f * s->box.height)) / w;
+            ++used;
+        }
+        scale_per_box /= static_cast<float>(std::max(1, used));
+        offset_x /= static_cast<float>(std::max(1, used));
+        offset_y /= static_cast<float>(std::max(1, used));
+    }
+
+    Eigen::Matrix2Xf fit(const Still& s) const
+    {
+        const float w = static_cast<float>(s.box.width);
+        cv::face::FacemarkAAM::Config config(
+            cv::Mat::eye(2, 2, CV_32F),
+            {s.box.x + 0.5f * w + offset_x * w, s.box.y + 0.5f * s.box.height + offset_y * w},
+            scale_per_box * w);
+        std::vector<std::vector<cv::Point2f>> landmarks;
+        facemark->fitConfig(s.gray_u8, std::vector<cv::Rect>{s.box}, landmarks, {config});
+        return from_points(landmarks.front());
+    }
+};
+
+struct Variant
+{
+    std::string name;
+    std::unique_ptr<track::AamShapeFitter> fitter;
+    cv::Scalar colour;
+};
+
+track::AamFitterOptions with_fitter(std::string_view name, int starts = 1)
+{
+    track::AamFitterOptions o;
+    o.set_algorithm(name);
+    o.detection_starts = starts;
+    return o;
+}
+
+// The facedrive rows: the corrected model with each fitter, and the least-squares model with POIC.
+std::vector<Variant> facedrive_variants(const aam::AamModel& corrected, const aam::AamModel& lsq)
+{
+    std::vector<Variant> v;
+    v.push_back({"facedrive POIC (corrected shapes)",
+                 std::make_unique<track::AamShapeFitter>(corrected),
+                 {0, 0, 255}});
+    v.push_back({"facedrive SIC (corrected shapes)",
+                 std::make_unique<track::AamShapeFitter>(corrected, with_fitter("sic")),
+                 {0, 128, 255}});
+    v.push_back({"facedrive SIC+Huber (corrected shapes)",
+                 std::make_unique<track::AamShapeFitter>(corrected, with_fitter("sic-huber")),
+                 {0, 200, 255}});
+    v.push_back(
+        {"facedrive POIC (least-squares shapes)", std::make_unique<track::AamShapeFitter>(lsq), {255, 0, 0}});
+    return v;
+}
+
+void print_row(const char* name, const track::LandmarkErrorSummary& e, double ms, int missed)
+{
+    std::printf("%-44s", name);
+    for (double g : e.per_group)
+    {
+        std::printf(" %6.2f%%", 100 * g);
+    }
+    std::printf("  %6.2f%%", 100 * e.mean);
+    if (ms > 0)
+    {
+        std::printf("  %8.2f ms", ms);
+    }
+    if (missed > 0)
+    {
+        std::printf("  (%d missed)", missed);
+    }
+    std::printf("\n");
+}
+
+// The training shape before (least-squares Candide fit) and after the correction, side by side, cropped to
+// the face and enlarged: wireframe, markup (green) and the scheme's points on the mesh (red).
+void write_before_after(const fs::path& dir, const Still& s, const candide::Model& model,
+                        const candide::LandmarkScheme& scheme, const Eigen::Matrix2Xf& before,
+                        const Eigen::Matrix2Xf& after)
+{
+    const Eigen::Vector2f lo = s.points.rowwise().minCoeff(), hi = s.points.rowwise().maxCoeff();
+    const cv::Rect face = cv::Rect(cv::Point(static_cast<int>(lo.x()) - 20, static_cast<int>(lo.y()) - 40),
+                                   cv::Point(static_cast<int>(hi.x()) + 20, static_cast<int>(hi.y()) + 20)) &
+                          cv::Rect(0, 0, s.bgr.cols, s.bgr.rows);
+    std::vector<cv::Mat> panels;
+    for (const Eigen::Matrix2Xf* shape : {&before, &after})
+    {
+        cv::Mat big;
+        cv::resize(s.bgr(face), big, {}, 2.0, 2.0, cv::INTER_CUBIC);
+        const Eigen::Matrix2Xf moved = 2.0f * (shape->colwise() - Eigen::Vector2f(face.x, face.y));
+        const Eigen::Matrix2Xf marks = 2.0f * (s.points.colwise() - Eigen::Vector2f(face.x, face.y));
+        candide::draw_fit_overlay(big, model, moved, scheme, marks);
+        cv::putText(big, shape == &before ? "least-squares Candide fit" : "corrected", {8, 24},
+                    cv::FONT_HERSHEY_SIMPLEX, 0.7, {255, 255, 255}, 2, cv::LINE_AA);
+        panels.push_back(big);
+    }
+    cv::Mat sheet;
+    cv::hconcat(panels, sheet);
+    fs::create_directories(dir);
+    cv::imwrite((dir / ("training_" + s.image.stem().string() + ".png")).string(), sheet);
+}
+
+void draw_points(cv::Mat& image, const Eigen::Matrix2Xf& p, const cv::Scalar& colour)
+{
+    for (Eigen::Index i = 0; i < p.cols(); ++i)
+    {
+        if (p.col(i).allFinite())
+        {
+            cv::circle(image,
+                       {static_cast<int>(std::lround(p(0, i))), static_cast<int>(std::lround(p(1, i)))}, 2,
+                       colour, cv::FILLED, cv::LINE_AA);
+        }
+    }
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    int k = 4;
+    fs::path overlay_dir;
+    bool peers = true;
+    for (int i = 1; i < argc; ++i)
+    {
+        if (std::strcmp(argv[i], "--k") == 0 && i + 1 < argc)
+        {
+            k = std::max(1, std::atoi(argv[++i]));
+        }
+        else if (std::strcmp(argv[i], "--overlay") == 0 && i + 1 < argc)
+        {
+            overlay_dir = argv[++i];
+        }
+        else if (std::strcmp(argv[i], "--no-peers") == 0)
+        {
+            peers = false;
+        }
+        else
+        {
+            std::fprintf(stderr, "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers]\n");
+            return 2;
+        }
+    }
+    const std::vector<Still> stills = load_stills();
+    const candide::LandmarkScheme cootes = candide::load_scheme("cootes58");
+    const candide::LandmarkScheme ibug = candide::load_scheme("ibug68");
+    const candide::Model candide_model = candide::load_default_model();
+    std::vector<std::array<int, 3>> frontal;
+    for (int t : candide::frontal_triangles(candide_model))
+    {
+        frontal.push_back(candide_model.triangles[static_cast<std::size_t>(t)]);
+    }
+    const int folds =
+        static_cast<int>((stills.size() + static_cast<std::size_t>(k) - 1) / static_cast<std::size_t>(k));
+    std::fprintf(stderr, "%zu stills, leave-%d-out: %d folds\n", stills.size(), k, folds);
+
+    // The fitting floor: training shapes against their own points.
+    MethodResult floor_lsq, floor_corrected;
+    {
+        candide::LandmarkFitter fitter(candide_model, cootes);
+        double rms_lsq = 0, rms_corrected = 0;
+        int folded = 0;
+        for (const Still& s : stills)
+        {
+            const candide::FitResult fit = fitter.fit(s.points);
+            const candide::LandmarkCorrection c = candide::correct_to_landmarks(
+                fit.shape_2d, candide_model.triangles, frontal, cootes, s.points);
+            floor_lsq.errors.add(
+                track::landmark_error(candide::landmarks_on(fit.shape_2d, cootes), s.points, cootes));
+            floor_corrected.errors.add(
+                track::landmark_error(candide::landmarks_on(c.shape, cootes), s.points, cootes));
+            if (!overlay_dir.empty())
+            {
+                write_before_after(overlay_dir, s, candide_model, cootes, fit.shape_2d, c.shape);
+            }
+            rms_lsq += c.rms_before_px * c.rms_before_px;
+            rms_corrected += c.rms_after_px * c.rms_after_px;
+            folded += c.folded_triangles;
+        }
+        std::printf(
+            "floor over %zu stills: Candide least-squares fit %.2f px RMS, corrected %.3f px RMS, %d folded "
+            "triangles\n",
+            stills.size(), std::sqrt(rms_lsq / static_cast<double>(stills.size())),
+            std::sqrt(rms_corrected / static_cast<double>(stills.size())), folded);
+    }
+
+    std::map<std::string, MethodResult> results;
+    const detect::LandmarkDetector dlib_predictor;
+    candide::LandmarkFitter ibug_fitter(candide_model, ibug);
+    const fs::path work = fs::temp_directory_path() / "facedrive_landmark_accuracy";
+    std::vector<cv::Mat> tiles;
+    for (int f = 0; f < folds; ++f)
+    {
+        std::vector<const Still*> train, test;
+        for (std::size_t i = 0; i < stills.size(); ++i)
+        {
+            (static_cast<int>(i) % folds == f ? test : train).push_back(&stills[i]);
+        }
+        std::fprintf(stderr, "fold %d/%d: training on %zu, testing %zu\n", f + 1, folds, train.size(),
+                     test.size());
+        fs::remove_all(work);
+        fs::create_directories(work);
+        for (const Still* s : train)
+        {
+            const fs::path pts = aam::landmark_file_for(s->image, "cootes58");
+            fs::create_symlink(s->image, work / s->image.filename());
+            fs::create_symlink(pts, work / pts.filename());
+        }
+        aam::PipelineOptions corrected_options;
+        aam::PipelineOptions lsq_options;
+        lsq_options.correct_shapes = false;
+        const aam::AamModel corrected = aam::train_from_annotated_images(work, "cootes58", corrected_options);
+        const aam::AamModel lsq = aam::train_from_annotated_images(work, "cootes58", lsq_options);
+        std::unique_ptr<FacemarkPeer> facemark;
+        if (peers)
+        {
+            facemark = std::make_unique<FacemarkPeer>(train);
+        }
+        std::vector<Variant> variants = facedrive_variants(corrected, lsq);
+
+        for (const Still* s : test)
+        {
+            cv::Mat overlay = s->bgr.clone();
+            draw_points(overlay, s->points, {0, 255, 0});
+            const auto run = [&](const std::string& name, auto&& fit_fn, const cv::Scalar& colour)
+            {
+                MethodResult& r = results[name];
+                if (s->box.empty())
+                {
+                    ++r.missed;
+                    return;
+                }
+                const auto t0 = Clock::now();
+                const Eigen::Matrix2Xf predicted = fit_fn();
+                r.fit_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+                r.errors.add(track::landmark_error(predicted, s->points, cootes));
+                draw_points(overlay, predicted, colour);
+            };
+            for (Variant& v : variants)
+            {
+                run(
+                    v.name,
+                    [&] {
+                        return candide::landmarks_on(v.fitter->fit_from_box(s->gray_f32, s->box).shape,
+                                                     cootes);
+                    },
+                    v.colour);
+            }
+            if (peers)
+            {
+                run("OpenCV FacemarkAAM (same stills)", [&] { return facemark->fit(*s); }, {0, 255, 255});
+                run("dlib 68 (generic) via Candide + map",
+                    [&]
+                    {
+                        const Eigen::Matrix2Xf p68 = dlib_predictor.landmarks(s->gray_u8, s->box);
+                        const candide::FitResult fit = ibug_fitter.fit(p68);
+                        const auto c = candide::correct_to_landmarks(fit.shape_2d, candide_model.triangles,
+                                                                     frontal, ibug, p68);
+                        return candide::landmarks_on(c.shape, cootes);
+                    },
+                    {255, 0, 255});
+            }
+            if (!overlay_dir.empty())
+            {
+                cv::putText(overlay, s->image.filename().string(), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                            {255, 255, 255}, 1, cv::LINE_AA);
+                tiles.push_back(overlay);
+            }
+        }
+    }
+
+    std::printf("\nheld-out error / outer-eye-corner distance (leave-%d-out, %zu stills)\n", k,
+                stills.size());
+    std::printf("%-44s", "method");
+    for (const auto& g : cootes.groups)
+    {
+        std::printf(" %7s", g.name.c_str());
+    }
+    std::printf("  %7s  %11s\n", "overall", "fit (median)");
+    for (const auto& [name, r] : results)
+    {
+        print_row(name.c_str(), r.errors.averaged(), median(r.fit_ms), r.missed);
+    }
+    print_row("floor: Candide least-squares fit", floor_lsq.errors.averaged(), 0, 0);
+    print_row("floor: corrected training shapes", floor_corrected.errors.averaged(), 0, 0);
+
+    if (!overlay_dir.empty())
+    {
+        fs::create_directories(overlay_dir);
+        for (std::size_t i = 0; i < tiles.size(); ++i)
+        {
+            cv::Mat small;
+            cv::resize(tiles[i], small, {480, 360}, 0, 0, cv::INTER_AREA);
+            cv::imwrite((overlay_dir / ("heldout_" + std::to_string(i) + ".png")).string(), small);
+        }
+        std::fprintf(stderr,
+                     "overlays in %s (green: markup, red: facedrive, blue: least-squares model, yellow: "
+                     "FacemarkAAM, magenta: dlib)\n",
+                     overlay_dir.c_str());
+    }
+    return 0;
+}

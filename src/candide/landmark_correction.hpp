@@ -1,0 +1,64 @@
+// Correction of a fitted Candide-3 2D shape so that it passes through the annotated landmarks (issue 15).
+// The least-squares Candide fit (fit.hpp) keeps topology, FDP meaning and depth but leaves several pixels
+// between the mesh and the hand-placed points; a person-specific AAM trained on such shapes learns the
+// misfit. Here the landmark residuals are spread over the mesh by a smooth 2D displacement field d that
+// minimises the discrete thin-plate (bi-Laplacian) energy of the mesh graph plus a small membrane term,
+// with every landmark as a stiff penalty (a near-hard constraint; several landmarks on one mesh edge can
+// only be met in the least-squares sense):
+//   min_d  |L d|^2 + m d^T G d + w sum_l |A_l d - r_l|^2,
+// L the random-walk Laplacian and G the graph Laplacian of the mesh's edges, A_l the landmark's surface
+// weights, r_l its residual (Sorkine et al. 2004, "Laplacian surface editing", in 2D on the fitted
+// mesh). Unconstrained vertices follow smoothly.
+// What a mesh of Candide-3's resolution cannot do: where more landmarks lie on one vertex chain than it has
+// vertices (a 58-point markup's 13 jaw points on Candide's 7 jaw vertices, 5 brow points on 3), they are
+// met in the least-squares sense only; eye, mouth and most nose points are met exactly. Where the field would fold a triangle (its orientation
+// flipping) the membrane term of that triangle's edges is raised and the solve repeated, so the result
+// keeps every checked triangle's orientation.
+#pragma once
+
+#include "candide/landmark_scheme.hpp"
+
+#include <Eigen/Core>
+#include <array>
+#include <span>
+
+namespace facedrive::candide
+{
+
+struct LandmarkCorrectionOptions
+{
+    double membrane_weight = 0.02;  // m: against stretching, relative to the bending term
+    double landmark_weight = 1.0e4; // w: stiffness of each landmark's constraint
+    int max_fold_rounds = 30;       // stiffening rounds for folded triangles
+};
+
+struct LandmarkCorrection
+{
+    Eigen::Matrix2Xf shape;   // 2 x N corrected image points
+    double rms_before_px = 0; // landmark RMS (Euclidean per point) of the input shape
+    double rms_after_px = 0;  // the same after correction
+    int landmarks_used = 0;   // mapped landmarks with finite coordinates
+    int folded_triangles = 0; // checked triangles whose orientation still flipped (0 on success)
+    int fold_rounds = 0;      // stiffening rounds that were needed
+};
+
+// Corrects `shape` (2 x N image points, e.g. FitResult::shape_2d) toward `landmarks` (2 x
+// scheme.landmark_count; NaN columns and unmapped landmarks are skipped). `mesh` gives the connectivity of
+// the smoothness terms (all of the model's triangles); `checked` the triangles whose orientation must be
+// kept (those a piecewise-affine warp uses; degenerate ones in the input are ignored). Throws Error when
+// the landmark count does not match the scheme or fewer than 3 landmarks are usable.
+[[nodiscard]] LandmarkCorrection
+correct_to_landmarks(const Eigen::Matrix2Xf& shape, std::span<const std::array<int, 3>> mesh,
+                     std::span<const std::array<int, 3>> checked, const LandmarkScheme& scheme,
+                     const Eigen::Matrix2Xf& landmarks, const LandmarkCorrectionOptions& options = {});
+
+// Landmark RMS of `shape` against `landmarks` through the scheme (mapped, finite landmarks only).
+[[nodiscard]] double landmark_rms_px(const Eigen::Matrix2Xf& shape, const LandmarkScheme& scheme,
+                                     const Eigen::Matrix2Xf& landmarks);
+
+// Checked triangles of `shape` whose orientation differs from that in `reference` (both 2 x N); triangles
+// whose reference area is below 1e-6 px^2 are not counted.
+[[nodiscard]] int count_flipped_triangles(const Eigen::Matrix2Xf& reference, const Eigen::Matrix2Xf& shape,
+                                          std::span<const std::array<int, 3>> checked);
+
+} // namespace facedrive::candide

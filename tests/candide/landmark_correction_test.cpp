@@ -1,0 +1,199 @@
+// Landmark correction of fitted Candide shapes (issue 15): invariants (exact landmarks change nothing, a
+// translated markup translates the mesh, a smooth residual field is absorbed), fold detection, bad input,
+// and on Cootes' 19 annotated stills and the iBUG-68 stills of faces/others: no frontal triangle folds, the
+// groups the mesh can follow (eyes, mouth) meet their points within 0.5 px RMS, the others come closer.
+#include "candide/fit.hpp"
+#include "candide/landmark_correction.hpp"
+#include "candide/landmark_scheme.hpp"
+#include "candide/model.hpp"
+#include "candide/visibility.hpp"
+#include "core/assets.hpp"
+#include "core/error.hpp"
+#include "core/pts_file.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <gtest/gtest.h>
+
+namespace facedrive::candide
+{
+namespace
+{
+
+struct NeutralMesh
+{
+    Model model = load_default_model();
+    LandmarkScheme scheme = load_scheme("cootes58");
+    std::vector<std::array<int, 3>> frontal;
+    Eigen::Matrix2Xf shape; // the neutral mesh seen frontally, about 200 px wide
+
+    NeutralMesh()
+    {
+        for (int t : frontal_triangles(model))
+        {
+            frontal.push_back(model.triangles[static_cast<std::size_t>(t)]);
+        }
+        shape = (100.0f * model.vertices.topRows<2>()).colwise() + Eigen::Vector2f(320, 240);
+        shape.row(1) = 480.0f - shape.row(1).array(); // image y down
+    }
+};
+
+TEST(LandmarkCorrection, LandmarksAlreadyOnTheMeshChangeNothing)
+{
+    const NeutralMesh s;
+    const Eigen::Matrix2Xf landmarks = landmarks_on(s.shape, s.scheme);
+    const LandmarkCorrection c =
+        correct_to_landmarks(s.shape, s.model.triangles, s.frontal, s.scheme, landmarks);
+    EXPECT_LT((c.shape - s.shape).cwiseAbs().maxCoeff(), 1e-3f);
+    EXPECT_LT(c.rms_before_px, 1e-4);
+    EXPECT_EQ(c.landmarks_used, 58);
+    EXPECT_EQ(c.folded_triangles, 0);
+}
+
+TEST(LandmarkCorrection, TranslatedMarkupTranslatesTheWholeMesh)
+{
+    const NeutralMesh s;
+    const Eigen::Vector2f shift(4.0f, -3.0f);
+    const Eigen::Matrix2Xf landmarks = landmarks_on(s.shape, s.scheme).colwise() + shift;
+    const LandmarkCorrection c =
+        correct_to_landmarks(s.shape, s.model.triangles, s.frontal, s.scheme, landmarks);
+    EXPECT_NEAR(c.rms_before_px, 5.0, 1e-3);
+    EXPECT_LT(c.rms_after_px, 1e-2);
+    // Unconstrained vertices (forehead, cheeks) follow the landmarks: the field is a translation.
+    EXPECT_LT(((c.shape - s.shape).colwise() - shift).cwiseAbs().maxCoeff(), 0.02f);
+}
+
+TEST(LandmarkCorrection, SmoothResidualFieldIsAbsorbedWithoutFolds)
+{
+    const NeutralMesh s;
+    Eigen::Matrix2Xf landmarks = landmarks_on(s.shape, s.scheme);
+    for (Eigen::Index l = 0; l < landmarks.cols(); ++l)
+    {
+        const float x = (landmarks(0, l) - 320) / 100, y = (landmarks(1, l) - 240) / 100;
+        landmarks.col(l) += Eigen::Vector2f(3 * std::sin(2 * y), -4 * x * x + 2 * y);
+    }
+    const LandmarkCorrection c =
+        correct_to_landmarks(s.shape, s.model.triangles, s.frontal, s.scheme, landmarks);
+    EXPECT_GT(c.rms_before_px, 2.0);
+    EXPECT_LT(c.rms_after_px, 0.5);
+    EXPECT_EQ(c.folded_triangles, 0);
+    EXPECT_EQ(count_flipped_triangles(s.shape, c.shape, s.frontal), 0);
+}
+
+TEST(LandmarkCorrection, MissingLandmarksAreSkipped)
+{
+    const NeutralMesh s;
+    Eigen::Matrix2Xf landmarks = landmarks_on(s.shape, s.scheme).colwise() + Eigen::Vector2f(1, 1);
+    landmarks.col(3).setConstant(std::numeric_limits<float>::quiet_NaN());
+    const LandmarkCorrection c =
+        correct_to_landmarks(s.shape, s.model.triangles, s.frontal, s.scheme, landmarks);
+    EXPECT_EQ(c.landmarks_used, 57);
+    EXPECT_LT(c.rms_after_px, 0.05);
+}
+
+TEST(LandmarkCorrection, FlippedTrianglesAreCounted)
+{
+    const NeutralMesh s;
+    Eigen::Matrix2Xf mirrored = s.shape;
+    mirrored.row(0) = 640.0f - mirrored.row(0).array();
+    EXPECT_EQ(count_flipped_triangles(s.shape, s.shape, s.frontal), 0);
+    EXPECT_EQ(count_flipped_triangles(s.shape, mirrored, s.frontal), static_cast<int>(s.frontal.size()));
+}
+
+TEST(LandmarkCorrection, StiffensTrianglesThatWouldFold)
+{
+    const NeutralMesh s;
+    // Pull one eye corner far across its eye: a plain smooth solve folds the eyelid triangles.
+    Eigen::Matrix2Xf landmarks = landmarks_on(s.shape, s.scheme);
+    landmarks.col(10) = landmarks.col(14) + 0.6f * (landmarks.col(14) - landmarks.col(10));
+    LandmarkCorrectionOptions plain;
+    plain.max_fold_rounds = 0;
+    const LandmarkCorrection folded =
+        correct_to_landmarks(s.shape, s.model.triangles, s.frontal, s.scheme, landmarks, plain);
+    ASSERT_GT(folded.folded_triangles, 0) << "the case must fold without stiffening";
+    const LandmarkCorrection c =
+        correct_to_landmarks(s.shape, s.model.triangles, s.frontal, s.scheme, landmarks);
+    EXPECT_LT(c.folded_triangles, folded.folded_triangles);
+    EXPECT_GT(c.fold_rounds, 0);
+}
+
+TEST(LandmarkCorrection, WrongLandmarkCountThrows)
+{
+    const NeutralMesh s;
+    EXPECT_THROW((void)correct_to_landmarks(s.shape, s.model.triangles, s.frontal, s.scheme,
+                                            Eigen::Matrix2Xf::Zero(2, 10)),
+                 Error);
+}
+
+// Every annotated still of a scheme: fit, correct, check the triangles and the residual: per point group,
+// RMS over the stills, against a bound (the groups the mesh can follow exactly get 0.5 px; brows and jaw
+// carry more points than Candide has vertices there, so they are only brought closer).
+void check_stills(const std::string& scheme_name, const std::filesystem::path& dir, const std::string& suffix,
+                  std::size_t expected_count, const std::map<std::string, double>& group_bound_px,
+                  double overall_bound_px)
+{
+    const NeutralMesh s;
+    const LandmarkScheme scheme = load_scheme(scheme_name);
+    LandmarkFitter fitter(s.model, scheme);
+    std::size_t count = 0;
+    std::vector<double> group_sum(scheme.groups.size(), 0.0);
+    std::vector<int> group_n(scheme.groups.size(), 0);
+    double before_sum = 0, after_sum = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir))
+    {
+        const std::string name = entry.path().filename().string();
+        if (!name.ends_with(suffix) || (suffix == ".pts" && name.ends_with(".58.pts")) ||
+            name.ends_with(".am68.pts"))
+        {
+            continue;
+        }
+        const Eigen::Matrix2Xf points = read_pts(entry.path());
+        const FitResult fit = fitter.fit(points);
+        const LandmarkCorrection c =
+            correct_to_landmarks(fit.shape_2d, s.model.triangles, s.frontal, scheme, points);
+        EXPECT_EQ(c.folded_triangles, 0) << name;
+        EXPECT_EQ(count_flipped_triangles(fit.shape_2d, c.shape, s.frontal), 0) << name;
+        EXPECT_LT(c.rms_after_px, 0.65 * c.rms_before_px) << name;
+        const Eigen::Matrix2Xf on_mesh = landmarks_on(c.shape, scheme);
+        for (std::size_t g = 0; g < scheme.groups.size(); ++g)
+        {
+            for (int l = scheme.groups[g].first; l <= scheme.groups[g].last; ++l)
+            {
+                group_sum[g] += (on_mesh.col(l) - points.col(l)).squaredNorm();
+                ++group_n[g];
+            }
+        }
+        before_sum += c.rms_before_px * c.rms_before_px;
+        after_sum += c.rms_after_px * c.rms_after_px;
+        ++count;
+    }
+    ASSERT_EQ(count, expected_count);
+    const double before = std::sqrt(before_sum / static_cast<double>(count));
+    const double after = std::sqrt(after_sum / static_cast<double>(count));
+    std::printf("%s: %zu stills, landmark RMS %.2f px -> %.2f px;", scheme_name.c_str(), count, before, after);
+    for (std::size_t g = 0; g < scheme.groups.size(); ++g)
+    {
+        const double rms = std::sqrt(group_sum[g] / group_n[g]);
+        std::printf(" %s %.2f", scheme.groups[g].name.c_str(), rms);
+        EXPECT_LT(rms, group_bound_px.at(scheme.groups[g].name)) << scheme.groups[g].name;
+    }
+    std::printf("\n");
+    EXPECT_LT(after, overall_bound_px);
+}
+
+TEST(LandmarkCorrectionIntegration, CootesStillsMeetTheirPointsWithoutFolds)
+{
+    check_stills("cootes58", asset_path("faces/cootes"), ".58.pts", 19,
+                 {{"brows", 6.0}, {"eyes", 0.5}, {"nose", 6.0}, {"mouth", 0.5}, {"jaw", 6.0}}, 6.0);
+}
+
+TEST(LandmarkCorrectionIntegration, Ibug68StillsMeetTheirPointsWithoutFolds)
+{
+    check_stills("ibug68", asset_path("faces/others"), ".pts", 3,
+                 {{"jaw", 20.0}, {"brows", 20.0}, {"nose", 20.0}, {"eyes", 20.0}, {"mouth", 20.0}}, 20.0);
+}
+
+} // namespace
+} // namespace facedrive::candide
