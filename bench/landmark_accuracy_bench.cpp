@@ -10,7 +10,9 @@
 //     (ibug68 scheme, corrected) and the cootes58 map.
 // Error: mean point distance / outer-eye-corner distance of the markup, per point group and overall. Also
 // prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points).
-//   bench_landmark_accuracy [--k K] [--overlay DIR] [--fitter NAME] [--no-peers]
+// Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change them.
+//   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
+//                           [--appearance-variance V] [--levels N]
 #include "aam/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
@@ -166,9 +168,12 @@ struct FacemarkPeer
             cv::Mat::eye(2, 2, CV_32F),
             {s.box.x + 0.5f * w + offset_x * w, s.box.y + 0.5f * s.box.height + offset_y * w},
             scale_per_box * w);
-        std::vector<std::vector<cv::Point2f>> landmarks;
+        // A vector of Mats: OpenCV 4.6 resizes a vector<vector<Point2f>> output to 68 points and drops the
+        // fitted ones for any other point count; a Mat is reassigned whole.
+        std::vector<cv::Mat> landmarks;
         facemark->fitConfig(s.gray_u8, std::vector<cv::Rect>{s.box}, landmarks, {config});
-        return from_points(landmarks.front());
+        const cv::Mat points = landmarks.front().reshape(2, static_cast<int>(landmarks.front().total()));
+        return from_points(std::vector<cv::Point2f>(points.begin<cv::Point2f>(), points.end<cv::Point2f>()));
     }
 };
 
@@ -202,6 +207,9 @@ std::vector<Variant> facedrive_variants(const aam::AamModel& corrected, const aa
                  {0, 200, 255}});
     v.push_back(
         {"facedrive POIC (least-squares shapes)", std::make_unique<track::AamShapeFitter>(lsq), {255, 0, 0}});
+    v.push_back({"facedrive POIC, 9 starts (corrected shapes)",
+                 std::make_unique<track::AamShapeFitter>(corrected, with_fitter("poic", 9)),
+                 {128, 0, 255}});
     return v;
 }
 
@@ -272,6 +280,7 @@ int main(int argc, char** argv)
     int k = 4;
     fs::path overlay_dir;
     bool peers = true;
+    aam::PipelineOptions training; // `train` defaults unless the flags below change them
     for (int i = 1; i < argc; ++i)
     {
         if (std::strcmp(argv[i], "--k") == 0 && i + 1 < argc)
@@ -282,13 +291,30 @@ int main(int argc, char** argv)
         {
             overlay_dir = argv[++i];
         }
+        else if (std::strcmp(argv[i], "--width") == 0 && i + 1 < argc)
+        {
+            training.training.shape.mean_width_px = static_cast<float>(std::atof(argv[++i]));
+        }
+        else if (std::strcmp(argv[i], "--shape-variance") == 0 && i + 1 < argc)
+        {
+            training.training.shape.retained_variance = std::atof(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--appearance-variance") == 0 && i + 1 < argc)
+        {
+            training.training.appearance.retained_variance = std::atof(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--levels") == 0 && i + 1 < argc)
+        {
+            training.training.levels = std::atoi(argv[++i]);
+        }
         else if (std::strcmp(argv[i], "--no-peers") == 0)
         {
             peers = false;
         }
         else
         {
-            std::fprintf(stderr, "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers]\n");
+            std::fprintf(stderr, "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
+                                 "[--shape-variance V] [--appearance-variance V] [--levels N]\n");
             return 2;
         }
     }
@@ -357,8 +383,8 @@ int main(int argc, char** argv)
             fs::create_symlink(s->image, work / s->image.filename());
             fs::create_symlink(pts, work / pts.filename());
         }
-        aam::PipelineOptions corrected_options;
-        aam::PipelineOptions lsq_options;
+        aam::PipelineOptions corrected_options = training;
+        aam::PipelineOptions lsq_options = training;
         lsq_options.correct_shapes = false;
         const aam::AamModel corrected = aam::train_from_annotated_images(work, "cootes58", corrected_options);
         const aam::AamModel lsq = aam::train_from_annotated_images(work, "cootes58", lsq_options);

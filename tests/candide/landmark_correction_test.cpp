@@ -128,8 +128,10 @@ TEST(LandmarkCorrection, WrongLandmarkCountThrows)
 }
 
 // Every annotated still of a scheme: fit, correct, check the triangles and the residual: per point group,
-// RMS over the stills, against a bound (the groups the mesh can follow exactly get 0.5 px; brows and jaw
-// carry more points than Candide has vertices there, so they are only brought closer).
+// RMS over the stills, against a bound. Measured (cootes58, 19 stills): 5.29 px -> 2.60 px overall; brows
+// 4.99, eyes 0.22, nose 0.99, mouth 0.00, jaw 3.17 (brows and jaw carry more points than Candide has
+// vertices there, so they are only brought closer). ibug68 (3 stills): 10.44 -> 4.52; jaw 7.19, brows 4.26,
+// nose 3.53, eyes 1.17, mouth 3.17 (8 inner-lip points on Candide's few inner-lip vertices).
 void check_stills(const std::string& scheme_name, const std::filesystem::path& dir, const std::string& suffix,
                   std::size_t expected_count, const std::map<std::string, double>& group_bound_px,
                   double overall_bound_px)
@@ -186,13 +188,13 @@ void check_stills(const std::string& scheme_name, const std::filesystem::path& d
 TEST(LandmarkCorrectionIntegration, CootesStillsMeetTheirPointsWithoutFolds)
 {
     check_stills("cootes58", asset_path("faces/cootes"), ".58.pts", 19,
-                 {{"brows", 6.0}, {"eyes", 0.5}, {"nose", 6.0}, {"mouth", 0.5}, {"jaw", 6.0}}, 6.0);
+                 {{"brows", 5.5}, {"eyes", 0.5}, {"nose", 1.5}, {"mouth", 0.5}, {"jaw", 4.0}}, 3.0);
 }
 
 TEST(LandmarkCorrectionIntegration, Ibug68StillsMeetTheirPointsWithoutFolds)
 {
     check_stills("ibug68", asset_path("faces/others"), ".pts", 3,
-                 {{"jaw", 20.0}, {"brows", 20.0}, {"nose", 20.0}, {"eyes", 20.0}, {"mouth", 20.0}}, 20.0);
+                 {{"jaw", 8.5}, {"brows", 5.0}, {"nose", 4.5}, {"eyes", 1.5}, {"mouth", 4.0}}, 5.5);
 }
 
 } // namespace
