@@ -12,7 +12,7 @@
 // prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points).
 // Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change them.
 //   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
-//                           [--appearance-variance V] [--levels N]
+//                           [--appearance-variance V] [--levels N] [--diagnose]
 #include "aam/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
@@ -280,6 +280,7 @@ int main(int argc, char** argv)
     int k = 4;
     fs::path overlay_dir;
     bool peers = true;
+    bool diagnose = false;
     aam::PipelineOptions training; // `train` defaults unless the flags below change them
     for (int i = 1; i < argc; ++i)
     {
@@ -307,6 +308,10 @@ int main(int argc, char** argv)
         {
             training.training.levels = std::atoi(argv[++i]);
         }
+        else if (std::strcmp(argv[i], "--diagnose") == 0)
+        {
+            diagnose = true;
+        }
         else if (std::strcmp(argv[i], "--no-peers") == 0)
         {
             peers = false;
@@ -314,7 +319,7 @@ int main(int argc, char** argv)
         else
         {
             std::fprintf(stderr, "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
-                                 "[--shape-variance V] [--appearance-variance V] [--levels N]\n");
+                                 "[--shape-variance V] [--appearance-variance V] [--levels N] [--diagnose]\n");
             return 2;
         }
     }
@@ -364,6 +369,7 @@ int main(int argc, char** argv)
     std::map<std::string, MethodResult> results;
     const detect::LandmarkDetector dlib_predictor;
     candide::LandmarkFitter ibug_fitter(candide_model, ibug);
+    candide::LandmarkFitter diagnose_fitter(candide_model, cootes);
     const fs::path work = fs::temp_directory_path() / "facedrive_landmark_accuracy";
     std::vector<cv::Mat> tiles;
     for (int f = 0; f < folds; ++f)
@@ -422,6 +428,22 @@ int main(int argc, char** argv)
                                                      cootes);
                     },
                     v.colour);
+            }
+            if (diagnose)
+            {
+                // Where the error comes from: the held-out still's own corrected shape as the shape model
+                // sees it (projection onto s0 + S p), and POIC started there instead of at the detection.
+                const candide::FitResult own = diagnose_fitter.fit(s->points);
+                const Eigen::Matrix2Xf truth =
+                    candide::correct_to_landmarks(own.shape_2d, candide_model.triangles, frontal, cootes, s->points)
+                        .shape;
+                track::AamShapeFitter& f = *variants.front().fitter;
+                run("diagnosis: shape model projection",
+                    [&] { return candide::landmarks_on(f.fitter().shape_for(f.fitter().params_for(truth)), cootes); },
+                    {255, 255, 255});
+                run("diagnosis: POIC from the true shape",
+                    [&] { return candide::landmarks_on(f.fit_from_shape(s->gray_f32, truth).shape, cootes); },
+                    {255, 255, 0});
             }
             if (peers)
             {
