@@ -10,9 +10,10 @@
 //     (ibug68 scheme, corrected) and the cootes58 map.
 // Error: mean point distance / outer-eye-corner distance of the markup, per point group and overall. Also
 // prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points).
-// Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change them.
+// Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change
+// them.
 //   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
-//                           [--appearance-variance V] [--levels N] [--diagnose]
+//                           [--appearance-variance V] [--levels N] [--diagnose] [--shape-variants]
 #include "aam/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
@@ -308,6 +309,10 @@ int main(int argc, char** argv)
         {
             training.training.levels = std::atoi(argv[++i]);
         }
+        else if (std::strcmp(argv[i], "--shape-variants") == 0)
+        {
+            training.shape_variants = true;
+        }
         else if (std::strcmp(argv[i], "--diagnose") == 0)
         {
             diagnose = true;
@@ -318,8 +323,9 @@ int main(int argc, char** argv)
         }
         else
         {
-            std::fprintf(stderr, "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
-                                 "[--shape-variance V] [--appearance-variance V] [--levels N] [--diagnose]\n");
+            std::fprintf(stderr,
+                         "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
+                         "[--shape-variance V] [--appearance-variance V] [--levels N] [--diagnose] [--shape-variants]\n");
             return 2;
         }
     }
@@ -435,11 +441,15 @@ int main(int argc, char** argv)
                 // sees it (projection onto s0 + S p), and POIC started there instead of at the detection.
                 const candide::FitResult own = diagnose_fitter.fit(s->points);
                 const Eigen::Matrix2Xf truth =
-                    candide::correct_to_landmarks(own.shape_2d, candide_model.triangles, frontal, cootes, s->points)
+                    candide::correct_to_landmarks(own.shape_2d, candide_model.triangles, frontal, cootes,
+                                                  s->points)
                         .shape;
                 track::AamShapeFitter& f = *variants.front().fitter;
                 run("diagnosis: shape model projection",
-                    [&] { return candide::landmarks_on(f.fitter().shape_for(f.fitter().params_for(truth)), cootes); },
+                    [&] {
+                        return candide::landmarks_on(f.fitter().shape_for(f.fitter().params_for(truth)),
+                                                     cootes);
+                    },
                     {255, 255, 255});
                 run("diagnosis: POIC from the true shape",
                     [&] { return candide::landmarks_on(f.fit_from_shape(s->gray_f32, truth).shape, cootes); },

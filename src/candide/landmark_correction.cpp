@@ -54,10 +54,10 @@ std::vector<Edge> connect_isolated(std::vector<Edge> edges, const Eigen::Matrix2
         {
             if (connected[u])
             {
-                by_distance.emplace_back((shape.col(static_cast<Eigen::Index>(u)) -
-                                          shape.col(static_cast<Eigen::Index>(v)))
-                                             .squaredNorm(),
-                                         static_cast<int>(u));
+                by_distance.emplace_back(
+                    (shape.col(static_cast<Eigen::Index>(u)) - shape.col(static_cast<Eigen::Index>(v)))
+                        .squaredNorm(),
+                    static_cast<int>(u));
             }
         }
         const std::size_t k = std::min<std::size_t>(3, by_distance.size());

@@ -11,9 +11,9 @@
 // mesh). Unconstrained vertices follow smoothly.
 // What a mesh of Candide-3's resolution cannot do: where more landmarks lie on one vertex chain than it has
 // vertices (a 58-point markup's 13 jaw points on Candide's 7 jaw vertices, 5 brow points on 3), they are
-// met in the least-squares sense only; eye, mouth and most nose points are met exactly. Where the field would fold a triangle (its orientation
-// flipping) the membrane term of that triangle's edges is raised and the solve repeated, so the result
-// keeps every checked triangle's orientation.
+// met in the least-squares sense only; eye, mouth and most nose points are met exactly. Where the field would
+// fold a triangle (its orientation flipping) the membrane term of that triangle's edges is raised and the
+// solve repeated, so the result keeps every checked triangle's orientation.
 #pragma once
 
 #include "candide/landmark_scheme.hpp"

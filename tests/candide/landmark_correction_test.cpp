@@ -14,8 +14,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <gtest/gtest.h>
+#include <map>
 
 namespace facedrive::candide
 {
@@ -174,7 +174,8 @@ void check_stills(const std::string& scheme_name, const std::filesystem::path& d
     ASSERT_EQ(count, expected_count);
     const double before = std::sqrt(before_sum / static_cast<double>(count));
     const double after = std::sqrt(after_sum / static_cast<double>(count));
-    std::printf("%s: %zu stills, landmark RMS %.2f px -> %.2f px;", scheme_name.c_str(), count, before, after);
+    std::printf("%s: %zu stills, landmark RMS %.2f px -> %.2f px;", scheme_name.c_str(), count, before,
+                after);
     for (std::size_t g = 0; g < scheme.groups.size(); ++g)
     {
         const double rms = std::sqrt(group_sum[g] / group_n[g]);
