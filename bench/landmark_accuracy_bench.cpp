@@ -13,7 +13,7 @@
 // Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change
 // them.
 //   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
-//                           [--appearance-variance V] [--levels N] [--diagnose] [--shape-variants]
+//                           [--appearance-variance V] [--levels N] [--diagnose]
 #include "aam/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
@@ -309,10 +309,6 @@ int main(int argc, char** argv)
         {
             training.training.levels = std::atoi(argv[++i]);
         }
-        else if (std::strcmp(argv[i], "--shape-variants") == 0)
-        {
-            training.shape_variants = true;
-        }
         else if (std::strcmp(argv[i], "--diagnose") == 0)
         {
             diagnose = true;
@@ -325,7 +321,7 @@ int main(int argc, char** argv)
         {
             std::fprintf(stderr,
                          "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
-                         "[--shape-variance V] [--appearance-variance V] [--levels N] [--diagnose] [--shape-variants]\n");
+                         "[--shape-variance V] [--appearance-variance V] [--levels N] [--diagnose]\n");
             return 2;
         }
     }

@@ -28,8 +28,6 @@ struct TrainingOptions
     AppearanceModelOptions appearance;
     int levels = 2; // pyramid levels (each half the frame size of the previous)
     int frame_margin_px = 2;
-    // Shapes that join the shape model only (no image), e.g. candide::shape_variants of the samples.
-    std::vector<Eigen::Matrix2Xf> extra_shapes;
     ProgressCallback progress;
 };
 

@@ -3,7 +3,6 @@
 #include "aam/frame_selection.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
-#include "candide/shape_variants.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
 #include "candide/visibility.hpp"
@@ -227,7 +226,6 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
                     landmark_file_for("NAME.png", scheme_name).string() + " landmark file; need at least 2");
     }
     const Mesh mesh = frontal_mesh();
-    TrainingOptions training = options.training;
     const candide::LandmarkScheme scheme = candide::load_scheme(scheme_name);
     candide::LandmarkFitter fitter(mesh.model, scheme);
     const detect::FaceDetector detector = make_detector(options);
@@ -238,20 +236,12 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
         const Eigen::Matrix2Xf points = facedrive::read_pts(landmark_file_for(images[i], scheme_name));
         TrainingSample sample;
         sample.image = read_gray(images[i]);
-        const candide::FitResult fit = fitter.fit(points);
-        sample.shape = training_shape(mesh, scheme, fit, points, options);
-        if (options.shape_variants)
-        {
-            for (auto& v : candide::shape_variants(mesh.model, fitter.deformation(), fit, sample.shape))
-            {
-                training.extra_shapes.push_back(std::move(v));
-            }
-        }
+        sample.shape = training_shape(mesh, scheme, fitter.fit(points), points, options);
         sample.face_box = face_box_for(detector, sample.image, points);
         samples.push_back(std::move(sample));
     }
     report_progress(options.training.progress, "annotated images", images.size(), images.size());
-    AamModel model = train_model(samples, mesh.triangles, training);
+    AamModel model = train_model(samples, mesh.triangles, options.training);
     model.settings.source = dir.string();
     model.settings.scheme = scheme_name;
     return model;

@@ -23,8 +23,6 @@ struct PipelineOptions
     // Correct each fitted Candide shape so it passes through its landmarks (candide/landmark_correction.hpp);
     // false trains on the least-squares fits as they are.
     bool correct_shapes = true;
-    // Add candide::shape_variants of every training shape to the shape model (few-image training).
-    bool shape_variants = false;
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
 };
