@@ -12,6 +12,7 @@
 #include "temp_dir.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/fdp_accuracy.hpp"
+#include "track/landmark_accuracy.hpp"
 #include "track/overlay_video.hpp"
 
 #include <cstdio>
@@ -61,6 +62,8 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     const detect::FaceDetector detector;
     AamShapeFitter fitter(model);
 
+    const candide::LandmarkScheme scheme58 = candide::load_scheme("cootes58");
+    LandmarkErrorSummary all_points;
     double fit_sum = 0, start_sum = 0;
     std::vector<cv::Mat> tiles;
     for (const auto& image_path : held_out)
@@ -82,6 +85,7 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
         std::printf("  %s: start %.3f -> fit %.3f (max %.3f, quality %.2f, %d iterations)\n",
                     image_path.filename().c_str(), e_start, e.mean, e.max, fit.quality, fit.iterations);
         EXPECT_LT(e.mean, 0.08) << image_path;
+        all_points.add(landmark_error(candide::landmarks_on(fit.shape, scheme58), landmarks, scheme58));
         fit_sum += e.mean;
         start_sum += e_start;
 
@@ -108,6 +112,11 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     // margin for other training settings.
     EXPECT_LT(mean_fit, 0.06);
     EXPECT_LT(mean_fit, 0.8 * mean_start) << "the fit must improve on the detection's initial shape";
+    // All 58 annotated points through the landmark map (bench_landmark_accuracy's measure): measured 0.027
+    // with corrected training shapes (0.032 with the least-squares ones).
+    const LandmarkErrorSummary points = all_points.averaged();
+    std::printf("mean error of all 58 points (outer-eye distance): %.4f\n", points.mean);
+    EXPECT_LT(points.mean, 0.035);
 
     cv::Mat top, bottom, sheet;
     cv::hconcat(std::vector<cv::Mat>(tiles.begin(), tiles.begin() + 3), top);
