@@ -108,12 +108,13 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     const double mean_start = start_sum / static_cast<double>(held_out.size());
     std::printf("mean FDP error over %zu unseen images (outer-eye distance): start %.4f, fit %.4f\n",
                 held_out.size(), mean_start, mean_fit);
-    // Measured 0.035 (the Candide-3 fit straight to the markup, the floor, gives 0.032); the bound leaves
-    // margin for other training settings.
+    // Measured 0.028 with corrected training shapes (0.035 with the least-squares Candide fits; the
+    // least-squares fit straight to the markup gives 0.032); the bound leaves margin for other settings.
     EXPECT_LT(mean_fit, 0.06);
     EXPECT_LT(mean_fit, 0.8 * mean_start) << "the fit must improve on the detection's initial shape";
-    // All 58 annotated points through the landmark map (bench_landmark_accuracy's measure): measured 0.027
-    // with corrected training shapes (0.032 with the least-squares ones).
+    // All 58 annotated points through the landmark map (bench_landmark_accuracy's measure): measured 0.025
+    // with corrected training shapes (bench_landmark_accuracy, leave-4-out: 0.026; least-squares shapes
+    // 0.032).
     const LandmarkErrorSummary points = all_points.averaged();
     std::printf("mean error of all 58 points (outer-eye distance): %.4f\n", points.mean);
     EXPECT_LT(points.mean, 0.035);
