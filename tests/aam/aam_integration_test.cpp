@@ -1,8 +1,10 @@
 #include "aam/poic_fitter.hpp"
 #include "aam/training_pipeline.hpp"
 #include "candide/fit.hpp"
+#include "candide/landmark_correction.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
+#include "candide/visibility.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
 
@@ -17,8 +19,8 @@ namespace
 {
 
 // The reference training command on the real Cootes images, then every training image fitted from its
-// Viola-Jones box alone (box-to-shape start, coarse-to-fine POIC): the fit must land on the Candide shape
-// fitted to the hand-placed landmarks.
+// Viola-Jones box alone (box-to-shape start, coarse-to-fine POIC): the fit must land on its training shape
+// (the Candide shape fitted to the hand-placed landmarks and corrected onto them).
 TEST(AamIntegration, CootesTrainAndFitFromDetection)
 {
     const auto dir = asset_path("faces/cootes");
@@ -30,7 +32,13 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
     EXPECT_GT(model.box_to_shape.samples, 10);
 
     const candide::Model candide_model = candide::load_default_model();
-    candide::LandmarkFitter landmark_fit(candide_model, candide::load_scheme("cootes58"));
+    const candide::LandmarkScheme scheme = candide::load_scheme("cootes58");
+    candide::LandmarkFitter landmark_fit(candide_model, scheme);
+    std::vector<std::array<int, 3>> frontal;
+    for (int t : candide::frontal_triangles(candide_model))
+    {
+        frontal.push_back(candide_model.triangles[static_cast<std::size_t>(t)]);
+    }
     const detect::FaceDetector faces;
     PoicFitter fitter(model);
     FitOptions options;
@@ -49,7 +57,11 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
         {
             continue;
         }
-        const Eigen::Matrix2Xf truth = landmark_fit.fit(facedrive::read_pts(pts)).shape_2d;
+        const Eigen::Matrix2Xf points = facedrive::read_pts(pts);
+        const Eigen::Matrix2Xf truth =
+            candide::correct_to_landmarks(landmark_fit.fit(points).shape_2d, candide_model.triangles, frontal,
+                                          scheme, points)
+                .shape;
         const FitResult result = fitter.fit(gray, fitter.start_from_box(boxes.front()), options);
         const Eigen::Matrix2Xf start = fitter.shape_for(fitter.start_from_box(boxes.front()));
         const float start_px = std::sqrt((start - truth).squaredNorm() / 113.0f);
