@@ -18,7 +18,7 @@ namespace
 struct TrackArgs
 {
     track::TrackRunOptions run;
-    std::string points, overlay, fap, arkit_csv, save_calibration;
+    std::string points, overlay, fap, arkit_csv, save_calibration, fitter = "poic";
     interop::ConversionOptions arkit{"auto", std::nullopt};
 };
 
@@ -50,6 +50,7 @@ int run_track_command(TrackArgs& args)
                                          interop::faps_to_live_link(sequence, *retarget, args.arkit));
         };
     }
+    args.run.fitter.set_algorithm(args.fitter);
     args.run.progress = stderr_progress();
     const track::TrackRunSummary s = track::run_track(args.run);
     std::printf("frames %zu  tracked %zu  redetected %zu  lost %zu (%zu episodes)  %.1f frames/s  "
@@ -112,6 +113,11 @@ const Registration registration{Subcommand{
             ->check(CLI::Range(0.0, 1.0));
         app.add_option("--redetect-every", run.tracker.redetect_every,
                        "Also restart from face detection every N tracked frames (0: only when lost)");
+        app.add_option("--fitter", args->fitter,
+                       "AAM fitting: poic (project-out inverse compositional, fastest), sic (simultaneous, "
+                       "project-out form: slower, follows appearance change) or sic-huber (robust)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"poic", "sic", "sic-huber"}));
         return std::function<int()>([args] { return run_track_command(*args); });
     },
     400}};

@@ -9,6 +9,7 @@
 #include "candide/model.hpp"
 #include "core/progress.hpp"
 #include "mpeg4/fap_frame.hpp"
+#include "track/aam_fitter.hpp"
 #include "track/tracker.hpp"
 
 #include <cstddef>
@@ -34,6 +35,7 @@ struct TrackRunOptions
     bool irises = true;           // the eye stage: irises in the points and overlay, gaze FAPs 23-26 in the .fap
     std::size_t max_frames = 0;   // stop after this many frames (0: all)
     TrackerOptions tracker;
+    AamFitterOptions fitter; // iteration caps and algorithm (--fitter)
     ProgressCallback progress;
 };
 

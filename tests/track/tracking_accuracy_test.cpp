@@ -12,6 +12,7 @@
 #include "temp_dir.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/fdp_accuracy.hpp"
+#include "track/landmark_accuracy.hpp"
 #include "track/overlay_video.hpp"
 
 #include <cstdio>
@@ -61,6 +62,8 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     const detect::FaceDetector detector;
     AamShapeFitter fitter(model);
 
+    const candide::LandmarkScheme scheme58 = candide::load_scheme("cootes58");
+    LandmarkErrorSummary all_points;
     double fit_sum = 0, start_sum = 0;
     std::vector<cv::Mat> tiles;
     for (const auto& image_path : held_out)
@@ -82,6 +85,7 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
         std::printf("  %s: start %.3f -> fit %.3f (max %.3f, quality %.2f, %d iterations)\n",
                     image_path.filename().c_str(), e_start, e.mean, e.max, fit.quality, fit.iterations);
         EXPECT_LT(e.mean, 0.08) << image_path;
+        all_points.add(landmark_error(candide::landmarks_on(fit.shape, scheme58), landmarks, scheme58));
         fit_sum += e.mean;
         start_sum += e_start;
 
@@ -104,10 +108,16 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     const double mean_start = start_sum / static_cast<double>(held_out.size());
     std::printf("mean FDP error over %zu unseen images (outer-eye distance): start %.4f, fit %.4f\n",
                 held_out.size(), mean_start, mean_fit);
-    // Measured 0.035 (the Candide-3 fit straight to the markup, the floor, gives 0.032); the bound leaves
-    // margin for other training settings.
+    // Measured 0.028 with corrected training shapes (0.035 with the least-squares Candide fits; the
+    // least-squares fit straight to the markup gives 0.032); the bound leaves margin for other settings.
     EXPECT_LT(mean_fit, 0.06);
     EXPECT_LT(mean_fit, 0.8 * mean_start) << "the fit must improve on the detection's initial shape";
+    // All 58 annotated points through the landmark map (bench_landmark_accuracy's measure): measured 0.025
+    // with corrected training shapes (bench_landmark_accuracy, leave-4-out: 0.026; least-squares shapes
+    // 0.032).
+    const LandmarkErrorSummary points = all_points.averaged();
+    std::printf("mean error of all 58 points (outer-eye distance): %.4f\n", points.mean);
+    EXPECT_LT(points.mean, 0.035);
 
     cv::Mat top, bottom, sheet;
     cv::hconcat(std::vector<cv::Mat>(tiles.begin(), tiles.begin() + 3), top);
