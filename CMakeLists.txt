@@ -63,6 +63,7 @@ add_subdirectory(src/head)
 add_subdirectory(src/afm)
 add_subdirectory(src/render)
 add_subdirectory(src/anatomy)
+add_subdirectory(src/pipeline)
 
 # libfacedrive: the whole library as one target.
 get_property(all_modules GLOBAL PROPERTY FACEDRIVE_MODULES)

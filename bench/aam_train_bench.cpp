@@ -1,7 +1,7 @@
 // AAM training time (issue 4) for the two reference commands: `train --images faces/cootes --scheme
 // cootes58` and `train --video franck.webm --auto` (40 frames chosen from 400 candidates). One iteration
 // each: training is seconds, not microseconds.
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "core/assets.hpp"
 
 #include <benchmark/benchmark.h>
@@ -15,7 +15,7 @@ void bm_train_cootes58(benchmark::State& state)
     for (auto _ : state)
     {
         const aam::AamModel model =
-            aam::train_from_annotated_images(asset_path("faces/cootes"), "cootes58", aam::PipelineOptions{});
+            pipeline::train_from_annotated_images(asset_path("faces/cootes"), "cootes58", pipeline::PipelineOptions{});
         benchmark::DoNotOptimize(model.levels.size());
     }
 }
@@ -26,7 +26,7 @@ void bm_train_franck_auto(benchmark::State& state)
     for (auto _ : state)
     {
         const aam::AamModel model =
-            aam::train_from_video_auto(asset_path("video/franck.webm"), aam::PipelineOptions{});
+            pipeline::train_from_video_auto(asset_path("video/franck.webm"), pipeline::PipelineOptions{});
         benchmark::DoNotOptimize(model.levels.size());
     }
 }

@@ -6,7 +6,7 @@
 // Without MODEL, a model is trained from the clip first (about half a minute) and cached in /tmp.
 #include "aam/model_file.hpp"
 #include "aam/poic_fitter.hpp"
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
@@ -237,7 +237,7 @@ int main(int argc, char** argv)
             {
                 std::printf("training %s from franck.webm ...\n", model_path.c_str());
                 aam::save_model(
-                    aam::train_from_video_auto(asset_path("video/franck.webm"), aam::PipelineOptions{}),
+                    pipeline::train_from_video_auto(asset_path("video/franck.webm"), pipeline::PipelineOptions{}),
                     model_path);
             }
         }

@@ -7,7 +7,7 @@
 // The loop lives in the CLI's sources (app/live_loop.cpp joins track with afm/render and is not part of
 // libfacedrive), so it is compiled into this benchmark directly.
 #include "aam/model_file.hpp"
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "afm/gltf_io.hpp"
 #include "afm/synthetic.hpp"
 #include "app/live_loop.cpp" // NOLINT(bugprone-suspicious-include): see above
@@ -40,10 +40,10 @@ void prepare(int argc, char** argv)
         model_path = fs::temp_directory_path() / "facedrive_bench_live.aam";
         if (!fs::exists(model_path))
         {
-            aam::PipelineOptions training;
+            pipeline::PipelineOptions training;
             training.frames = 20;
             training.candidates = 60;
-            aam::save_model(aam::train_from_video_auto(asset_path("video/franck.webm"), training),
+            aam::save_model(pipeline::train_from_video_auto(asset_path("video/franck.webm"), training),
                             model_path);
         }
     }

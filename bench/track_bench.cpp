@@ -8,10 +8,10 @@
 // OpenCV runs single-threaded so every figure is one core.
 // Prints the medians and the ratio first, then runs the Google Benchmark cases.
 #include "aam/model_file.hpp"
-#include "aam/training_pipeline.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/track_run.hpp"
 
@@ -54,8 +54,9 @@ fs::path model_path()
         if (!fs::exists(trained))
         {
             std::fprintf(stderr, "training a model from franck.webm (no out/franck.aam)...\n");
-            aam::PipelineOptions options;
-            aam::save_model(aam::train_from_video_auto(asset_path("video/franck.webm"), options), trained);
+            pipeline::PipelineOptions options;
+            aam::save_model(pipeline::train_from_video_auto(asset_path("video/franck.webm"), options),
+                            trained);
         }
         return trained;
     }();
@@ -138,9 +139,9 @@ struct FitTimes
 };
 
 // Tracks the segment (each fit starts from the previous one; from the detection box when lost).
-FitTimes time_poic()
+FitTimes time_poic(const track::AamFitterOptions& options = {})
 {
-    track::AamShapeFitter fitter(model());
+    track::AamShapeFitter fitter(model(), options);
     FitTimes t;
     Eigen::Matrix2Xf last;
     for (std::size_t i = 0; i < frames().size(); ++i)
@@ -242,8 +243,13 @@ int main(int argc, char** argv)
     const detect::LandmarkDetector dlib;
     (void)time_dlib(dlib); // warm-up: the first pass pages the 100 MB of trees in
     const std::vector<double> dlib_ms = time_dlib(dlib);
+    track::AamFitterOptions constrained;
+    constrained.constraint_3d = aam::Shape3dConstraintOptions{};
+    (void)time_poic(constrained);
+    const FitTimes poic_3d = time_poic(constrained);
     const double poic_median = median(poic.fit_ms);
     const double dlib_median = median(dlib_ms);
+    const double poic_3d_median = median(poic_3d.fit_ms);
     std::printf("POIC fit per frame (tracking, one core, thread CPU time): median %.3f ms, %.1f "
                 "iterations/frame, %d of %zu frames "
                 "below the quality threshold\n",
@@ -251,6 +257,9 @@ int main(int argc, char** argv)
     std::printf("dlib 68-point predictor per frame (same frames and boxes): median %.3f ms\n", dlib_median);
     std::printf("ratio dlib / POIC: %.2f (POIC is %s)\n", dlib_median / poic_median,
                 poic_median < dlib_median ? "faster" : "slower");
+    std::printf("POIC with the 2D+3D constraint: median %.3f ms, %.1f iterations/frame, %d below the "
+                "threshold; ratio dlib / constrained POIC: %.2f\n",
+                poic_3d_median, poic_3d.iterations, poic_3d.lost, dlib_median / poic_3d_median);
     report_track_run();
     std::fflush(stdout);
     benchmark::Initialize(&argc, argv);

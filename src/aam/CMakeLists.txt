@@ -1,1 +1,1 @@
-facedrive_module(aam DEPS candide detect LIBS ${OpenCV_LIBS})
+facedrive_module(aam DEPS candide LIBS ${OpenCV_LIBS})

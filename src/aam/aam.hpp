@@ -2,9 +2,9 @@
 // triangles), after Matthews & Baker 2004 "Active Appearance Models Revisited": training (Procrustes and
 // shape PCA with the orthonormalised similarity basis, piecewise-affine warp tables, grey appearance PCA,
 // one model per pyramid level, the Project-Out Inverse Compositional precomputation, the Viola-Jones box to
-// shape relation), automatic annotation and frame selection for training from a video, the .aam file
-// format, inspection pictures, and the POIC fitter the tracker runs per frame. Depends on core, candide
-// (mesh, landmark schemes, fit to landmarks), detect (Viola-Jones, dlib landmarks), Eigen and OpenCV.
+// shape relation), frame selection for training, the .aam file format, inspection pictures, and the POIC
+// fitter the tracker runs per frame. Depends on core, candide (mesh, landmark schemes, fit to landmarks),
+// Eigen and OpenCV; training from files and detectors is the pipeline module's (pipeline/pipeline.hpp).
 #pragma once
 
 #include "aam/appearance_model.hpp"
@@ -19,5 +19,4 @@
 #include "aam/shape_model.hpp"
 #include "aam/similarity.hpp"
 #include "aam/train.hpp"
-#include "aam/training_pipeline.hpp"
 #include "aam/warp_table.hpp"

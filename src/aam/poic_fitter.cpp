@@ -322,6 +322,10 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
             s.dp.noalias() = level.update * s.residual;
             s.ds.noalias() = s.basis * s.dp;
             compose_inverse(level.shape, s, w.shape_octave, s.composed);
+            if (constraint_ != nullptr)
+            {
+                constraint_->apply(s.composed);
+            }
             project_onto_model(level.shape, s, s.composed, options.clamp_sigmas, pose, s.next);
             const float change_px =
                 std::sqrt((s.next - w.shape_octave).squaredNorm() / static_cast<float>(s.next.cols())) *

@@ -13,6 +13,7 @@
 
 #include "aam/image_pyramid.hpp"
 #include "aam/model.hpp"
+#include "aam/shape_constraint_3d.hpp"
 
 #include <Eigen/Core>
 #include <memory>
@@ -88,9 +89,14 @@ public:
 
     [[nodiscard]] const AamModel& model() const { return *model_; }
 
+    // The 2D+3D constraint (shape_constraint_3d.hpp) applied after every update, or none (nullptr, the
+    // default). Keeps the pointer: the constraint must outlive the fitter or be reset.
+    void set_shape_constraint(Shape3dConstraint* constraint) noexcept { constraint_ = constraint; }
+
 private:
     struct Workspace;
     const AamModel* model_;
+    Shape3dConstraint* constraint_ = nullptr;
     std::unique_ptr<Workspace> work_;
 };
 

@@ -102,6 +102,7 @@ AamModel train_model(const std::vector<TrainingSample>& samples, const std::vect
         }
         shapes.push_back(s.shape);
     }
+    shapes.insert(shapes.end(), options.shape_only_samples.begin(), options.shape_only_samples.end());
     report_progress(options.progress, "shape model", 0, 1);
     const ShapeModel base = build_shape_model(shapes, triangles, options.shape);
     report_progress(options.progress, "shape model", 1, 1);

@@ -28,6 +28,9 @@ struct TrainingOptions
     AppearanceModelOptions appearance;
     int levels = 2; // pyramid levels (each half the frame size of the previous)
     int frame_margin_px = 2;
+    // Shapes that join the shape model only (no image, no texture): e.g. the training fits' 3D shapes
+    // turned through the pose range, so the shape modes carry head rotation (pipeline/pose_augmentation).
+    std::vector<Eigen::Matrix2Xf> shape_only_samples;
     ProgressCallback progress;
 };
 

@@ -1,10 +1,10 @@
 // facedrive train: trains a person-specific AAM (issue 4) from annotated images or automatically from a
 // video or an image directory, and writes the .aam model.
 #include "aam/model_file.hpp"
-#include "aam/training_pipeline.hpp"
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -17,8 +17,8 @@ namespace
 struct TrainArgs
 {
     std::string images, video, scheme, out;
-    bool automatic = false;
-    aam::PipelineOptions options;
+    bool automatic = false, no_pose_augmentation = false;
+    pipeline::PipelineOptions options;
 };
 
 void print_summary(const aam::AamModel& model)
@@ -53,11 +53,15 @@ int train(TrainArgs& args)
         throw Error("train: with --images give either --scheme cootes58|ibug68 or --auto");
     }
     args.options.training.progress = stderr_progress();
+    if (args.no_pose_augmentation)
+    {
+        args.options.pose_augmentation.reset();
+    }
     const auto start = std::chrono::steady_clock::now();
     const aam::AamModel model =
-        !args.video.empty() ? aam::train_from_video_auto(args.video, args.options)
-        : args.automatic    ? aam::train_from_images_auto(args.images, args.options)
-                            : aam::train_from_annotated_images(args.images, args.scheme, args.options);
+        !args.video.empty() ? pipeline::train_from_video_auto(args.video, args.options)
+        : args.automatic    ? pipeline::train_from_images_auto(args.images, args.options)
+                            : pipeline::train_from_annotated_images(args.images, args.scheme, args.options);
     aam::save_model(model, args.out);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     print_summary(model);
@@ -84,6 +88,9 @@ const Registration registration{Subcommand{
             ->capture_default_str()
             ->check(CLI::Range(2, 100000));
         app.add_option("--out", args->out, "Model file to write (.aam)")->required();
+        app.add_flag(
+            "--no-pose-augmentation", args->no_pose_augmentation,
+            "Automatic: shape modes from the frames' own poses only (no turned copies of their 3D fits)");
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()
             ->check(CLI::Range(1, 4));

@@ -4,7 +4,12 @@
 #pragma once
 
 #include "aam/poic_fitter.hpp"
+#include "aam/shape_constraint_3d.hpp"
+#include "candide/model.hpp"
 #include "track/tracker.hpp"
+
+#include <memory>
+#include <optional>
 
 namespace facedrive::track
 {
@@ -13,6 +18,8 @@ struct AamFitterOptions
 {
     aam::FitOptions from_shape;                 // tracking: start at the previous frame's fit
     aam::FitOptions from_box = detection_fit(); // after a detection: a rougher start
+    // The 2D+3D constraint with Candide-3 (aam/shape_constraint_3d.hpp); nullopt: the plain 2D fit.
+    std::optional<aam::Shape3dConstraintOptions> constraint_3d;
 
     [[nodiscard]] static aam::FitOptions detection_fit()
     {
@@ -29,6 +36,13 @@ public:
     explicit AamShapeFitter(const aam::AamModel& model, AamFitterOptions options = {})
         : fitter_(model), options_(std::move(options))
     {
+        if (options_.constraint_3d)
+        {
+            candide_ = std::make_unique<candide::Model>(candide::load_default_model());
+            constraint_ = std::make_unique<aam::Shape3dConstraint>(*candide_, model.vertex_count(),
+                                                                   *options_.constraint_3d);
+            fitter_.set_shape_constraint(constraint_.get());
+        }
     }
 
     [[nodiscard]] FitOutcome fit_from_shape(const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start)
@@ -56,6 +70,8 @@ private:
         return out;
     }
 
+    std::unique_ptr<candide::Model> candide_;
+    std::unique_ptr<aam::Shape3dConstraint> constraint_;
     aam::PoicFitter fitter_;
     AamFitterOptions options_;
     aam::FitQuality last_quality_;

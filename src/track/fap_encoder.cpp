@@ -401,8 +401,11 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
     }
     if (s.options.head_rotation)
     {
-        // Angles relative to the neutral's head pose, in AU (1e-5 rad).
-        const Eigen::Vector3d angles = fit.pose.rotation_rad - s.neutral_rotation;
+        // The rotation relative to the neutral's head pose (R = R0 R_rel: the neutral's pose is the camera's
+        // view of the head at rest), as the player's angles (docs/head-pose.md), in AU (1e-5 rad).
+        const Eigen::Vector3d angles =
+            candide::mpeg4_head_angles(candide::rotation_matrix(s.neutral_rotation).transpose() *
+                                       candide::rotation_matrix(fit.pose.rotation_rad));
         for (int k = 0; k < 3; ++k)
         {
             s.filter_values(static_cast<Eigen::Index>(n) + k) = static_cast<float>(angles(k) / 1e-5);

@@ -2,7 +2,7 @@
 // a small AAM trained on it and a small synthetic head; the side-by-side video must have one frame per
 // input frame at the expected size, and a bad input must fail naming it.
 #include "aam/model_file.hpp"
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "afm/gltf_io.hpp"
 #include "afm/synthetic.hpp"
 #include "cli_run.hpp"
@@ -37,10 +37,10 @@ protected:
         dir_ = fs::temp_directory_path() / "facedrive_live_test";
         fs::create_directories(dir_);
         model_ = dir_ / "franck_small.aam";
-        aam::PipelineOptions training;
+        pipeline::PipelineOptions training;
         training.frames = 12;
         training.candidates = 40;
-        aam::save_model(aam::train_from_video_auto(asset_path("video/franck.webm"), training), model_);
+        aam::save_model(pipeline::train_from_video_auto(asset_path("video/franck.webm"), training), model_);
         head_ = dir_ / "sphere.afm.glb";
         afm::SyntheticModelOptions sphere;
         sphere.rings = 12;

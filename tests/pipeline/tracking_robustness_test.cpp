@@ -2,9 +2,9 @@
 // whole `track` run; blank frames must be reported lost (no shape), tracking must come back right after
 // them, and the jump over the cut must be tracked or re-detected at once.
 #include "aam/model_file.hpp"
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "core/assets.hpp"
-#include "temp_dir.hpp"
+#include "track/temp_dir.hpp"
 #include "track/track_run.hpp"
 
 #include <filesystem>
@@ -81,11 +81,11 @@ TEST(TrackingRobustness, IntegrationBlankedAndCutClipIsLostThenRecovers)
 
     // A small model of the same person: 20 frames chosen from 60 spread over the whole video (automatic
     // dlib annotation).
-    aam::PipelineOptions training;
+    pipeline::PipelineOptions training;
     training.frames = 20;
     training.candidates = 60;
     const fs::path model = dir / "franck_small.aam";
-    aam::save_model(aam::train_from_video_auto(asset_path("video/franck.webm"), training), model);
+    aam::save_model(pipeline::train_from_video_auto(asset_path("video/franck.webm"), training), model);
 
     TrackRunOptions options;
     options.model = model;

@@ -3,13 +3,13 @@
 // markup also marks (eye corners, brow ends, mouth corners, lip middles, chin; data/track/cootes58_fdp.json)
 // is normalised by the outer-eye-corner distance. A contact sheet of the fits is written to
 // $TMPDIR/facedrive_track_accuracy.png for people to look at.
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "candide/fdp_map.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
-#include "temp_dir.hpp"
+#include "track/temp_dir.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/fdp_accuracy.hpp"
 #include "track/overlay_video.hpp"
@@ -31,7 +31,7 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     for (const auto& entry : fs::directory_iterator(cootes))
     {
         if (entry.path().extension() == ".png" &&
-            fs::exists(aam::landmark_file_for(entry.path(), "cootes58")))
+            fs::exists(pipeline::landmark_file_for(entry.path(), "cootes58")))
         {
             images.push_back(entry.path());
         }
@@ -49,11 +49,11 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
             held_out.push_back(images[i]);
             continue;
         }
-        const fs::path pts = aam::landmark_file_for(images[i], "cootes58");
+        const fs::path pts = pipeline::landmark_file_for(images[i], "cootes58");
         fs::create_symlink(images[i], train_dir / images[i].filename());
         fs::create_symlink(pts, train_dir / pts.filename());
     }
-    const aam::AamModel model = aam::train_from_annotated_images(train_dir, "cootes58", {});
+    const aam::AamModel model = pipeline::train_from_annotated_images(train_dir, "cootes58", {});
 
     const auto candide_model = candide::load_default_model();
     const auto fdp = candide::load_default_fdp_map();
@@ -71,7 +71,7 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
         frame.gray_u8.convertTo(frame.gray_f32, CV_32F);
         const auto boxes = detector.detect(frame.gray_u8);
         ASSERT_FALSE(boxes.empty()) << image_path;
-        const auto landmarks = facedrive::read_pts(aam::landmark_file_for(image_path, "cootes58"));
+        const auto landmarks = facedrive::read_pts(pipeline::landmark_file_for(image_path, "cootes58"));
 
         const Eigen::Matrix2Xf start =
             fitter.fitter().shape_for(fitter.fitter().start_from_box(boxes.front()));

@@ -1,4 +1,4 @@
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include "aam/frame_selection.hpp"
 #include "candide/fit.hpp"
@@ -8,6 +8,8 @@
 #include "core/error.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
+#include "pipeline/pose_augmentation.hpp"
+#include "track/frame_source.hpp"
 
 #include <algorithm>
 #include <opencv2/imgcodecs.hpp>
@@ -15,8 +17,12 @@
 #include <opencv2/videoio.hpp>
 #include <optional>
 
-namespace facedrive::aam
+namespace facedrive::pipeline
 {
+using aam::AamModel;
+using aam::TrainingSample;
+using aam::Triangle;
+
 namespace
 {
 
@@ -69,6 +75,7 @@ struct Candidate
     cv::Rect box;
     Eigen::Matrix2Xf landmarks; // dlib, 2 x 68
     Eigen::Matrix2Xf shape;     // Candide 2D, 2 x 113
+    candide::FitResult fit;     // the Candide fit (3D shape and pose) it came from
     double fit_rms_rel = 0;     // Candide fit residual relative to the box width
 };
 
@@ -111,9 +118,9 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
     for (std::size_t i = 0; i < candidates.size(); ++i)
     {
         report_progress(options.training.progress, "Candide fit", i, candidates.size());
-        const candide::FitResult fit = fitter.fit(candidates[i].landmarks);
-        candidates[i].shape = fit.shape_2d;
-        candidates[i].fit_rms_rel = fit.rms_px / std::max(1, candidates[i].box.width);
+        candidates[i].fit = fitter.fit(candidates[i].landmarks);
+        candidates[i].shape = candidates[i].fit.shape_2d;
+        candidates[i].fit_rms_rel = candidates[i].fit.rms_px / std::max(1, candidates[i].box.width);
     }
     report_progress(options.training.progress, "Candide fit", candidates.size(), candidates.size());
     std::vector<double> rms;
@@ -136,26 +143,25 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
     {
         shapes.push_back(c.landmarks);
     }
-    const std::vector<int> chosen = select_varied_shapes(shapes, options.frames);
+    const std::vector<int> chosen = aam::select_varied_shapes(shapes, options.frames);
     std::vector<TrainingSample> samples;
+    std::vector<candide::FitResult> fits;
     for (int i : chosen)
     {
         const Candidate& c = good[static_cast<std::size_t>(i)];
         samples.push_back(TrainingSample{c.gray, c.shape, c.box});
+        fits.push_back(c.fit);
     }
-    AamModel model = train_model(samples, mesh.triangles, options.training);
+    aam::TrainingOptions training = options.training;
+    if (options.pose_augmentation)
+    {
+        const std::vector<Eigen::Matrix2Xf> turned = turned_shapes(fits, *options.pose_augmentation);
+        training.shape_only_samples.insert(training.shape_only_samples.end(), turned.begin(), turned.end());
+    }
+    AamModel model = aam::train_model(samples, mesh.triangles, training);
     model.settings.source = source;
     model.settings.scheme = "auto (Viola-Jones + dlib ibug68)";
     return model;
-}
-
-bool has_image_extension(const std::filesystem::path& p)
-{
-    std::string ext = p.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-    return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".ppm" ||
-           ext == ".pgm";
 }
 
 } // namespace
@@ -169,7 +175,7 @@ std::vector<std::filesystem::path> list_images(const std::filesystem::path& dir)
     std::vector<std::filesystem::path> out;
     for (const auto& entry : std::filesystem::directory_iterator(dir))
     {
-        if (entry.is_regular_file() && has_image_extension(entry.path()))
+        if (entry.is_regular_file() && track::is_image_file(entry.path()))
         {
             out.push_back(entry.path());
         }
@@ -177,7 +183,7 @@ std::vector<std::filesystem::path> list_images(const std::filesystem::path& dir)
     std::sort(out.begin(), out.end());
     if (out.empty())
     {
-        throw Error("no images (png, jpg, bmp, ppm, pgm) in " + dir.string());
+        throw Error("no images (png, jpg, jpeg, bmp, pgm, ppm, tif, tiff, webp) in " + dir.string());
     }
     return out;
 }
@@ -229,7 +235,7 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
         samples.push_back(std::move(sample));
     }
     report_progress(options.training.progress, "annotated images", images.size(), images.size());
-    AamModel model = train_model(samples, mesh.triangles, options.training);
+    AamModel model = aam::train_model(samples, mesh.triangles, options.training);
     model.settings.source = dir.string();
     model.settings.scheme = scheme_name;
     return model;
@@ -294,4 +300,4 @@ AamModel train_from_video_auto(const std::filesystem::path& video, const Pipelin
     return train_from_candidates(std::move(candidates), frontal_mesh(), options, video.string());
 }
 
-} // namespace facedrive::aam
+} // namespace facedrive::pipeline

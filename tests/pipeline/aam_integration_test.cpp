@@ -1,5 +1,5 @@
 #include "aam/poic_fitter.hpp"
-#include "aam/training_pipeline.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
@@ -22,7 +22,7 @@ namespace
 TEST(AamIntegration, CootesTrainAndFitFromDetection)
 {
     const auto dir = asset_path("faces/cootes");
-    const AamModel model = train_from_annotated_images(dir, "cootes58", PipelineOptions{});
+    const AamModel model = pipeline::train_from_annotated_images(dir, "cootes58", pipeline::PipelineOptions{});
     ASSERT_EQ(model.levels.size(), 2u);
     EXPECT_EQ(model.vertex_count(), 113);
     EXPECT_GE(model.levels[0].shape.mode_count(), 3);
@@ -38,7 +38,7 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
     std::vector<float> errors;
     for (const auto& image_path : list_images(dir))
     {
-        const auto pts = landmark_file_for(image_path, "cootes58");
+        const auto pts = pipeline::landmark_file_for(image_path, "cootes58");
         if (!std::filesystem::exists(pts))
         {
             continue;

@@ -1,0 +1,31 @@
+// Shape modes that carry head rotation: a person-specific AAM trained on a short, roughly frontal stretch
+// has 2D shape modes that cannot express a turned head (a turn is not a face deformation), so the fit
+// leaves the face at 25-30 degrees. Each training frame's Candide-3 fit (pose, shape and animation units:
+// a 3D face) is turned through a grid of out-of-plane rotations and projected with its own scale and
+// position; those 2D shapes join the shape model (aam::TrainingOptions::shape_only_samples), never the
+// appearance model. The modes then span the projections of the person's 3D face over the pose range, as
+// Xiao et al. (CVPR 2004) show a 2D model must to represent the 3D model's instances.
+#pragma once
+
+#include "candide/fit.hpp"
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace facedrive::pipeline
+{
+
+struct PoseAugmentationOptions
+{
+    // Out-of-plane offsets (pitch, yaw) in degrees (MPEG-4 signs, docs/head-pose.md) applied to every
+    // training fit; roll is in the image plane, which the shape model's similarity already covers.
+    std::vector<Eigen::Vector2d> pitch_yaw_deg = {{0, -40},   {0, -25},  {0, 25},   {0, 40},
+                                                  {-25, 0},   {-12, 0},  {12, 0},   {25, 0},
+                                                  {-20, -30}, {-20, 30}, {20, -30}, {20, 30}};
+};
+
+// One 2D shape (2 x vertices, image pixels) per fit and offset, fits in order.
+[[nodiscard]] std::vector<Eigen::Matrix2Xf> turned_shapes(const std::vector<candide::FitResult>& fits,
+                                                          const PoseAugmentationOptions& options);
+
+} // namespace facedrive::pipeline
