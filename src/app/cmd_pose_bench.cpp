@@ -15,7 +15,7 @@ namespace
 {
 struct PoseBenchArgs
 {
-    std::string clip, model, report, plot;
+    std::string clip, model, report, plot, frames;
     float constraint_3d = 0;
     pipeline::PoseBenchmarkOptions options;
 };
@@ -36,6 +36,10 @@ int run_pose_bench(PoseBenchArgs& args)
     if (!args.report.empty())
     {
         write_file_atomically(args.report, [&](std::ostream& out) { out << table; });
+    }
+    if (!args.frames.empty())
+    {
+        pipeline::write_pose_benchmark_frames(args.frames, result);
     }
     if (!args.plot.empty())
     {
@@ -58,9 +62,12 @@ const Registration registration{Subcommand{
             ->check(CLI::ExistingFile);
         app.add_option("--report", args->report, "write the per-bin table (Markdown) here too");
         app.add_option("--plot", args->plot, "PNG of true and tracked angles per frame");
+        app.add_option("--frames", args->frames, "CSV of every frame (angles, lost, quality, error)");
         app.add_option("--constraint-3d", args->constraint_3d,
                        "2D+3D constraint weight in (0, 1] (0: the plain 2D fit)")
             ->check(CLI::Range(0.0f, 1.0f));
+        app.add_option("--min-quality", args->options.tracker.min_quality, "fits below this quality are lost")
+            ->capture_default_str();
         app.add_option("--bin", args->options.bin_width_deg, "bin width (degrees)")->capture_default_str();
         return std::function<int()>([args] { return run_pose_bench(*args); });
     },

@@ -2,6 +2,7 @@
 
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
+#include "core/atomic_output.hpp"
 #include "core/error.hpp"
 #include "detect/face_detector.hpp"
 #include "render/mesh_renderer.hpp"
@@ -113,7 +114,7 @@ PoseBenchmarkResult run_pose_benchmark(const std::filesystem::path& clip_dir, co
     track::FrameSource source((clip_dir / "sweep.mp4").string());
     const detect::FaceDetector detector;
     track::AamShapeFitter fitter(model, options.fitter);
-    track::Tracker tracker(fitter, detector);
+    track::Tracker tracker(fitter, detector, options.tracker);
     track::FapEncoder encoder(candide_model, fdp_map);
     bool neutral_set = false;
     track::Frame frame;
@@ -127,6 +128,7 @@ PoseBenchmarkResult run_pose_benchmark(const std::filesystem::path& clip_dir, co
         r.segment = t.segment;
         r.true_deg = t.angles_deg;
         r.lost = tracked.status == track::FrameStatus::Lost;
+        r.quality = tracked.quality;
         r.tracked_deg.setConstant(nan);
         r.fp_error = nan;
         if (!r.lost)
@@ -180,6 +182,27 @@ std::string pose_benchmark_table(const PoseBenchmarkResult& result)
         out << line;
     }
     return out.str();
+}
+
+void write_pose_benchmark_frames(const std::filesystem::path& csv, const PoseBenchmarkResult& result)
+{
+    write_file_atomically(
+        csv,
+        [&](std::ostream& out)
+        {
+            out << "frame,segment,true_pitch,true_yaw,true_roll,pitch,yaw,roll,lost,quality,"
+                   "fp_error\n";
+            char line[256];
+            for (std::size_t i = 0; i < result.frames.size(); ++i)
+            {
+                const PoseFrameResult& f = result.frames[i];
+                std::snprintf(line, sizeof line, "%zu,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%d,%.3f,%.4f\n", i,
+                              f.segment.c_str(), f.true_deg(0), f.true_deg(1), f.true_deg(2),
+                              f.tracked_deg(0), f.tracked_deg(1), f.tracked_deg(2), f.lost ? 1 : 0, f.quality,
+                              f.fp_error);
+                out << line;
+            }
+        });
 }
 
 void write_pose_benchmark_plot(const std::filesystem::path& png, const PoseBenchmarkResult& result)

@@ -22,6 +22,7 @@ namespace facedrive::pipeline
 struct PoseBenchmarkOptions
 {
     track::AamFitterOptions fitter;
+    track::TrackerOptions tracker;
     double bin_width_deg = 10; // bins centred on 0, +-10, +-20, ...
     ProgressCallback progress;
 };
@@ -32,6 +33,7 @@ struct PoseFrameResult
     Eigen::Vector3d true_deg = Eigen::Vector3d::Zero();    // (pitch, yaw, roll)
     Eigen::Vector3d tracked_deg = Eigen::Vector3d::Zero(); // FAPs 48-50 in degrees; NaN when lost
     bool lost = true;
+    double quality = 0;  // the tracker's fit quality (of the best rejected attempt when lost)
     double fp_error = 0; // mean visible feature-point error / frontal eye-corner distance (NaN when lost)
     int fp_visible = 0;
 };
@@ -59,6 +61,9 @@ struct PoseBenchmarkResult
 
 // The bins of a result as a Markdown table (one row per bin).
 [[nodiscard]] std::string pose_benchmark_table(const PoseBenchmarkResult& result);
+
+// One line per frame: segment, true and tracked angles, lost, quality, feature-point error (CSV, atomic).
+void write_pose_benchmark_frames(const std::filesystem::path& csv, const PoseBenchmarkResult& result);
 
 // A plot of true (thin) and tracked (thick) angles per frame with lost frames marked, PNG, atomic.
 void write_pose_benchmark_plot(const std::filesystem::path& png, const PoseBenchmarkResult& result);

@@ -1,10 +1,10 @@
 #include "aam/poic_fitter.hpp"
-#include "pipeline/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include <algorithm>
 #include <gtest/gtest.h>
@@ -22,7 +22,8 @@ namespace
 TEST(AamIntegration, CootesTrainAndFitFromDetection)
 {
     const auto dir = asset_path("faces/cootes");
-    const AamModel model = pipeline::train_from_annotated_images(dir, "cootes58", pipeline::PipelineOptions{});
+    const AamModel model =
+        pipeline::train_from_annotated_images(dir, "cootes58", pipeline::PipelineOptions{});
     ASSERT_EQ(model.levels.size(), 2u);
     EXPECT_EQ(model.vertex_count(), 113);
     EXPECT_GE(model.levels[0].shape.mode_count(), 3);
@@ -36,7 +37,7 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
     FitOptions options;
     options.max_iterations = {20, 10};
     std::vector<float> errors;
-    for (const auto& image_path : list_images(dir))
+    for (const auto& image_path : pipeline::list_images(dir))
     {
         const auto pts = pipeline::landmark_file_for(image_path, "cootes58");
         if (!std::filesystem::exists(pts))

@@ -3,16 +3,16 @@
 // markup also marks (eye corners, brow ends, mouth corners, lip middles, chin; data/track/cootes58_fdp.json)
 // is normalised by the outer-eye-corner distance. A contact sheet of the fits is written to
 // $TMPDIR/facedrive_track_accuracy.png for people to look at.
-#include "pipeline/training_pipeline.hpp"
 #include "candide/fdp_map.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
-#include "track/temp_dir.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/fdp_accuracy.hpp"
 #include "track/overlay_video.hpp"
+#include "track/temp_dir.hpp"
 
 #include <cstdio>
 #include <filesystem>

@@ -2,8 +2,8 @@
 // whole `track` run; blank frames must be reported lost (no shape), tracking must come back right after
 // them, and the jump over the cut must be tracked or re-detected at once.
 #include "aam/model_file.hpp"
-#include "pipeline/training_pipeline.hpp"
 #include "core/assets.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "track/temp_dir.hpp"
 #include "track/track_run.hpp"
 
