@@ -4,8 +4,9 @@
 // candide/fit.hpp) and moved part of the way toward that face's projection, before it is projected back
 // onto the 2D model. The paper adds K ||s - P(3D)||^2 to the Gauss-Newton cost and solves both together;
 // here the two least-squares problems take turns each iteration (one block-coordinate step of the same
-// cost with K = weight / (1 - weight)), which keeps the POIC update matrix unchanged. Its rotation is the
-// head pose the tracker reports (FAPs 48-50).
+// cost with K = weight / (1 - weight)), which keeps the POIC update matrix unchanged. Off by default: on
+// the pose benchmark it changed no figure (docs/pose-benchmark.md). Each apply() runs a Candide fit that
+// allocates its result, so a fitter with a constraint allocates per iteration.
 #pragma once
 
 #include "candide/fit.hpp"
