@@ -75,6 +75,7 @@ add_subdirectory(src/head)
 add_subdirectory(src/afm)
 add_subdirectory(src/render)
 add_subdirectory(src/anatomy)
+add_subdirectory(src/pipeline)
 add_subdirectory(src/interop)
 add_subdirectory(src/serve)
 

@@ -1,5 +1,4 @@
 #include "aam/poic_fitter.hpp"
-#include "aam/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
 #include "candide/landmark_scheme.hpp"
@@ -7,6 +6,7 @@
 #include "candide/visibility.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include <algorithm>
 #include <gtest/gtest.h>
@@ -24,7 +24,8 @@ namespace
 TEST(AamIntegration, CootesTrainAndFitFromDetection)
 {
     const auto dir = asset_path("faces/cootes");
-    const AamModel model = train_from_annotated_images(dir, "cootes58", PipelineOptions{});
+    const AamModel model =
+        pipeline::train_from_annotated_images(dir, "cootes58", pipeline::PipelineOptions{});
     ASSERT_EQ(model.levels.size(), 2u);
     EXPECT_EQ(model.vertex_count(), 113);
     EXPECT_GE(model.levels[0].shape.mode_count(), 3);
@@ -44,9 +45,9 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
     FitOptions options;
     options.max_iterations = {20, 10};
     std::vector<float> errors;
-    for (const auto& image_path : list_images(dir))
+    for (const auto& image_path : pipeline::list_images(dir))
     {
-        const auto pts = landmark_file_for(image_path, "cootes58");
+        const auto pts = pipeline::landmark_file_for(image_path, "cootes58");
         if (!std::filesystem::exists(pts))
         {
             continue;
