@@ -3,9 +3,11 @@
 // a displacement heat map per target (colour = displacement magnitude relative to the target's largest,
 // drawn on the shaded neutral face; occlusion from the renderer's triangle-id buffer).
 #include "afm/gltf_io.hpp"
+#include "app/contact_sheet.hpp"
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
+#include "render/heat_overlay.hpp"
 #include "render/mesh_renderer.hpp"
 #include "render/player.hpp"
 
@@ -23,67 +25,6 @@ struct InspectHeadArgs
     std::string model, out;
     int cell = 256, columns = 8;
 };
-
-void label(cv::Mat& image, const std::string& text, int line)
-{
-    const cv::Point at(6, 18 + 18 * line);
-    cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-    cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-}
-
-cv::Mat tile(const std::vector<cv::Mat>& cells, int columns)
-{
-    const int rows = (static_cast<int>(cells.size()) + columns - 1) / columns;
-    cv::Mat sheet(rows * cells.front().rows, columns * cells.front().cols, CV_8UC3, cv::Scalar(20, 20, 20));
-    for (std::size_t k = 0; k < cells.size(); ++k)
-    {
-        const int r = static_cast<int>(k) / columns, c = static_cast<int>(k) % columns;
-        cells[k].copyTo(sheet(cv::Rect(c * cells[k].cols, r * cells[k].rows, cells[k].cols, cells[k].rows)));
-    }
-    return sheet;
-}
-
-// Per-triangle mean displacement magnitude, mapped through a colour map and shaded by the grey render.
-cv::Mat heat_map(const render::RenderBuffers& shaded, const head::Mesh& mesh, const Eigen::Matrix3Xf& deltas,
-                 float& max_delta)
-{
-    const Eigen::VectorXf magnitude = deltas.colwise().norm().transpose();
-    max_delta = magnitude.size() > 0 ? magnitude.maxCoeff() : 0.0f;
-    const float scale = max_delta > 0 ? 255.0f / max_delta : 0.0f;
-    cv::Mat value(shaded.triangle_id.size(), CV_8UC1, cv::Scalar(0));
-    for (int y = 0; y < value.rows; ++y)
-    {
-        for (int x = 0; x < value.cols; ++x)
-        {
-            const int t = shaded.triangle_id.at<int>(y, x);
-            if (t >= 0)
-            {
-                const auto tri = mesh.triangles.col(t);
-                const float m = (magnitude[tri[0]] + magnitude[tri[1]] + magnitude[tri[2]]) / 3.0f;
-                value.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::min(255.0f, m * scale));
-            }
-        }
-    }
-    cv::Mat colour;
-    cv::applyColorMap(value, colour, cv::COLORMAP_JET);
-    cv::Mat out = shaded.color.clone();
-    for (int y = 0; y < out.rows; ++y)
-    {
-        for (int x = 0; x < out.cols; ++x)
-        {
-            if (shaded.triangle_id.at<int>(y, x) >= 0)
-            {
-                const auto& g = shaded.color.at<cv::Vec3b>(y, x);
-                const float light = 0.35f + 0.65f * static_cast<float>(g[1]) / 255.0f;
-                const auto& c = colour.at<cv::Vec3b>(y, x);
-                out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<std::uint8_t>(c[0] * light),
-                                                    cv::saturate_cast<std::uint8_t>(c[1] * light),
-                                                    cv::saturate_cast<std::uint8_t>(c[2] * light));
-            }
-        }
-    }
-    return out;
-}
 
 int run_inspect_head(const InspectHeadArgs& args)
 {
@@ -127,8 +68,9 @@ int run_inspect_head(const InspectHeadArgs& args)
         const std::string name = std::to_string(t.fap) + " " + t.name;
         label(cells.back(), name, 0);
         label(cells.back(), "@" + std::to_string(static_cast<int>(t.reference_value)), 1);
-        float max_delta = 0;
-        heats.push_back(heat_map(shaded, model.neutral, t.position_deltas, max_delta));
+        const Eigen::VectorXf magnitude = t.position_deltas.colwise().norm().transpose();
+        const float max_delta = magnitude.size() > 0 ? magnitude.maxCoeff() : 0.0f;
+        heats.push_back(render::heat_overlay(shaded, model.neutral, magnitude, max_delta));
         char text[64];
         std::snprintf(text, sizeof text, "max %.3f ES0", max_delta / es0);
         label(heats.back(), name, 0);
