@@ -217,6 +217,19 @@ TissueSpec read_tissue(const std::filesystem::path& path)
             t.condyle_right.push_back(mirrored(t.condyle.back()));
         }
         t.jaw_band_es0 = number(r, jaw, "jaw", "band_es0", t.jaw_band_es0);
+        if (jaw.contains("glide"))
+        {
+            const json& glide = jaw.at("glide");
+            constexpr double degree = 3.14159265358979323846 / 180.0;
+            t.jaw_glide_es0_per_rad = number(r, glide, "jaw glide", "es0_per_rad", t.jaw_glide_es0_per_rad);
+            t.jaw_glide_onset_rad = degree * number(r, glide, "jaw glide", "onset_deg", 0.2 / degree);
+            t.jaw_eminence_slope_rad =
+                degree * number(r, glide, "jaw glide", "eminence_slope_deg", 0.6 / degree);
+            if (t.jaw_glide_es0_per_rad < 0 || t.jaw_glide_onset_rad <= 0)
+            {
+                r.fail("jaw glide", "es0_per_rad must be >= 0 and onset_deg > 0");
+            }
+        }
     }
     for (const auto& c : j.value("head_pivot", json::array()))
     {
@@ -382,11 +395,13 @@ std::vector<FapTargetSpec> read_targets(const std::filesystem::path& path,
         if (t.contains("jaw"))
         {
             const auto jaw = t.at("jaw").get<std::string>();
-            if (jaw != "rotation" && jaw != "translation")
+            if (jaw != "rotation" && jaw != "translation" && jaw != "lateral")
             {
-                r.fail(entry, "jaw must be 'rotation' or 'translation'");
+                r.fail(entry, "jaw must be 'rotation', 'translation' or 'lateral'");
             }
-            s.kind = jaw == "rotation" ? GeneratorKind::JawRotation : GeneratorKind::JawTranslation;
+            s.kind = jaw == "rotation"      ? GeneratorKind::JawRotation
+                     : jaw == "translation" ? GeneratorKind::JawTranslation
+                                            : GeneratorKind::JawLateral;
         }
         else if (t.contains("eye"))
         {

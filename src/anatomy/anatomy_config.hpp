@@ -74,6 +74,12 @@ struct TissueSpec
     std::vector<PointSpec> condyle_right;
     std::vector<PointSpec> head_pivot; // top of the spine (FAPs 48-50), first spec whose FDPs exist wins
     double jaw_band_es0 = 0.05;
+    // Jaw opening (Posselt): rotation about the condylar axis plus a forward-down glide of the condyles
+    // along the articular eminence (slope below the horizontal), growing with the opening angle a as
+    // glide_es0_per_rad * a^2 / (a + glide_onset_rad): a hinge for small openings, ~linear in wide ones.
+    double jaw_glide_es0_per_rad = 0.0;
+    double jaw_glide_onset_rad = 0.2;
+    double jaw_eminence_slope_rad = 0.6;
     double skull_min_gap_surface = 0.3, skull_min_gap_intermediate = 0.1; // fractions of the thickness
     double teeth_contact_radius_es0 = 0.12;
     double eyeball_min_distance = 0.97; // fraction of the neutral distance to the eyeball centre
@@ -110,6 +116,7 @@ enum class GeneratorKind
     Muscles,
     JawRotation,
     JawTranslation,
+    JawLateral, // lateral excursion: rotation about the working-side condyle (Bennett), not a translation
     EyeThrust,
     Pupil
 };

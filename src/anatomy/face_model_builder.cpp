@@ -213,6 +213,8 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
         report->refinement = refinement;
         report->skipped = synthesis.skipped;
         report->head_pivot_source = pivot_source;
+        report->condyle_left = tissue.condyle_left;
+        report->condyle_right = tissue.condyle_right;
         report->tissue_nodes = tissue.node_count;
         report->unknowns = tissue.unknown_count();
         report->springs = tissue.springs.size();

@@ -38,6 +38,8 @@ struct BuildReport
     std::vector<TargetReport> targets; // in model target order
     std::vector<std::string> skipped;  // FAPs / muscles the head cannot show, with the reason
     std::string head_pivot_source;     // "FDP 7.1" or the FDPs it was estimated from
+    Eigen::Vector3d condyle_left = Eigen::Vector3d::Zero(),
+                    condyle_right = Eigen::Vector3d::Zero(); // face frame
     std::size_t tissue_nodes = 0, unknowns = 0, springs = 0;
     double synthesis_seconds = 0;
     std::vector<DecouplingReport> decoupling;

@@ -113,19 +113,39 @@ struct Context
         return f;
     }
 
-    // Rotation about the condyle axis plus the condyles' forward glide on the articular eminence, sized so
-    // that the chin (FDP 2.1) moves straight down (no depth change).
+    // Jaw opening after Posselt's envelope of motion: rotation about the condylar axis, and a glide of the
+    // condyles forward and down the articular eminence that grows with the opening (tissue_layers.json
+    // jaw.glide): a hinge for small openings, so the incisal point and the chin move down and back, with the
+    // glide taking over in wide ones. The rotation's sign depends on the head's axis; the glide does not.
     [[nodiscard]] JawPose jaw_rotation(double angle) const
     {
+        const TissueSpec& spec = config.tissue;
         JawPose pose;
         pose.pivot = 0.5 * (tissue.condyle_left + tissue.condyle_right);
         const Eigen::Vector3d axis = (tissue.condyle_left - tissue.condyle_right).normalized();
         pose.rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
-        const auto chin = tissue.fdps.find("2.1");
-        if (chin != tissue.fdps.end())
-        {
-            pose.translation.z() = -(pose.apply(chin->second) - chin->second).z();
-        }
+        const double a = std::abs(angle);
+        const double glide = spec.jaw_glide_es0_per_rad * tissue.es0 * a * a / (a + spec.jaw_glide_onset_rad);
+        const double slope = spec.jaw_eminence_slope_rad;
+        pose.translation = glide * Eigen::Vector3d(0, -std::sin(slope), std::cos(slope));
+        return pose;
+    }
+
+    // Lateral excursion (Bennett movement): the jaw turns about the working-side condyle (the side the
+    // chin moves to) about the vertical, so the other condyle swings forward, and as it does it slides down
+    // the articular eminence, which tilts the turn's axis toward the working side's front. `angle` > 0
+    // moves the chin toward the face's left (+X).
+    [[nodiscard]] JawPose jaw_lateral(double angle) const
+    {
+        JawPose pose;
+        const bool to_left = angle > 0;
+        pose.pivot = to_left ? tissue.condyle_left : tissue.condyle_right;
+        const Eigen::Vector3d forward(0, 0, 1);
+        // The balancing condyle moves forward by angle * d and down by that times tan(slope): a roll about
+        // the forward axis through the working condyle, of angle * tan(slope) toward the working side.
+        const double roll = std::tan(config.tissue.jaw_eminence_slope_rad); // same sign for either side
+        const Eigen::Vector3d axis = Eigen::Vector3d(0, 1, 0) + roll * forward;
+        pose.rotation = Eigen::AngleAxisd(angle * axis.norm(), axis.normalized()).toRotationMatrix();
         return pose;
     }
 
@@ -427,16 +447,23 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
 
     Calibrated cal;
     JawPose final_jaw;
-    if (spec.kind == GeneratorKind::JawRotation || spec.kind == GeneratorKind::JawTranslation)
+    if (spec.kind == GeneratorKind::JawRotation || spec.kind == GeneratorKind::JawTranslation ||
+        spec.kind == GeneratorKind::JawLateral)
     {
         const bool rotation = spec.kind == GeneratorKind::JawRotation;
-        report.generator = rotation ? "jaw rotation" : "jaw translation";
+        const bool lateral = spec.kind == GeneratorKind::JawLateral;
+        report.generator = rotation ? "jaw rotation" : lateral ? "jaw lateral" : "jaw translation";
         auto load_at = [&](double s)
         {
             Load load;
             if (rotation)
             {
                 load.jaw = c.jaw_rotation(0.05 * s);
+            }
+            else if (lateral)
+            {
+                // Scale 1: about the distance `goal` along the chin's lateral path (radius ~ 1.5 ES0).
+                load.jaw = c.jaw_lateral(s * goal.x() / (1.5 * c.tissue.es0));
             }
             else
             {
@@ -466,8 +493,12 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
             cal = calibrate(c, c.solver, id, spec.reference_value, node, s0, load_at);
             final_jaw = load_at(cal.scale).jaw;
         }
-        report.activations.emplace_back(rotation ? "angle_rad" : "shift",
-                                        rotation ? 0.05 * cal.scale : cal.scale);
+        report.activations.emplace_back(rotation  ? "angle_rad"
+                                        : lateral ? "lateral_angle_rad"
+                                                  : "shift",
+                                        rotation  ? 0.05 * cal.scale
+                                        : lateral ? cal.scale * goal.x() / (1.5 * c.tissue.es0)
+                                                  : cal.scale);
     }
     else
     {

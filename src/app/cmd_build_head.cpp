@@ -7,10 +7,13 @@
 #include "app/subcommand.hpp"
 #include "core/error.hpp"
 #include "head/head_description.hpp"
+#include "render/camera.hpp"
+#include "render/mesh_renderer.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <opencv2/imgproc.hpp>
 
 namespace facedrive::app
 {
@@ -18,7 +21,7 @@ namespace
 {
 struct BuildHeadArgs
 {
-    std::string head, out, data;
+    std::string head, out, data, side_view;
     int threads = 0;
     int smooth = anatomy::BuildOptions{}.smoothing_iterations;
     std::vector<int> faps;
@@ -66,6 +69,89 @@ void print_report(const anatomy::BuildReport& report)
                 report.unknowns, report.springs, report.head_pivot_source.c_str());
 }
 
+// Side views (from the face's left) of the neutral head and of its open_jaw target, with the estimated
+// condyles (the jaw's rotation axis) and the chin's (FDP 2.1) path: to check where the jaw hinges and that
+// the chin moves down and back as it opens.
+void write_side_view(const std::string& path, const afm::FaceModel& model, const anatomy::BuildReport& report)
+{
+    constexpr int size = 480;
+    render::RenderOptions options;
+    options.width = options.height = size;
+    options.use_texture = false;
+    options.hidden_parts = model.hidden_parts;
+    render::MeshRenderer renderer(options);
+    renderer.set_mesh(model.neutral);
+    Eigen::AlignedBox3f box;
+    for (const auto& [name, p] : model.fdp_positions)
+    {
+        box.extend(p);
+    }
+    box.extend(report.condyle_left.cast<float>());
+    const render::Camera camera =
+        render::frame_box(box, Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), size, size, 0.8f);
+    renderer.set_camera(camera);
+    const int jaw = model.find_target(3, 1.0);
+    const auto chin = model.fdp_positions.find("2.1");
+    Eigen::Index chin_vertex = -1;
+    if (chin != model.fdp_positions.end())
+    {
+        (model.neutral.positions.colwise() - chin->second).colwise().squaredNorm().minCoeff(&chin_vertex);
+    }
+    const auto pixel = [&](const Eigen::Vector3f& p)
+    {
+        const Eigen::Vector3f q = camera.project(p, size, size);
+        return cv::Point(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y())));
+    };
+    std::vector<cv::Mat> cells;
+    for (const bool open : {false, true})
+    {
+        if (open && jaw < 0)
+        {
+            break;
+        }
+        const Eigen::Vector3f chin_delta =
+            open && chin_vertex >= 0
+                ? Eigen::Vector3f(
+                      model.targets[static_cast<std::size_t>(jaw)].position_deltas.col(chin_vertex))
+                : Eigen::Vector3f::Zero();
+        renderer.update_positions(
+            open ? Eigen::Matrix3Xf(model.neutral.positions +
+                                    model.targets[static_cast<std::size_t>(jaw)].position_deltas)
+                 : model.neutral.positions);
+        cv::Mat cell = renderer.render();
+        for (const auto& c : {report.condyle_left, report.condyle_right})
+        {
+            cv::circle(cell, pixel(c.cast<float>()), 6, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);
+        }
+        cv::line(cell, pixel(report.condyle_left.cast<float>()), pixel(report.condyle_right.cast<float>()),
+                 cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+        std::string text =
+            open ? "open_jaw at " + std::to_string(static_cast<int>(
+                                        model.targets[static_cast<std::size_t>(jaw)].reference_value))
+                 : "neutral: condyles (red)";
+        if (chin != model.fdp_positions.end())
+        {
+            cv::circle(cell, pixel(chin->second), 4, cv::Scalar(0, 255, 255), -1, cv::LINE_AA);
+            if (open)
+            {
+                cv::arrowedLine(cell, pixel(chin->second), pixel(chin->second + chin_delta),
+                                cv::Scalar(0, 255, 255), 2, cv::LINE_AA, 0, 0.2);
+                const double mns = model.fapu.count("MNS0") != 0 ? model.fapu.at("MNS0") : 1.0;
+                char info[96];
+                std::snprintf(info, sizeof info, ": chin down %.2f, back %.2f MNS0", -chin_delta.y() / mns,
+                              -chin_delta.z() / mns);
+                text += info;
+            }
+        }
+        cv::putText(cell, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255),
+                    1, cv::LINE_AA);
+        cells.push_back(cell);
+    }
+    cv::Mat sheet;
+    cv::hconcat(cells, sheet);
+    render::write_image(path, sheet);
+}
+
 int run_build_head(const BuildHeadArgs& args)
 {
     const auto start = std::chrono::steady_clock::now();
@@ -82,6 +168,10 @@ int run_build_head(const BuildHeadArgs& args)
     anatomy::BuildReport report;
     const afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
     afm::write_face_model_glb(args.out, model);
+    if (!args.side_view.empty())
+    {
+        write_side_view(args.side_view, model, report);
+    }
     if (!args.quiet)
     {
         print_report(report);
@@ -107,6 +197,9 @@ const Registration registration{Subcommand{
             ->capture_default_str()
             ->check(CLI::Range(0, 200));
         app.add_option("--data", args->data, "anatomy data folder (default: data/anatomy)");
+        app.add_option(
+            "--side-view", args->side_view,
+            "also write a side view (PNG) of the neutral and open-jaw head with the condyles marked");
         app.add_flag("--quiet", args->quiet, "do not print the per-target table");
         app.add_flag(
             "--no-decouple", args->no_decouple,

@@ -1,7 +1,9 @@
 // The anatomical model on the two shared heads (ICT and Lee Perry-Smith, ../shared/assets): build-head's
 // synthesis with no per-mesh code. Per target: the feature point reaches its reference value within 10%, the
 // solver converged below its residual threshold, nothing is NaN, and few triangles turn over (creases); left/
-// right pairs reach the same value.
+// right pairs reach the same value; and the worst lip frames of real streams (1.5 times the tracked
+// franck.webm extremes) fold or stretch at most 1% of the triangles around the mouth.
+#include "afm/blend.hpp"
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/face_model_builder.hpp"
 #include "core/assets.hpp"
@@ -51,6 +53,74 @@ int flipped_triangles(const afm::FaceModel& model, const afm::MorphTarget& t)
     return flipped;
 }
 
+// Triangles around the mouth (within 0.6 ES0 of the lip seam) that a frame turns over (folded: the normal
+// against the neutral's) or stretches (area more than 4 times the neutral's): a lower lip hanging as a
+// flap, or torn, shows as both.
+struct LipDamage
+{
+    int folded = 0, stretched = 0, triangles = 0;
+};
+
+LipDamage lip_damage(const afm::FaceModel& model, const std::map<int, double>& values)
+{
+    mpeg4::FapFrame frame;
+    for (const auto& [fap, value] : values)
+    {
+        frame.set(mpeg4::FapId{fap}, value);
+    }
+    afm::FapBlender blender(model);
+    Eigen::Matrix3Xf q;
+    blender.apply(blender.pose(frame), q);
+    const auto& p = model.neutral.positions;
+    const Eigen::Vector3f mouth = 0.5f * (model.fdp_positions.at("2.2") + model.fdp_positions.at("2.3"));
+    const float radius = 0.6f * static_cast<float>(model.fapu.at("ES0"));
+    LipDamage d;
+    for (Eigen::Index k = 0; k < model.neutral.triangles.cols(); ++k)
+    {
+        const auto a = model.neutral.triangles(0, k), b = model.neutral.triangles(1, k),
+                   c = model.neutral.triangles(2, k);
+        if ((p.col(a) - mouth).norm() > radius)
+        {
+            continue;
+        }
+        const Eigen::Vector3f n0 = (p.col(b) - p.col(a)).cross(p.col(c) - p.col(a));
+        const Eigen::Vector3f n1 = (q.col(b) - q.col(a)).cross(q.col(c) - q.col(a));
+        if (n0.squaredNorm() <= 0)
+        {
+            continue;
+        }
+        ++d.triangles;
+        d.folded += n0.dot(n1) <= 0 ? 1 : 0;
+        d.stretched += n1.norm() > 4 * n0.norm() ? 1 : 0;
+    }
+    return d;
+}
+
+// The worst frames of real streams, 1.5 times over: the tracked franck.webm stream lowers the lower lip to
+// FAP 5 = -644 (issue 17), so the whole lower lip at -966, alone, with the jaw open, and with a smile.
+void check_worst_lip_frames(const afm::FaceModel& model)
+{
+    const std::map<int, double> lower{{5, -966}, {10, -966}, {11, -966}, {52, -966}, {57, -966}, {58, -966}};
+    std::map<int, double> open = lower, smile;
+    open[3] = 768;
+    smile = open;
+    for (const int fap : {12, 13, 59, 60})
+    {
+        smile[fap] = 300;
+    }
+    for (const auto* frame : {&lower, &open, &smile})
+    {
+        const LipDamage d = lip_damage(model, *frame);
+        ASSERT_GT(d.triangles, 50);
+        EXPECT_LE(d.folded, static_cast<int>(0.01 * d.triangles))
+            << d.folded << " of " << d.triangles << " lip triangles fold (open_jaw " << frame->count(3)
+            << ")";
+        EXPECT_LE(d.stretched, static_cast<int>(0.01 * d.triangles))
+            << d.stretched << " of " << d.triangles << " lip triangles stretch 4x (open_jaw "
+            << frame->count(3) << ")";
+    }
+}
+
 void check(const Built& b, std::size_t min_targets)
 {
     ASSERT_GE(b.model.targets.size(), min_targets);
@@ -65,8 +135,8 @@ void check(const Built& b, std::size_t min_targets)
         EXPECT_TRUE(r.converged) << "FAP " << t.fap << ": residual " << r.residual << " above "
                                  << r.residual_limit;
         const int flipped = flipped_triangles(b.model, t);
-        // Scanned heads crease a little where the skin folds at a mouth corner or against a closed eye (at most
-        // 0.44% of the triangles on either head).
+        // Scanned heads crease a little where the skin folds at a mouth corner or against a closed eye (at
+        // most 0.44% of the triangles on either head).
         EXPECT_LE(flipped, static_cast<int>(0.005 * b.model.neutral.triangles.cols()))
             << "FAP " << t.fap << ": " << flipped << " of " << b.model.neutral.triangles.cols()
             << " triangles turn over";
@@ -102,7 +172,9 @@ TEST(AnatomySharedHeads, IctHeadGetsEveryTargetItCanShow)
     {
         GTEST_SKIP() << "the ICT head asset is not installed";
     }
-    check(build("ict.head.json"), 44);
+    const Built b = build("ict.head.json");
+    check(b, 44);
+    check_worst_lip_frames(b.model);
 }
 
 TEST(AnatomySharedHeads, LeePerrySmithHeadGetsEveryTargetItCanShow)
@@ -111,7 +183,9 @@ TEST(AnatomySharedHeads, LeePerrySmithHeadGetsEveryTargetItCanShow)
     {
         GTEST_SKIP() << "the Lee Perry-Smith head asset is not installed";
     }
-    check(build("leeperrysmith.head.json"), 40);
+    const Built b = build("leeperrysmith.head.json");
+    check(b, 40);
+    check_worst_lip_frames(b.model);
 }
 } // namespace
 } // namespace facedrive::anatomy
