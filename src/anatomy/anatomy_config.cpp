@@ -395,13 +395,11 @@ std::vector<FapTargetSpec> read_targets(const std::filesystem::path& path,
         if (t.contains("jaw"))
         {
             const auto jaw = t.at("jaw").get<std::string>();
-            if (jaw != "rotation" && jaw != "translation" && jaw != "lateral")
+            if (jaw != "rotation" && jaw != "translation")
             {
-                r.fail(entry, "jaw must be 'rotation', 'translation' or 'lateral'");
+                r.fail(entry, "jaw must be 'rotation' or 'translation'");
             }
-            s.kind = jaw == "rotation"      ? GeneratorKind::JawRotation
-                     : jaw == "translation" ? GeneratorKind::JawTranslation
-                                            : GeneratorKind::JawLateral;
+            s.kind = jaw == "rotation" ? GeneratorKind::JawRotation : GeneratorKind::JawTranslation;
         }
         else if (t.contains("eye"))
         {

@@ -116,7 +116,6 @@ enum class GeneratorKind
     Muscles,
     JawRotation,
     JawTranslation,
-    JawLateral, // lateral excursion: rotation about the working-side condyle (Bennett), not a translation
     EyeThrust,
     Pupil
 };

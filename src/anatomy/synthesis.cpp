@@ -131,24 +131,6 @@ struct Context
         return pose;
     }
 
-    // Lateral excursion (Bennett movement): the jaw turns about the working-side condyle (the side the
-    // chin moves to) about the vertical, so the other condyle swings forward, and as it does it slides down
-    // the articular eminence, which tilts the turn's axis toward the working side's front. `angle` > 0
-    // moves the chin toward the face's left (+X).
-    [[nodiscard]] JawPose jaw_lateral(double angle) const
-    {
-        JawPose pose;
-        const bool to_left = angle > 0;
-        pose.pivot = to_left ? tissue.condyle_left : tissue.condyle_right;
-        const Eigen::Vector3d forward(0, 0, 1);
-        // The balancing condyle moves forward by angle * d and down by that times tan(slope): a roll about
-        // the forward axis through the working condyle, of angle * tan(slope) toward the working side.
-        const double roll = std::tan(config.tissue.jaw_eminence_slope_rad); // same sign for either side
-        const Eigen::Vector3d axis = Eigen::Vector3d(0, 1, 0) + roll * forward;
-        pose.rotation = Eigen::AngleAxisd(angle * axis.norm(), axis.normalized()).toRotationMatrix();
-        return pose;
-    }
-
     // Vertex displacements from a surface solution (or none) plus jaw / eye rigid parts.
     [[nodiscard]] Eigen::Matrix3Xd vertex_deltas(const Eigen::MatrixX3d* displacement, const JawPose& jaw,
                                                  const std::vector<std::uint32_t>* eye,
@@ -447,23 +429,16 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
 
     Calibrated cal;
     JawPose final_jaw;
-    if (spec.kind == GeneratorKind::JawRotation || spec.kind == GeneratorKind::JawTranslation ||
-        spec.kind == GeneratorKind::JawLateral)
+    if (spec.kind == GeneratorKind::JawRotation || spec.kind == GeneratorKind::JawTranslation)
     {
         const bool rotation = spec.kind == GeneratorKind::JawRotation;
-        const bool lateral = spec.kind == GeneratorKind::JawLateral;
-        report.generator = rotation ? "jaw rotation" : lateral ? "jaw lateral" : "jaw translation";
+        report.generator = rotation ? "jaw rotation" : "jaw translation";
         auto load_at = [&](double s)
         {
             Load load;
             if (rotation)
             {
                 load.jaw = c.jaw_rotation(0.05 * s);
-            }
-            else if (lateral)
-            {
-                // Scale 1: about the distance `goal` along the chin's lateral path (radius ~ 1.5 ES0).
-                load.jaw = c.jaw_lateral(s * goal.x() / (1.5 * c.tissue.es0));
             }
             else
             {
@@ -493,12 +468,8 @@ SynthesisedTarget synthesise_one(const Context& c, const FapTargetSpec& spec, st
             cal = calibrate(c, c.solver, id, spec.reference_value, node, s0, load_at);
             final_jaw = load_at(cal.scale).jaw;
         }
-        report.activations.emplace_back(rotation  ? "angle_rad"
-                                        : lateral ? "lateral_angle_rad"
-                                                  : "shift",
-                                        rotation  ? 0.05 * cal.scale
-                                        : lateral ? cal.scale * goal.x() / (1.5 * c.tissue.es0)
-                                                  : cal.scale);
+        report.activations.emplace_back(rotation ? "angle_rad" : "shift",
+                                        rotation ? 0.05 * cal.scale : cal.scale);
     }
     else
     {

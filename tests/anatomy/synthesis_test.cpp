@@ -84,45 +84,24 @@ TEST(AnatomySynthesis, FeaturePointMovesByTheReferenceValueAlongTheFapDirection)
     }
 }
 
-// Posselt: opening rotates the jaw about the condyles (chin and incisal point down and back), the
-// condyles gliding forward; the lateral excursion turns the jaw about the working-side condyle, so the
-// chin moves sideways and the balancing side's jaw corner forward.
-TEST(AnatomySynthesis, JawOpensDownAndBackAndShiftsAboutTheWorkingCondyle)
+// Posselt: opening rotates the jaw about the condyles, so the chin (and the incisal point) moves down and
+// back, the condyles gliding forward as the opening grows.
+TEST(AnatomySynthesis, JawOpensDownAndBack)
 {
     const auto& f = fixture();
     const auto& tissue = f.synthesis.tissue;
-    const auto chin_delta = [&](const SynthesisedTarget& t)
-    { return Eigen::Vector3d(t.deltas.col(tissue.node_vertex[tissue.fdp_node.at("2.1")])); };
-    bool saw_open = false, saw_shift = false;
+    bool saw_open = false;
     for (const auto& t : f.synthesis.targets)
     {
         if (t.fap == 3)
         {
             saw_open = true;
-            const Eigen::Vector3d d = chin_delta(t);
+            const Eigen::Vector3d d = t.deltas.col(tissue.node_vertex[tissue.fdp_node.at("2.1")]);
             EXPECT_LT(d.y(), 0) << "chin down";
             EXPECT_LT(d.z(), -0.1 * std::abs(d.y())) << "and back";
         }
-        if (t.fap == 15)
-        {
-            saw_shift = true;
-            const Eigen::Vector3d d = chin_delta(t);
-            ASSERT_LT(d.x(), 0) << "shift_jaw > 0 moves the chin to the face's right";
-            // The balancing side is the left (+X): its jaw corner swings forward, the working one hardly.
-            const auto corner = [&](const char* fdp)
-            {
-                const auto node = tissue.fdp_node.find(fdp);
-                return node == tissue.fdp_node.end()
-                           ? Eigen::Vector3d(Eigen::Vector3d::Zero())
-                           : Eigen::Vector3d(t.deltas.col(tissue.node_vertex[node->second]));
-            };
-            if (tissue.fdp_node.contains("2.13") && tissue.fdp_node.contains("2.14"))
-            {
-                EXPECT_GT(corner("2.13").z(), corner("2.14").z() + 0.05 * std::abs(d.x()));
-            }
-        }
     }
-    EXPECT_TRUE(saw_open && saw_shift);
+    EXPECT_TRUE(saw_open);
 }
 
 TEST(AnatomySynthesis, MotionIsLocal)
