@@ -113,19 +113,21 @@ struct Context
         return f;
     }
 
-    // Rotation about the condyle axis plus the condyles' forward glide on the articular eminence, sized so
-    // that the chin (FDP 2.1) moves straight down (no depth change).
+    // Jaw opening after Posselt's envelope of motion: rotation about the condylar axis, and a glide of the
+    // condyles forward and down the articular eminence that grows with the opening (tissue_layers.json
+    // jaw.glide): a hinge for small openings, so the incisal point and the chin move down and back, with the
+    // glide taking over in wide ones. The rotation's sign depends on the head's axis; the glide does not.
     [[nodiscard]] JawPose jaw_rotation(double angle) const
     {
+        const TissueSpec& spec = config.tissue;
         JawPose pose;
         pose.pivot = 0.5 * (tissue.condyle_left + tissue.condyle_right);
         const Eigen::Vector3d axis = (tissue.condyle_left - tissue.condyle_right).normalized();
         pose.rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
-        const auto chin = tissue.fdps.find("2.1");
-        if (chin != tissue.fdps.end())
-        {
-            pose.translation.z() = -(pose.apply(chin->second) - chin->second).z();
-        }
+        const double a = std::abs(angle);
+        const double glide = spec.jaw_glide_es0_per_rad * tissue.es0 * a * a / (a + spec.jaw_glide_onset_rad);
+        const double slope = spec.jaw_eminence_slope_rad;
+        pose.translation = glide * Eigen::Vector3d(0, -std::sin(slope), std::cos(slope));
         return pose;
     }
 

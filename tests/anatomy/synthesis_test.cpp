@@ -84,6 +84,26 @@ TEST(AnatomySynthesis, FeaturePointMovesByTheReferenceValueAlongTheFapDirection)
     }
 }
 
+// Posselt: opening rotates the jaw about the condyles, so the chin (and the incisal point) moves down and
+// back, the condyles gliding forward as the opening grows.
+TEST(AnatomySynthesis, JawOpensDownAndBack)
+{
+    const auto& f = fixture();
+    const auto& tissue = f.synthesis.tissue;
+    bool saw_open = false;
+    for (const auto& t : f.synthesis.targets)
+    {
+        if (t.fap == 3)
+        {
+            saw_open = true;
+            const Eigen::Vector3d d = t.deltas.col(tissue.node_vertex[tissue.fdp_node.at("2.1")]);
+            EXPECT_LT(d.y(), 0) << "chin down";
+            EXPECT_LT(d.z(), -0.1 * std::abs(d.y())) << "and back";
+        }
+    }
+    EXPECT_TRUE(saw_open);
+}
+
 TEST(AnatomySynthesis, MotionIsLocal)
 {
     const auto& f = fixture();
