@@ -2,7 +2,7 @@
 
 #include "core/assets.hpp"
 #include "core/error.hpp"
-#include "interop/detail/json_file.hpp"
+#include "core/json_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -21,7 +21,7 @@ bool is_head_fap(int fap)
 
 ArkitRetarget ArkitRetarget::load(const std::filesystem::path& file)
 {
-    const json root = detail::read_json(file);
+    const json root = read_json_file(file, "ARKit retargeting table");
     const std::string where = file.string();
     ArkitRetarget r;
     try

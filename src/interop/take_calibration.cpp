@@ -2,7 +2,7 @@
 
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
-#include "interop/detail/json_file.hpp"
+#include "core/json_file.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -156,7 +156,7 @@ void save_calibration(const std::filesystem::path& path, const TakeCalibration& 
 
 TakeCalibration load_calibration(const std::filesystem::path& path)
 {
-    const json root = detail::read_json(path);
+    const json root = read_json_file(path, "ARKit calibration");
     const std::string where = path.string();
     try
     {
