@@ -5,6 +5,8 @@
 // mesh vertex of s0 - dW mapped through the current piecewise-affine warp of every triangle that holds it,
 // averaged), and the result is projected back onto the orthonormal similarity + shape bases. Coarse to fine
 // over the model's pyramid levels; stops when the shape moves less than a threshold or at an iteration cap.
+// FitOptions::algorithm may replace the fixed update matrix by the simultaneous algorithm's increment
+// (aam/simultaneous_update.hpp); warping, composition and the pyramid schedule stay the same.
 //
 // Usage: PoicFitter fitter(model); FitResult r = fitter.fit(gray_f32, fitter.start_from_box(box));
 // then next frame fitter.fit(gray_f32, r.params). A fitter owns its Workspace (sized once, no allocation
