@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 namespace facedrive::app
 {
@@ -83,11 +84,16 @@ int run_build_head(const BuildHeadArgs& args)
     options.smoothing_iterations = args.smooth;
     options.decouple = !args.no_decouple;
     anatomy::BuildReport report;
-    afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
-    interop::ArkitTargetsReport arkit;
+    std::optional<interop::ArkitRetarget> retarget; // read first: a bad table fails before the long build
     if (args.arkit)
     {
-        arkit = interop::add_arkit_targets(model, interop::ArkitRetarget::load_default());
+        retarget = interop::ArkitRetarget::load_default();
+    }
+    afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
+    interop::ArkitTargetsReport arkit;
+    if (retarget)
+    {
+        arkit = interop::add_arkit_targets(model, *retarget);
     }
     afm::write_face_model_glb(args.out, model);
     if (!args.quiet)
