@@ -384,30 +384,29 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         primitive.attributes["TEXCOORD_0"] =
             builder.add_float_accessor(uv.data(), v, 2, false, TINYGLTF_TARGET_ARRAY_BUFFER);
     }
+    // A target's displacement accessors, appended to the primitive's targets.
+    auto add_target = [&](const Eigen::Matrix3Xf& position_deltas, const Eigen::Matrix3Xf& normal_deltas)
+    {
+        std::map<std::string, int> attributes;
+        attributes["POSITION"] = builder.add_vec3_maybe_sparse(position_deltas, true);
+        if (has_normals && normal_deltas.cols() != 0)
+        {
+            attributes["NORMAL"] = builder.add_vec3_maybe_sparse(normal_deltas, false);
+        }
+        primitive.targets.push_back(attributes);
+    };
     json targets = json::array();
     json names = json::array();
     for (const auto& t : model.targets)
     {
-        std::map<std::string, int> attributes;
-        attributes["POSITION"] = builder.add_vec3_maybe_sparse(t.position_deltas, true);
-        if (has_normals && t.normal_deltas.cols() != 0)
-        {
-            attributes["NORMAL"] = builder.add_vec3_maybe_sparse(t.normal_deltas, false);
-        }
-        primitive.targets.push_back(attributes);
+        add_target(t.position_deltas, t.normal_deltas);
         targets.push_back({{"fap", t.fap}, {"name", t.name}, {"reference_value", t.reference_value}});
         names.push_back(t.name.empty() ? "fap_" + std::to_string(t.fap) : t.name);
     }
     json named = json::array();
     for (const auto& t : model.named_targets)
     {
-        std::map<std::string, int> attributes;
-        attributes["POSITION"] = builder.add_vec3_maybe_sparse(t.position_deltas, true);
-        if (has_normals && t.normal_deltas.cols() != 0)
-        {
-            attributes["NORMAL"] = builder.add_vec3_maybe_sparse(t.normal_deltas, false);
-        }
-        primitive.targets.push_back(attributes);
+        add_target(t.position_deltas, t.normal_deltas);
         named.push_back(t.name);
         names.push_back(t.name);
     }
