@@ -258,7 +258,7 @@ int run(const LiveArgs& args)
 const Registration registration{Subcommand{
     "live",
     "Track a camera or video, encode FAPs and animate a head frame by frame, side by side, in a window or "
-    "MP4",
+    "MP4; stream it over VMC",
     [](CLI::App& app)
     {
         auto args = std::make_shared<LiveArgs>();
