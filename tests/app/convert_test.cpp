@@ -35,7 +35,7 @@ std::string head_of_take(int lines)
     return out;
 }
 
-TEST(ConvertCli, LiveLinkToFapAndBackWithCalibration)
+TEST(ConvertCliIntegration, LiveLinkToFapAndBackWithCalibration)
 {
     const fs::path dir = fresh("round_trip");
     std::ofstream(dir / "take.csv") << head_of_take(31);
@@ -63,7 +63,7 @@ TEST(ConvertCli, LiveLinkToFapAndBackWithCalibration)
     fs::remove_all(dir);
 }
 
-TEST(ConvertCli, BadTakeFailsWithFileAndLineAndWritesNothing)
+TEST(ConvertCliIntegration, BadTakeFailsWithFileAndLineAndWritesNothing)
 {
     const fs::path dir = fresh("bad");
     std::string take = head_of_take(6);
