@@ -75,7 +75,7 @@ TEST(TrackOutputs, IntegrationLoopWritesPointsOverlayAndSequence)
     EXPECT_EQ(summary.lost_episodes, 1u);
     EXPECT_DOUBLE_EQ(summary.mean_iterations, 4.0);
 
-    std::ifstream in(options.points);
+    std::ifstream in(*options.points);
     std::string line;
     int n = 0;
     while (std::getline(in, line))

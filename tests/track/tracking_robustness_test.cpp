@@ -95,7 +95,7 @@ TEST(TrackingRobustness, IntegrationBlankedAndCutClipIsLostThenRecovers)
     const TrackRunSummary summary = run_track(options);
     ASSERT_EQ(summary.frames, clip.kinds.size());
 
-    std::ifstream in(options.points);
+    std::ifstream in(*options.points);
     std::vector<std::string> status;
     std::string line;
     while (std::getline(in, line))
