@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 namespace facedrive::app
 {
@@ -170,15 +171,20 @@ int run_build_head(const BuildHeadArgs& args)
     options.smoothing_iterations = args.smooth;
     options.decouple = !args.no_decouple;
     anatomy::BuildReport report;
+    std::optional<interop::ArkitRetarget> retarget; // read first: a bad table fails before the long build
+    if (args.arkit)
+    {
+        retarget = interop::ArkitRetarget::load_default();
+    }
     afm::FaceModel model = anatomy::build_face_model(description, mesh, config, options, &report);
     if (render::add_procedural_eyes(model))
     {
         std::cout << "eyes: procedural sclera, iris and pupil texture on the eyeballs (the head has none)\n";
     }
     interop::ArkitTargetsReport arkit;
-    if (args.arkit)
+    if (retarget)
     {
-        arkit = interop::add_arkit_targets(model, interop::ArkitRetarget::load_default());
+        arkit = interop::add_arkit_targets(model, *retarget);
     }
     afm::write_face_model_glb(args.out, model);
     if (!args.side_view.empty())
