@@ -169,17 +169,25 @@ FaceModel model_with_eye_texture()
             eye[v] = true;
         }
     }
+    // Every triangle touching an eye vertex is an eye triangle, and its vertices join that side's rig.
     head::MeshPart skin{"skin", {}, {}}, eyes{"eyes", {}, {}};
     std::set<std::uint32_t> skin_vertices, eye_vertices;
     for (std::uint32_t t = 0; t < static_cast<std::uint32_t>(mesh.triangles.cols()); ++t)
     {
-        const bool all_eye =
-            eye[mesh.triangles(0, t)] && eye[mesh.triangles(1, t)] && eye[mesh.triangles(2, t)];
-        (all_eye ? eyes : skin).triangles.push_back(t);
+        const bool any_eye =
+            eye[mesh.triangles(0, t)] || eye[mesh.triangles(1, t)] || eye[mesh.triangles(2, t)];
+        (any_eye ? eyes : skin).triangles.push_back(t);
         for (int c = 0; c < 3; ++c)
         {
-            (all_eye ? eye_vertices : skin_vertices).insert(mesh.triangles(c, t));
+            (any_eye ? eye_vertices : skin_vertices).insert(mesh.triangles(c, t));
         }
+    }
+    model.left_eye.vertices.clear();
+    model.right_eye.vertices.clear();
+    for (const auto v : eye_vertices)
+    {
+        (mesh.positions(0, v) > 0 ? model.left_eye : model.right_eye).vertices.push_back(v);
+        skin_vertices.erase(v);
     }
     skin.vertices.assign(skin_vertices.begin(), skin_vertices.end());
     eyes.vertices.assign(eye_vertices.begin(), eye_vertices.end());
@@ -191,7 +199,7 @@ TEST(AfmGltfAnimation, EyeTextureRoundTripsAndOnlyTheEyesUseIt)
 {
     const FaceModel model = model_with_eye_texture();
     ASSERT_FALSE(model.eye_texture.empty());
-    ASSERT_FALSE(model.neutral.parts[1].triangles.empty()) << "the synthetic eyes have whole triangles";
+    ASSERT_FALSE(model.neutral.parts[1].triangles.empty());
     const auto path = temp_file("eye_texture.afm.glb");
     write_face_model_glb(path, model);
     const FaceModel back = read_face_model_glb(path);

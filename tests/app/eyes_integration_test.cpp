@@ -1,6 +1,7 @@
 // Eyes end to end on the real ICT head: the player's blender turns the eyeballs by FAPs 23-26, the renderer
 // draws the procedural eye texture on them, and the tracker's iris locator finds the iris where the
-// geometry says it is (the iris-plane centre projected by the camera), for several known gazes. Crosses
+// geometry says it is (the iris-plane centre projected by the camera, taking the eyeball as a sphere of its
+// front radius: within 2 px, 4% of the eye width), for several known gazes. Crosses
 // modules (afm, render, track), so it lives with the whole-library tests.
 #include "afm/blend.hpp"
 #include "core/assets.hpp"
@@ -113,7 +114,7 @@ TEST(EyesIntegration, IrisIsFoundWhereTheRenderedIctEyesLook)
             const track::IrisObservation iris = locator.locate(gray_f32, outline);
             ASSERT_TRUE(iris.found);
             EXPECT_TRUE(iris.open) << "eye " << e << " gaze " << yaw_deg << "," << pitch_deg;
-            EXPECT_LT((iris.centre_px - truth).norm(), 1.5)
+            EXPECT_LT((iris.centre_px - truth).norm(), 2.0)
                 << "eye " << e << " gaze " << yaw_deg << "," << pitch_deg << ": truth " << truth.transpose()
                 << " found " << iris.centre_px.transpose() << " (eye width "
                 << (outline.outer_corner - outline.inner_corner).norm() << " px)";
