@@ -30,7 +30,7 @@ namespace facedrive::track
 struct GazeOptions
 {
     float eyeball_radius_per_eye_width = 0.38f; // r = this x the neutral corner-to-corner eye width
-    float closing_openness_ratio = 0.6f;        // lid gap below this x its median: blinking, hold the gaze
+    float closing_openness_ratio = 0.75f;       // lid gap below this x its median: blinking, hold the gaze
     float max_angle_rad = 0.8f;                 // angles are clamped to this
     bool conjugate = true; // both eyes open: both get the mean of their gazes (eyes move together)
 };
