@@ -2,12 +2,13 @@
 // out/demo/ict.afm.glb, else built here by the anatomy module) is played by the project's own player from a
 // generated FAP stream whose eyes look at known places: yaw and pitch sweeps over +-25 degrees, random
 // fixations with the head still and with the head turning (yaw +-15, pitch +-8, roll +-5 degrees), and
-// blinks (FAPs 19-22 closing both lids for 5 frames) in the middle of fixations. The frames are rendered,
-// a person-specific AAM is trained on them automatically (as `train --images DIR --auto`), the frames are
-// tracked (`track --fap`), and FAPs 23-26 are compared with the truth per bin of gaze eccentricity, with and
+// blinks (FAPs 19-22 closing both lids for 5 frames) in the middle of fixations. The frames are rendered
+// into a video (so the tracker follows them frame to frame, as a webcam clip), a person-specific AAM is
+// trained on it automatically (as `train --video --auto`), the video is tracked (`track --fap`), and FAPs
+// 23-26 are compared with the truth per bin of gaze eccentricity, with and
 // without head rotation; a blink must not move the reported gaze. The generator is fixed (seed 22), so
 // every run renders the same frames. Outputs under $FACEDRIVE_GAZE_BENCH_OUT (default
-// /tmp/facedrive_gaze_bench): truth.fap, frames/, model.aam, track.jsonl, track.fap, overlay.mp4.
+// /tmp/facedrive_gaze_bench): truth.fap, frames.mp4, model.aam, track.jsonl, track.fap, overlay.mp4.
 // Then the Google Benchmark case: IrisLocator::locate on one eye of a rendered frame.
 #include "aam/model_file.hpp"
 #include "aam/training_pipeline.hpp"
@@ -32,7 +33,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
 
 namespace
@@ -291,9 +293,8 @@ void run_ground_truth()
     std::vector<Truth> truth;
     make_truth(sequence, truth);
     mpeg4::write_fap_file(out / "truth.fap", sequence);
-    const fs::path frames = out / "frames";
-    if (!fs::exists(frames / ("frame_" + std::string(5 - std::to_string(truth.size() - 1).size(), '0') +
-                              std::to_string(truth.size() - 1) + ".png")))
+    const fs::path frames = out / "frames.mp4";
+    if (!fs::exists(frames))
     {
         afm::FaceModel model = load_or_build_head();
         render::add_procedural_eyes(model);
@@ -308,7 +309,7 @@ void run_ground_truth()
         std::fprintf(stderr, "bench_gaze: training the AAM on the rendered frames\n");
         aam::PipelineOptions train;
         train.frames = 40;
-        aam::save_model(aam::train_from_images_auto(frames, train), aam);
+        aam::save_model(aam::train_from_video_auto(frames, train), aam);
     }
     track::TrackRunOptions run;
     run.model = aam;
@@ -325,7 +326,12 @@ void run_ground_truth()
 void locate_one_eye(benchmark::State& state)
 {
     const fs::path out = out_dir();
-    cv::Mat gray = cv::imread((out / "frames" / "frame_00000.png").string(), cv::IMREAD_GRAYSCALE);
+    cv::VideoCapture video((out / "frames.mp4").string());
+    cv::Mat bgr, gray;
+    if (video.read(bgr))
+    {
+        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    }
     std::ifstream points(out / "track.jsonl");
     std::string line;
     if (gray.empty() || !std::getline(points, line))
