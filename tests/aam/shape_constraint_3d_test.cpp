@@ -16,7 +16,8 @@ TEST(Shape3dConstraint, KeepsAProjectionAndPullsAnOutlierBack)
     pose.rotation_rad = Eigen::Vector3d(0.1, 0.3, -0.05);
     pose.scale_px = 100;
     pose.translation_px = Eigen::Vector2d(160, 120);
-    const Eigen::Matrix2Xf projected = candide::project(pose, model.vertices.cast<double>()).cast<float>();
+    const Eigen::Matrix3Xd vertices = model.vertices.cast<double>();
+    const Eigen::Matrix2Xf projected = candide::project(pose, vertices).cast<float>();
 
     aam::Shape3dConstraint constraint(model, model.vertex_count());
     Eigen::Matrix2Xf shape = projected;
