@@ -1,8 +1,8 @@
 // AAM training time (issue 4) for the two reference commands: `train --images faces/cootes --scheme
 // cootes58` and `train --video franck.webm --auto` (40 frames chosen from 400 candidates). One iteration
 // each: training is seconds, not microseconds.
-#include "pipeline/training_pipeline.hpp"
 #include "core/assets.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -14,8 +14,8 @@ void bm_train_cootes58(benchmark::State& state)
 {
     for (auto _ : state)
     {
-        const aam::AamModel model =
-            pipeline::train_from_annotated_images(asset_path("faces/cootes"), "cootes58", pipeline::PipelineOptions{});
+        const aam::AamModel model = pipeline::train_from_annotated_images(
+            asset_path("faces/cootes"), "cootes58", pipeline::PipelineOptions{});
         benchmark::DoNotOptimize(model.levels.size());
     }
 }

@@ -6,10 +6,10 @@
 // Without MODEL, a model is trained from the clip first (about half a minute) and cached in /tmp.
 #include "aam/model_file.hpp"
 #include "aam/poic_fitter.hpp"
-#include "pipeline/training_pipeline.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include <algorithm>
 #include <benchmark/benchmark.h>
@@ -236,9 +236,9 @@ int main(int argc, char** argv)
             if (!std::filesystem::exists(model_path))
             {
                 std::printf("training %s from franck.webm ...\n", model_path.c_str());
-                aam::save_model(
-                    pipeline::train_from_video_auto(asset_path("video/franck.webm"), pipeline::PipelineOptions{}),
-                    model_path);
+                aam::save_model(pipeline::train_from_video_auto(asset_path("video/franck.webm"),
+                                                                pipeline::PipelineOptions{}),
+                                model_path);
             }
         }
         model() = aam::load_model(model_path);

@@ -7,11 +7,11 @@
 // The loop lives in the CLI's sources (app/live_loop.cpp joins track with afm/render and is not part of
 // libfacedrive), so it is compiled into this benchmark directly.
 #include "aam/model_file.hpp"
-#include "pipeline/training_pipeline.hpp"
 #include "afm/gltf_io.hpp"
 #include "afm/synthetic.hpp"
 #include "app/live_loop.cpp" // NOLINT(bugprone-suspicious-include): see above
 #include "core/assets.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include <benchmark/benchmark.h>
 #include <cstring>

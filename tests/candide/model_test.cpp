@@ -226,8 +226,8 @@ TEST(HeadAngles, PlayerOrderRoundTripsThroughTheMatrix)
 {
     using facedrive::candide::mpeg4_head_angles;
     using facedrive::candide::mpeg4_head_rotation;
-    for (const Eigen::Vector3d a : {Eigen::Vector3d(0.3, -0.7, 0.4), Eigen::Vector3d(-0.5, 0.6, -0.5),
-                                    Eigen::Vector3d(0, 0.8, 0), Eigen::Vector3d(0.2, 0, -0.3)})
+    for (const Eigen::Vector3d& a : {Eigen::Vector3d(0.3, -0.7, 0.4), Eigen::Vector3d(-0.5, 0.6, -0.5),
+                                     Eigen::Vector3d(0, 0.8, 0), Eigen::Vector3d(0.2, 0, -0.3)})
     {
         EXPECT_LT((mpeg4_head_angles(mpeg4_head_rotation(a)) - a).norm(), 1e-12);
     }
