@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -213,6 +214,9 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
                              const PoseClipOptions& o)
 {
     Scene scene = load_scene(head_path, o);
+    // Both schedules first: a bad sweep name fails before anything is written.
+    const std::array<std::vector<std::pair<std::string, Eigen::Vector3d>>, 2> schedules = {
+        schedule(o, true), schedule(o, false)};
     std::filesystem::create_directories(out_dir);
 
     // Camera: frontal, framing the feature points so the face has the asked height.
@@ -263,7 +267,7 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
     int expression_frame = 0;
     for (const bool training : {true, false})
     {
-        const auto frames = schedule(o, training);
+        const auto& frames = schedules[training ? 0 : 1];
         const std::filesystem::path video = out_dir / (training ? "train.mp4" : "sweep.mp4");
         render::VideoSink sink(video, cv::Size(o.width, o.height),
                                render::VideoSinkOptions{o.frame_rate, {"avc1", "mp4v"}});
