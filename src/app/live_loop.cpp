@@ -81,7 +81,7 @@ public:
         {
             return false;
         }
-        if (options_.realtime && source_.frame_rate() > 0)
+        if (options_.realtime && source_.frame_rate() > 0 && !is_camera_input(options_.input))
         {
             if (frames_ == 0)
             {

@@ -1,6 +1,7 @@
 // The server over real sockets on localhost: files over HTTP (200, 206 ranges, 404, /session.json, the
 // "/" redirect); WebSocket clients get the hello, then every published frame in order; a client that
 // never reads does not hold up the publisher or the other clients, who still get the newest frame.
+#include "core/error.hpp"
 #include "serve/stream_server.hpp"
 
 #include <boost/asio/connect.hpp>
@@ -96,7 +97,7 @@ TEST_F(StreamServerTest, RefusesAPortInUse)
     o.port = first.port();
     o.routes = {};
     // SO_REUSEADDR allows rebinding a port in TIME_WAIT, not one with a listener.
-    EXPECT_THROW(StreamServer second(o), Error);
+    EXPECT_THROW(StreamServer second(o), facedrive::Error);
 }
 
 struct WsClient

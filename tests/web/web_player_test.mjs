@@ -16,7 +16,9 @@ import { pathToFileURL } from 'node:url';
 
 const args = {};
 for (let i = 2; i + 1 < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
-const { facedrive, source, work } = args;
+const facedrive = path.resolve(args.facedrive);
+const source = path.resolve(args.source);
+const work = path.resolve(args.work);
 const skip = (why) => {
   console.log(`SKIP: ${why}`);
   process.exit(77);
@@ -90,7 +92,7 @@ async function openPage(url) {
   });
   page.on('pageerror', (e) => page.consoleErrors.push(`uncaught: ${e.message}`));
   await page.goto(url);
-  await page.waitForFunction(() => window.facedrive && window.facedrive.ready, { timeout: 20000 });
+  await page.waitForFunction(() => Boolean(window.facedrive && window.facedrive.ready), { timeout: 20000 });
   await page.evaluate(() => window.facedrive.ready);
   return page;
 }
