@@ -256,12 +256,7 @@ int run(const LiveArgs& args)
     if (server)
     {
         server->publish_end();
-        const auto stats = server->stats();
-        std::fprintf(stderr, "live: streamed %llu frames, %llu messages (%llu bytes) sent, %llu dropped\n",
-                     static_cast<unsigned long long>(stats.frames_published),
-                     static_cast<unsigned long long>(stats.messages_sent),
-                     static_cast<unsigned long long>(stats.bytes_sent),
-                     static_cast<unsigned long long>(stats.frames_dropped));
+        print_stream_stats(*server, "live");
     }
     print_report(report);
     if (options.out)
@@ -275,8 +270,8 @@ int run(const LiveArgs& args)
 
 const Registration registration{Subcommand{
     "live",
-    "Track a camera or video, encode FAPs and animate a head frame by frame, side by side, in a window or "
-    "MP4",
+    "Track a camera or video, encode FAPs and animate a head frame by frame: side by side in a window or "
+    "MP4, or streamed to browsers (--serve)",
     [](CLI::App& app)
     {
         auto args = std::make_shared<LiveArgs>();

@@ -95,10 +95,7 @@ int run_serve(ServeArgs args)
     }
     std::signal(SIGINT, previous_int);
     std::signal(SIGTERM, previous_term);
-    const auto stats = server.stats();
-    std::cerr << "serve: " << stats.frames_published << " frames published, " << stats.messages_sent
-              << " messages (" << stats.bytes_sent << " bytes) sent, " << stats.frames_dropped
-              << " dropped\n";
+    print_stream_stats(server, "serve");
     return 0;
 }
 

@@ -66,4 +66,14 @@ void print_serving(const serve::StreamServer& server, const std::string& host)
     std::fflush(stdout);
 }
 
+void print_stream_stats(const serve::StreamServer& server, const char* who)
+{
+    const auto stats = server.stats();
+    std::fprintf(stderr, "%s: %llu frames published, %llu messages (%llu bytes) sent, %llu dropped\n", who,
+                 static_cast<unsigned long long>(stats.frames_published),
+                 static_cast<unsigned long long>(stats.messages_sent),
+                 static_cast<unsigned long long>(stats.bytes_sent),
+                 static_cast<unsigned long long>(stats.frames_dropped));
+}
+
 } // namespace facedrive::app

@@ -24,4 +24,7 @@ struct ServeSession
 // "facedrive: watch the head at http://HOST:PORT/ (Ctrl-C stops)" on stdout, flushed (tests read it).
 void print_serving(const serve::StreamServer& server, const std::string& host);
 
+// "WHO: N frames published, M messages (B bytes) sent, D dropped" on stderr.
+void print_stream_stats(const serve::StreamServer& server, const char* who);
+
 } // namespace facedrive::app
