@@ -81,6 +81,16 @@ TEST_F(LiveIntegration, WritesOneSideBySideFramePerInputFrame)
     EXPECT_EQ(frames, 30);
 }
 
+TEST_F(LiveIntegration, ServeStreamsEveryTrackedFrame)
+{
+    // Streaming only (no window, no video): the server starts, every frame is published once.
+    const CliResult r = run_live(common() + " --input '" + asset_path("video/franck.webm").string() +
+                                 "' --serve 0 --max-frames 20");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("watch the head at http://127.0.0.1:"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("live: 20 frames published"), std::string::npos) << r.output;
+}
+
 TEST_F(LiveIntegration, BadInputFailsNamingIt)
 {
     const fs::path out = dir_ / "never.mp4";
