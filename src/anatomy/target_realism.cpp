@@ -3,6 +3,7 @@
 
 #include "anatomy/anatomy_config.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -92,20 +93,7 @@ std::filesystem::path default_scan_correspondences_path()
 
 ScanCorrespondences load_scan_correspondences(const std::filesystem::path& path)
 {
-    std::ifstream in(path);
-    if (!in)
-    {
-        throw Error(path.string() + ": cannot open (scan correspondences)");
-    }
-    json root;
-    try
-    {
-        root = json::parse(in, nullptr, true, true);
-    }
-    catch (const json::parse_error& e)
-    {
-        throw Error(path.string() + ": not valid JSON: " + e.what());
-    }
+    const json root = read_json_file(path, "scan correspondences");
     const auto fail = [&](const std::string& entry, const std::string& what)
     { throw Error(path.string() + ": " + entry + ": " + what); };
     ScanCorrespondences out;

@@ -5,6 +5,7 @@
 #include "candide/pose.hpp"
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 #include "head/head_description.hpp"
 #include "head/mesh_geometry.hpp"
 #include "mpeg4/fap_file.hpp"
@@ -350,15 +351,10 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
 
 PoseClipTruth read_pose_clip_truth(const std::filesystem::path& path)
 {
-    std::ifstream in(path);
-    if (!in)
-    {
-        throw Error(path.string() + ": cannot open");
-    }
+    const nlohmann::json j = read_json_file(path, "pose clip truth");
     PoseClipTruth t;
     try
     {
-        const nlohmann::json j = nlohmann::json::parse(in);
         if (j.at("format") != "facedrive-pose-clip 1")
         {
             throw Error(path.string() + ": not a facedrive-pose-clip 1 file");
