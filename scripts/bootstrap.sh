@@ -59,9 +59,11 @@ facedrive_install_node_tools()
 
 facedrive_build()
 {
-    local build_dir="${FACEDRIVE_BUILD_DIR:-$FACEDRIVE_ROOT/build}"
+    local build_dir="${FACEDRIVE_BUILD_DIR:-$FACEDRIVE_ROOT/build}" launcher=()
     if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
-        cmake -S "$FACEDRIVE_ROOT" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >&2 || return
+        # ccache, when a developer has it, makes a fresh clone's build reuse earlier objects; not required.
+        command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+        cmake -S "$FACEDRIVE_ROOT" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >&2 || return
     fi
     cmake --build "$build_dir" --parallel "$(nproc)" "$@" >&2 || return
 }
