@@ -78,6 +78,10 @@ public:
     void get_array(T* out, std::size_t count, const char* what)
     {
         need(count * sizeof(T), what);
+        if (count == 0)
+        {
+            return; // `out` may be null then (an empty Eigen matrix), and memcpy must not see a null pointer
+        }
         std::memcpy(out, data_ + pos_, count * sizeof(T));
         pos_ += count * sizeof(T);
     }

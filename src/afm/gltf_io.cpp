@@ -519,15 +519,26 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
         auto positions = detail::read_float_accessor(gltf, attribute("POSITION"), 3, what + " POSITION");
         const auto v = static_cast<Eigen::Index>(positions.size() / 3);
         mesh.positions = Eigen::Map<Eigen::Matrix3Xf>(positions.data(), 3, v);
+        // Every per-vertex attribute must have one element per vertex before it is viewed as 3 x v (or
+        // 2 x v): a shorter accessor was read past its end (found by the afm fuzz target).
+        const auto per_vertex = [v](std::vector<float>& values, Eigen::Index rows, const std::string& context)
+        {
+            if (static_cast<Eigen::Index>(values.size()) != rows * v)
+            {
+                throw Error(context + ": " + std::to_string(values.size() / static_cast<std::size_t>(rows)) +
+                            " elements for " + std::to_string(v) + " vertices");
+            }
+            return Eigen::Map<Eigen::MatrixXf>(values.data(), rows, v);
+        };
         if (attribute("NORMAL") >= 0)
         {
             auto normals = detail::read_float_accessor(gltf, attribute("NORMAL"), 3, what + " NORMAL");
-            mesh.normals = Eigen::Map<Eigen::Matrix3Xf>(normals.data(), 3, v);
+            mesh.normals = per_vertex(normals, 3, what + " NORMAL");
         }
         if (attribute("TEXCOORD_0") >= 0)
         {
             auto uv = detail::read_float_accessor(gltf, attribute("TEXCOORD_0"), 2, what + " TEXCOORD_0");
-            mesh.uvs = Eigen::Map<Eigen::Matrix2Xf>(uv.data(), 2, v);
+            mesh.uvs = per_vertex(uv, 2, what + " TEXCOORD_0");
             mesh.uvs.row(1) = (1.0f - mesh.uvs.row(1).array()).matrix();
         }
         std::vector<std::vector<std::uint32_t>> primitive_indices;
@@ -568,16 +579,12 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
                 throw Error(context + ": no POSITION displacement");
             }
             auto d = detail::read_float_accessor(gltf, pos->second, 3, context);
-            if (static_cast<Eigen::Index>(d.size() / 3) != v)
-            {
-                throw Error(context + ": displacement count differs from the vertex count");
-            }
-            t.position_deltas = Eigen::Map<Eigen::Matrix3Xf>(d.data(), 3, v);
+            t.position_deltas = per_vertex(d, 3, context + " POSITION displacements");
             const auto nrm = attrs.find("NORMAL");
             if (nrm != attrs.end())
             {
                 auto n = detail::read_float_accessor(gltf, nrm->second, 3, context);
-                t.normal_deltas = Eigen::Map<Eigen::Matrix3Xf>(n.data(), 3, v);
+                t.normal_deltas = per_vertex(n, 3, context + " NORMAL displacements");
             }
             model.targets.push_back(std::move(t));
         }

@@ -167,5 +167,25 @@ TEST(AfmGltf, ReadErrorsNameTheFile)
     EXPECT_THROW((void)read_face_model_glb(temp_file("missing.afm.glb")), Error);
 }
 
+TEST(AfmGltf, AttributeShorterThanTheMeshIsRefused)
+{
+    // Found by the afm fuzz target (reproducer in tests/data/fuzz/afm/): a target's NORMAL accessor with
+    // fewer elements than the mesh has vertices was viewed as 3 x V floats and read past its end.
+    const std::filesystem::path file =
+        FACEDRIVE_TEST_DATA_DIR "/fuzz/afm/target_normals_shorter_than_mesh.afm.glb";
+    try
+    {
+        (void)read_face_model_glb(file);
+        FAIL() << "expected Error";
+    }
+    catch (const Error& e)
+    {
+        const std::string message = e.what();
+        EXPECT_NE(message.find("target_normals_shorter_than_mesh.afm.glb"), std::string::npos) << message;
+        EXPECT_NE(message.find("NORMAL displacements"), std::string::npos) << message;
+        EXPECT_NE(message.find("vertices"), std::string::npos) << message;
+    }
+}
+
 } // namespace
 } // namespace facedrive::afm
