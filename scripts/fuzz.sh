@@ -72,6 +72,7 @@ run_target()
 {
     local name="$1" binary="$2" dict="$3" log="$work/logs/$1.log" options=()
     mkdir -p "$work/corpus/$name" "$work/findings/$name"
+    rm -f "$work/logs/$name.status"
     [[ -n "$dict" ]] && options+=("-dict=$dict")
     local status=0
     facedrive_sanitizer_env nice -n "${FACEDRIVE_FUZZ_NICE:-0}" "$binary" "${options[@]}" \
@@ -87,7 +88,7 @@ run_target()
     ((status == 0)) || verdict="FINDING (exit $status; see $log and $work/findings/$name/)"
     printf '%-18s %12s %8s %8s %8s  %s\n' "$name" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$corpus" "$verdict" \
         > "$work/logs/$name.summary"
-    return "$status"
+    echo "$status" > "$work/logs/$name.status"
 }
 
 names=()
@@ -100,23 +101,24 @@ while IFS='|' read -r name binary dict globs; do
 done < "$list" > "$work/run.txt"
 
 echo "facedrive: fuzzing ${#names[@]} target(s) for $seconds s each, $jobs at a time" >&2
-failed=0
 pids=()
 while IFS='|' read -r name binary dict; do
     run_target "$name" "$binary" "$dict" &
     pids+=($!)
     if ((${#pids[@]} >= jobs)); then
-        wait "${pids[0]}" || failed=1
+        wait "${pids[0]}" || true
         pids=("${pids[@]:1}")
     fi
 done < "$work/run.txt"
 for pid in "${pids[@]}"; do
-    wait "$pid" || failed=1
+    wait "$pid" || true
 done
 
 printf '%-18s %12s %8s %8s %8s  %s\n' target executions cov ft corpus result >&2
+failed=0
 for name in "${names[@]}"; do
     cat "$work/logs/$name.summary" >&2
+    [[ "$(cat "$work/logs/$name.status" 2> /dev/null)" == 0 ]] || failed=1
 done
 if ((failed)); then
     echo "facedrive: the fuzzers found a problem (reproducers in $work/findings/)" >&2
