@@ -143,6 +143,11 @@ void FrameSource::convert(Frame& frame) const
     frame.gray_u8.convertTo(frame.gray_f32, CV_32F);
 }
 
+namespace
+{
+constexpr int max_undecodable_run = 25; // consecutive frames a damaged video may fail to decode
+} // namespace
+
 bool FrameSource::next(Frame& frame)
 {
     if (kind_ == SourceKind::Image || kind_ == SourceKind::ImageFolder)
@@ -162,7 +167,14 @@ bool FrameSource::next(Frame& frame)
     }
     else
     {
-        if (!capture_.read(frame.bgr) || frame.bgr.empty())
+        // A frame the decoder cannot decode fails read(); the next ones may still decode (the gap in
+        // their timestamps then counts what was skipped). Give up after a run of failures: the end.
+        bool decoded = capture_.read(frame.bgr) && !frame.bgr.empty();
+        for (int retry = 0; !decoded && kind_ == SourceKind::Video && retry < max_undecodable_run; ++retry)
+        {
+            decoded = capture_.read(frame.bgr) && !frame.bgr.empty();
+        }
+        if (!decoded)
         {
             // Container counts are approximate (by duration for some formats): only a clear shortfall
             // counts as a damaged file.

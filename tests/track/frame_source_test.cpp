@@ -2,6 +2,7 @@
 #include "temp_dir.hpp"
 #include "track/frame_source.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
@@ -175,17 +176,20 @@ TEST(FrameSource, CorruptFramesMidStreamAreSkippedAndCounted)
 {
     const auto dir = fresh_dir("corrupt_video");
     std::string bytes = noisy_mjpg_video(dir / "in.avi");
-    // Destroy the JPEG start-of-image marker of frames 10, 11 and 12: the decoder cannot decode them.
+    // Wipe frames 10, 11 and 12 (every byte of their JPEG data, markers included): undecodable.
     std::size_t at = 0;
     for (int frame = 0; frame <= 12; ++frame)
     {
         at = bytes.find("\xff\xd8\xff", at);
         ASSERT_NE(at, std::string::npos);
+        const std::size_t end = bytes.find("\xff\xd9", at);
+        ASSERT_NE(end, std::string::npos);
         if (frame >= 10)
         {
-            bytes.replace(at, 3, "\0\0\0", 3);
+            std::fill(bytes.begin() + static_cast<std::ptrdiff_t>(at),
+                      bytes.begin() + static_cast<std::ptrdiff_t>(end + 2), '\0');
         }
-        at += 3;
+        at = end + 2;
     }
     write_bytes(dir / "corrupt.avi", bytes);
     FrameSource source((dir / "corrupt.avi").string());
