@@ -481,7 +481,9 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     return static_cast<int>(gltf.meshes.size()) - 1;
 }
 
-FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
+namespace
+{
+FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string& what)
 {
     if (gltf.meshes.empty() || gltf.meshes[0].primitives.empty())
     {
@@ -682,6 +684,21 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
     }
     validate_face_model(model, what);
     return model;
+}
+} // namespace
+
+FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
+{
+    try
+    {
+        return parse_face_model_fields(gltf, what);
+    }
+    catch (const json::exception& e)
+    {
+        // A wrong JSON type in the header fields read before the detailed checks (found by the afm fuzz
+        // target: "version": [] escaped as nlohmann's type_error).
+        throw Error(what + ": malformed meshes[0].extras.facedrive: " + e.what());
+    }
 }
 
 } // namespace detail
