@@ -574,7 +574,9 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     return static_cast<int>(gltf.meshes.size()) - 1;
 }
 
-FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
+namespace
+{
+FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string& what)
 {
     if (gltf.meshes.empty() || gltf.meshes[0].primitives.empty())
     {
@@ -613,15 +615,26 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
         auto positions = detail::read_float_accessor(gltf, attribute("POSITION"), 3, what + " POSITION");
         const auto v = static_cast<Eigen::Index>(positions.size() / 3);
         mesh.positions = Eigen::Map<Eigen::Matrix3Xf>(positions.data(), 3, v);
+        // Every per-vertex attribute must have one element per vertex before it is viewed as 3 x v (or
+        // 2 x v): a shorter accessor was read past its end (found by the afm fuzz target).
+        const auto per_vertex = [v](std::vector<float>& values, Eigen::Index rows, const std::string& context)
+        {
+            if (static_cast<Eigen::Index>(values.size()) != rows * v)
+            {
+                throw Error(context + ": " + std::to_string(values.size() / static_cast<std::size_t>(rows)) +
+                            " elements for " + std::to_string(v) + " vertices");
+            }
+            return Eigen::Map<Eigen::MatrixXf>(values.data(), rows, v);
+        };
         if (attribute("NORMAL") >= 0)
         {
             auto normals = detail::read_float_accessor(gltf, attribute("NORMAL"), 3, what + " NORMAL");
-            mesh.normals = Eigen::Map<Eigen::Matrix3Xf>(normals.data(), 3, v);
+            mesh.normals = per_vertex(normals, 3, what + " NORMAL");
         }
         if (attribute("TEXCOORD_0") >= 0)
         {
             auto uv = detail::read_float_accessor(gltf, attribute("TEXCOORD_0"), 2, what + " TEXCOORD_0");
-            mesh.uvs = Eigen::Map<Eigen::Matrix2Xf>(uv.data(), 2, v);
+            mesh.uvs = per_vertex(uv, 2, what + " TEXCOORD_0");
             mesh.uvs.row(1) = (1.0f - mesh.uvs.row(1).array()).matrix();
         }
         std::vector<std::vector<std::uint32_t>> primitive_indices;
@@ -660,20 +673,12 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
                 throw Error(context + ": no POSITION displacement");
             }
             auto d = detail::read_float_accessor(gltf, pos->second, 3, context);
-            if (static_cast<Eigen::Index>(d.size() / 3) != v)
-            {
-                throw Error(context + ": displacement count differs from the vertex count");
-            }
-            position_deltas = Eigen::Map<Eigen::Matrix3Xf>(d.data(), 3, v);
+            position_deltas = per_vertex(d, 3, context + " POSITION displacements");
             const auto nrm = attrs.find("NORMAL");
             if (nrm != attrs.end())
             {
                 auto n = detail::read_float_accessor(gltf, nrm->second, 3, context);
-                if (static_cast<Eigen::Index>(n.size() / 3) != v)
-                {
-                    throw Error(context + ": normal displacement count differs from the vertex count");
-                }
-                normal_deltas = Eigen::Map<Eigen::Matrix3Xf>(n.data(), 3, v);
+                normal_deltas = per_vertex(n, 3, context + " NORMAL displacements");
             }
         };
         for (std::size_t i = 0; i < targets.size(); ++i)
@@ -795,6 +800,21 @@ FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
     image_bytes(eye_image, model.eye_texture);
     validate_face_model(model, what);
     return model;
+}
+} // namespace
+
+FaceModel parse_face_model(const tinygltf::Model& gltf, const std::string& what)
+{
+    try
+    {
+        return parse_face_model_fields(gltf, what);
+    }
+    catch (const json::exception& e)
+    {
+        // A wrong JSON type in the header fields read before the detailed checks (found by the afm fuzz
+        // target: "version": [] escaped as nlohmann's type_error).
+        throw Error(what + ": malformed meshes[0].extras.facedrive: " + e.what());
+    }
 }
 
 } // namespace detail

@@ -1,12 +1,13 @@
 #include "track/gaze_encoder.hpp"
 
-#include "candide/detail/json_io.hpp"
 #include "core/assets.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 namespace facedrive::track
@@ -52,7 +53,7 @@ Eigen::Vector2d to_view(const Eigen::Vector2f& u, const candide::Pose& pose)
 GazeOptions load_gaze_options(const std::filesystem::path& path)
 {
     const std::filesystem::path file = path.empty() ? data_path("track/gaze.json") : path;
-    const nlohmann::json doc = candide::detail::read_json_file(file);
+    const nlohmann::json doc = read_json_file(file, "gaze options");
     GazeOptions options;
     const auto read = [&](const char* key, float& value, float lo, float hi)
     {
