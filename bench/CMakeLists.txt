@@ -9,10 +9,10 @@ foreach(source ${bench_sources})
     target_link_libraries(bench_${name} PRIVATE libfacedrive benchmark::benchmark)
 endforeach()
 # The landmark accuracy comparison runs OpenCV's FacemarkAAM (contrib module face) as a peer; it needs only
-# the tracking modules, as does the franck.webm tracking comparison.
+# the tracking modules and the training pipeline, as does the franck.webm tracking comparison.
 find_package(OpenCV 4 REQUIRED COMPONENTS face)
 foreach(name landmark_accuracy franck_tracking)
     set_target_properties(bench_${name} PROPERTIES LINK_LIBRARIES "")
-    target_link_libraries(bench_${name} PRIVATE facedrive_track)
+    target_link_libraries(bench_${name} PRIVATE facedrive_pipeline)
 endforeach()
 target_link_libraries(bench_landmark_accuracy PRIVATE opencv_face)

@@ -7,9 +7,9 @@
 // --overlay) the overlay video into OUT.
 //   bench_franck_tracking [--out DIR] [--frames N] [--fitter poic|sic|sic-huber] [--overlay]
 #include "aam/model_file.hpp"
-#include "aam/training_pipeline.hpp"
 #include "core/assets.hpp"
 #include "mpeg4/fap_file.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "track/fap_plot.hpp"
 #include "track/track_run.hpp"
 
@@ -104,10 +104,10 @@ int main(int argc, char** argv)
         const fs::path model = out / (name + ".aam");
         if (!fs::exists(model))
         {
-            aam::PipelineOptions options;
+            pipeline::PipelineOptions options;
             options.correct_shapes = correct;
             std::fprintf(stderr, "training the %s model\n", name.c_str());
-            aam::save_model(aam::train_from_video_auto(video, options), model);
+            aam::save_model(pipeline::train_from_video_auto(video, options), model);
         }
         track::TrackRunOptions run;
         run.model = model;

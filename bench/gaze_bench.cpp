@@ -11,7 +11,6 @@
 // /tmp/facedrive_gaze_bench): truth.fap, frames.mp4, model.aam, track.jsonl, track.fap, overlay.mp4.
 // Then the Google Benchmark case: IrisLocator::locate on one eye of a rendered frame.
 #include "aam/model_file.hpp"
-#include "aam/training_pipeline.hpp"
 #include "afm/gltf_io.hpp"
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/face_model_builder.hpp"
@@ -19,6 +18,7 @@
 #include "core/assets.hpp"
 #include "head/head_description.hpp"
 #include "mpeg4/fap_file.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "render/player.hpp"
 #include "render/procedural_eyes.hpp"
 #include "track/eye_tracker.hpp"
@@ -307,9 +307,9 @@ void run_ground_truth()
     if (!fs::exists(aam))
     {
         std::fprintf(stderr, "bench_gaze: training the AAM on the rendered frames\n");
-        aam::PipelineOptions train;
+        pipeline::PipelineOptions train;
         train.frames = 40;
-        aam::save_model(aam::train_from_video_auto(frames, train), aam);
+        aam::save_model(pipeline::train_from_video_auto(frames, train), aam);
     }
     track::TrackRunOptions run;
     run.model = aam;

@@ -14,7 +14,6 @@
 // them.
 //   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
 //                           [--appearance-variance V] [--levels N] [--diagnose]
-#include "aam/training_pipeline.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
 #include "candide/overlay.hpp"
@@ -23,6 +22,7 @@
 #include "core/pts_file.hpp"
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/landmark_accuracy.hpp"
 
@@ -59,9 +59,9 @@ std::vector<Still> load_stills()
     const fs::path dir = asset_path("faces/cootes");
     const detect::FaceDetector detector;
     std::vector<Still> out;
-    for (const fs::path& image : aam::list_images(dir))
+    for (const fs::path& image : pipeline::list_images(dir))
     {
-        const fs::path pts = aam::landmark_file_for(image, "cootes58");
+        const fs::path pts = pipeline::landmark_file_for(image, "cootes58");
         if (!fs::exists(pts))
         {
             continue;
@@ -282,7 +282,7 @@ int main(int argc, char** argv)
     fs::path overlay_dir;
     bool peers = true;
     bool diagnose = false;
-    aam::PipelineOptions training; // `train` defaults unless the flags below change them
+    pipeline::PipelineOptions training; // `train` defaults unless the flags below change them
     for (int i = 1; i < argc; ++i)
     {
         if (std::strcmp(argv[i], "--k") == 0 && i + 1 < argc)
@@ -387,15 +387,16 @@ int main(int argc, char** argv)
         fs::create_directories(work);
         for (const Still* s : train)
         {
-            const fs::path pts = aam::landmark_file_for(s->image, "cootes58");
+            const fs::path pts = pipeline::landmark_file_for(s->image, "cootes58");
             fs::create_symlink(s->image, work / s->image.filename());
             fs::create_symlink(pts, work / pts.filename());
         }
-        aam::PipelineOptions corrected_options = training;
-        aam::PipelineOptions lsq_options = training;
+        pipeline::PipelineOptions corrected_options = training;
+        pipeline::PipelineOptions lsq_options = training;
         lsq_options.correct_shapes = false;
-        const aam::AamModel corrected = aam::train_from_annotated_images(work, "cootes58", corrected_options);
-        const aam::AamModel lsq = aam::train_from_annotated_images(work, "cootes58", lsq_options);
+        const aam::AamModel corrected =
+            pipeline::train_from_annotated_images(work, "cootes58", corrected_options);
+        const aam::AamModel lsq = pipeline::train_from_annotated_images(work, "cootes58", lsq_options);
         std::unique_ptr<FacemarkPeer> facemark;
         if (peers)
         {
