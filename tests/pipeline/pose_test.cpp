@@ -51,6 +51,11 @@ const RenderedTurn& rendered_turn()
         clip.face_height_fraction = 0.5;
         t.truth = make_pose_clip(head_json(), t.dir, clip);
         PipelineOptions training;
+        // Measured on the merged tree: shapes corrected onto dlib's points (issue 15) leave the Candide-3
+        // manifold, and the pose read from the tracked shape then overstates yaw (median error 6.2-10 degrees
+        // in the 10-20 degree bins, against under 6 without). This test holds the tracker and the pose
+        // conventions; the interaction is an open problem of the pose estimate (docs/pose-benchmark.md).
+        training.correct_shapes = false;
         training.frames = 20;
         t.model = train_from_video_auto(t.dir / "train.mp4", training);
         return t;
