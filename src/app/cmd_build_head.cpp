@@ -9,9 +9,9 @@
 #include "core/error.hpp"
 #include "head/head_description.hpp"
 #include "interop/arkit_targets.hpp"
-#include "render/procedural_eyes.hpp"
 #include "render/camera.hpp"
 #include "render/mesh_renderer.hpp"
+#include "render/procedural_eyes.hpp"
 
 #include <chrono>
 #include <cstdio>

@@ -48,7 +48,8 @@ struct LiveOptions
     std::function<bool(const cv::Mat& image)> show;
     const std::atomic<bool>* stop = nullptr; // set from outside (e.g. SIGINT) to stop after this frame
     // Called on the tracking thread with every frame's FAPs (held while lost) right after encoding, e.g. to
-    // stream them (serve::StreamServer::publish, VMC); must return quickly; its time counts as encoding. Without out and show, nothing is drawn.
+    // stream them (serve::StreamServer::publish, VMC); must return quickly; its time counts as encoding.
+    // Without out and show, nothing is drawn.
     std::function<void(const LiveFapFrame& frame)> on_faps;
     bool realtime = false;     // a video file is read at its frame rate, as a camera would deliver it
     ProgressCallback progress; // stage "live"

@@ -131,7 +131,8 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
     {
         report_progress(options.training.progress, "Candide fit", i, candidates.size());
         candidates[i].fit = fitter.fit(candidates[i].landmarks);
-        candidates[i].shape = training_shape(mesh, scheme, candidates[i].fit, candidates[i].landmarks, options);
+        candidates[i].shape =
+            training_shape(mesh, scheme, candidates[i].fit, candidates[i].landmarks, options);
         candidates[i].fit_rms_rel = candidates[i].fit.rms_px / std::max(1, candidates[i].box.width);
     }
     report_progress(options.training.progress, "Candide fit", candidates.size(), candidates.size());

@@ -32,8 +32,8 @@ struct TrackRunOptions
     std::function<void(const mpeg4::FapSequence&)> fap_sequence_sink;
     std::string neutral = "auto"; // for the FAPs: "auto" (or ""), "mean" or a frame number
     bool smooth = false;          // One Euro filter on the tracked vertices
-    bool irises = true;           // the eye stage: irises in the points and overlay, gaze FAPs 23-26 in the .fap
-    std::size_t max_frames = 0;   // stop after this many frames (0: all)
+    bool irises = true; // the eye stage: irises in the points and overlay, gaze FAPs 23-26 in the .fap
+    std::size_t max_frames = 0; // stop after this many frames (0: all)
     TrackerOptions tracker;
     AamFitterOptions fitter; // iteration caps and algorithm (--fitter)
     ProgressCallback progress;

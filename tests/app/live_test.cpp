@@ -2,13 +2,13 @@
 // a small AAM trained on it and a small synthetic head; the side-by-side video must have one frame per
 // input frame at the expected size, and a bad input must fail naming it.
 #include "aam/model_file.hpp"
-#include "pipeline/training_pipeline.hpp"
 #include "afm/gltf_io.hpp"
 #include "afm/synthetic.hpp"
 #include "cli_run.hpp"
 #include "core/assets.hpp"
 #include "interop/vmc_dump.hpp"
 #include "mpeg4/fap_file.hpp"
+#include "pipeline/training_pipeline.hpp"
 
 #include <array>
 #include <cstdio>
