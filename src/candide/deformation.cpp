@@ -116,7 +116,10 @@ void project_with_jacobian(const PointBasis& basis, const Pose& pose, const Eige
         rows.col(3) = unscaled;
         rows.col(4) << 1.0, 0.0;
         rows.col(5) << 0.0, 1.0;
-        rows.rightCols(k).noalias() = spr * basis.basis.middleRows<3>(3 * p);
+        if (k > 0) // a basis of no columns has no storage: a block of it would offset a null pointer
+        {
+            rows.rightCols(k).noalias() = spr * basis.basis.middleRows<3>(3 * p);
+        }
     }
 }
 
