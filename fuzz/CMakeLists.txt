@@ -43,8 +43,7 @@ function(facedrive_fuzzer name)
     endif()
 endfunction()
 
-# The list of targets (add new readers here; issue 18's stream messages and issue 19's Live Link CSV belong
-# on it once they are merged).
+# The list of targets (add new readers here).
 facedrive_fuzzer(fap MODULE mpeg4 DICT fap.dict SEEDS tests/data/mpeg4/*.fap assets:fap/*.fap)
 facedrive_fuzzer(pts MODULE core DICT pts.dict SEEDS assets:faces/*/*.pts)
 facedrive_fuzzer(wfm MODULE candide DICT wfm.dict SEEDS assets:candide/candide3.wfm generated:wfm/*)
@@ -55,6 +54,8 @@ facedrive_fuzzer(afm MODULE afm SEEDS generated:afm/*)
 facedrive_fuzzer(head_description MODULE head DICT json.dict SEEDS data/heads/*.head.json)
 facedrive_fuzzer(anatomy MODULE anatomy DICT json.dict SEEDS generated:anatomy/*)
 facedrive_fuzzer(json MODULE core DICT json.dict SEEDS data/*/*.json)
+facedrive_fuzzer(live_link_csv MODULE interop DICT live_link_csv.dict SEEDS generated:live_link_csv/*)
+facedrive_fuzzer(fap_message MODULE serve DICT fap_message.dict SEEDS generated:fap_message/*)
 
 get_property(lines GLOBAL PROPERTY FACEDRIVE_FUZZ_LINES)
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/targets.txt CONTENT "${lines}")
@@ -66,4 +67,4 @@ endif()
 add_executable(facedrive_fuzz_seeds ${CMAKE_CURRENT_SOURCE_DIR}/seed_writer.cpp)
 target_compile_options(facedrive_fuzz_seeds PRIVATE ${FACEDRIVE_WARNINGS})
 target_include_directories(facedrive_fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-target_link_libraries(facedrive_fuzz_seeds PRIVATE facedrive_aam facedrive_afm)
+target_link_libraries(facedrive_fuzz_seeds PRIVATE facedrive_aam facedrive_afm facedrive_serve)

@@ -6,6 +6,8 @@
 //   obj/      an OBJ with a material library after its "#MTL" line
 //   anatomy/  each data/anatomy/*.json behind the selector byte the anatomy target reads
 //   wfm/      the Candide-3 model cut down to a few vertices
+//   live_link_csv/  the shared Live Link Face take cut down to its header and a few rows
+//   fap_message/    stream messages of a few frames (one with every FAP, one with a few)
 #include "aam/model_file.hpp"
 #include "aam/synthetic_face.hpp"
 #include "aam/train.hpp"
@@ -14,6 +16,7 @@
 #include "core/assets.hpp"
 #include "core/error.hpp"
 #include "head/mesh_io.hpp"
+#include "serve/fap_message.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -99,6 +102,38 @@ void write_wfm(const fs::path& out)
           "# SHAPE UNITS LIST:\n1\n# Head height\n1\n2 0 0.1 0\n"
           "# TEXTURE:\n4\n0 0\n1 0\n0 1\n1 1\n");
 }
+void write_live_link_csv(const fs::path& out)
+{
+    std::ifstream in(asset_path("arkit/livelinkface_rom.csv"));
+    std::string line, head;
+    for (int i = 0; i < 6 && std::getline(in, line); ++i)
+    {
+        head += line + "\n";
+    }
+    if (!head.empty())
+    {
+        write(out / "live_link_csv/rom_head.csv", head);
+    }
+}
+
+void write_fap_messages(const fs::path& out)
+{
+    serve::StreamFrame frame;
+    frame.sequence = 7;
+    frame.capture_time_ms = 1.7e12;
+    frame.faps.frame_number = 42;
+    std::vector<std::uint8_t> bytes;
+    for (const int set : {3, 68})
+    {
+        for (int f = 3; f <= set; ++f)
+        {
+            frame.faps.set(mpeg4::FapId{f}, 10.0 * f);
+        }
+        serve::encode_fap_message(frame, bytes);
+        write(out / ("fap_message/frame_" + std::to_string(set) + ".bin"),
+              std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    }
+}
 } // namespace
 
 int main(int argc, char** argv)
@@ -115,6 +150,8 @@ int main(int argc, char** argv)
         write_afm(out);
         write_anatomy(out);
         write_wfm(out);
+        write_live_link_csv(out);
+        write_fap_messages(out);
     }
     catch (const std::exception& e)
     {
