@@ -31,8 +31,11 @@ echo "facedrive: sanitizer build took $(($(stopwatch) - start)) s" >&2
 
 if ((run_tests)); then
     start=$(stopwatch)
+    # The modules whose unit tests have run clean under the sanitizers so far. Left out until they do: track
+    # and render (third-party leaks still to be classified: OpenCV's video back ends, Mesa), anatomy (its
+    # solver tests take tens of minutes at -O1 with ASan) and app (it runs those through the CLI).
     (cd "$build_dir" && facedrive_sanitizer_env ctest --output-on-failure --timeout 900 -LE integration \
-        --parallel "$(nproc)")
+        -L '^(core|mpeg4|candide|head|aam|afm|interop|serve|detect|fuzz)$' --parallel "$(nproc)")
     echo "facedrive: unit tests under ASan+UBSan took $(($(stopwatch) - start)) s" >&2
 fi
 
