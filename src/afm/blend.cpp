@@ -76,8 +76,19 @@ void axpy(float* __restrict dst, const float* __restrict src, float w, std::uint
 
 Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au)
 {
-    return fap_rotation(head_yaw, yaw_au) * fap_rotation(head_pitch, pitch_au) *
-           fap_rotation(head_roll, roll_au);
+    // The product order is the playback rules' (the player and the web page follow the same table).
+    const auto rules = rigid_rotations();
+    const auto head = std::find_if(rules.begin(), rules.end(),
+                                   [](const RigidRotation& r) { return r.part == RigidPart::Head; });
+    Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
+    for (const int fap : head->faps)
+    {
+        if (fap != 0)
+        {
+            q = q * fap_rotation(fap, fap == head_pitch ? pitch_au : fap == head_yaw ? yaw_au : roll_au);
+        }
+    }
+    return q;
 }
 
 FapBlender::FapBlender(const FaceModel& model, BlendOptions options)

@@ -87,7 +87,8 @@ private:
     std::vector<double> values_; // scratch: effective FAP values, index = FAP number
 };
 
-// The head rotation R = R_yaw * R_pitch * R_roll of FAPs 48-50 (values in AU, 1e-5 rad) in the face frame.
+// The head rotation of FAPs 48-50 (values in AU, 1e-5 rad) in the face frame, composed in the order of
+// rigid_rotations() (playback_rules.hpp): R = R_yaw * R_pitch * R_roll.
 [[nodiscard]] Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au);
 
 // The reference blend: every target, every vertex, no packing (for tests and the benchmark's baseline).
