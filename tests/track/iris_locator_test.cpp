@@ -1,40 +1,11 @@
+#include "support/allocation_counter.hpp"
 #include "track/iris_locator.hpp"
 
-#include <atomic>
 #include <cstdlib>
 #include <gtest/gtest.h>
-#include <new>
 #include <opencv2/imgproc.hpp>
 
 using namespace facedrive::track;
-
-// Counts heap allocations on this thread while armed (to check that locate() allocates nothing).
-namespace
-{
-thread_local bool counting = false;
-thread_local int allocations = 0;
-} // namespace
-
-void* operator new(std::size_t size)
-{
-    if (counting)
-    {
-        ++allocations;
-    }
-    if (void* p = std::malloc(size == 0 ? 1 : size))
-    {
-        return p;
-    }
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept
-{
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept
-{
-    std::free(p);
-}
 
 namespace
 {
@@ -150,13 +121,12 @@ TEST(IrisLocator, DegenerateOutlineIsNotFound)
 
 TEST(IrisLocator, LocateDoesNotAllocate)
 {
+    FACEDRIVE_REQUIRE_ALLOCATION_COUNTING();
     IrisLocator locator;
     const DrawnEye eye = draw_eye({125.0f, 91.0f}, 12.0f, 13.0f);
     (void)locator.locate(eye.gray_f32, eye.outline);
-    allocations = 0;
-    counting = true;
+    facedrive::testing::AllocationCounter counter;
     const IrisObservation iris = locator.locate(eye.gray_f32, eye.outline);
-    counting = false;
     EXPECT_TRUE(iris.found);
-    EXPECT_EQ(allocations, 0);
+    EXPECT_EQ(counter.count(), 0u);
 }
