@@ -1,11 +1,41 @@
 #include "pipeline/pose_augmentation.hpp"
 
 #include "candide/pose.hpp"
+#include "core/assets.hpp"
+#include "core/error.hpp"
+#include "core/json_file.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 namespace facedrive::pipeline
 {
+
+PoseAugmentationOptions load_pose_augmentation_options(const std::filesystem::path& path)
+{
+    const std::filesystem::path file = path.empty() ? data_path("pipeline/pose_augmentation.json") : path;
+    const nlohmann::json doc = read_json_file(file, "pose augmentation options");
+    const auto offsets = doc.find("pitch_yaw_deg");
+    if (offsets == doc.end() || !offsets->is_array() || offsets->empty())
+    {
+        throw Error(file.string() + ": \"pitch_yaw_deg\" must be a non-empty array of [pitch, yaw] pairs");
+    }
+    PoseAugmentationOptions options;
+    for (std::size_t i = 0; i < offsets->size(); ++i)
+    {
+        const nlohmann::json& pair = (*offsets)[i];
+        const bool valid = pair.is_array() && pair.size() == 2 && pair[0].is_number() &&
+                           pair[1].is_number() && std::abs(pair[0].get<double>()) <= 90.0 &&
+                           std::abs(pair[1].get<double>()) <= 90.0;
+        if (!valid)
+        {
+            throw Error(file.string() + ": \"pitch_yaw_deg\" entry " + std::to_string(i) +
+                        " must be [pitch, yaw] in degrees, each within [-90, 90]");
+        }
+        options.pitch_yaw_deg.emplace_back(pair[0].get<double>(), pair[1].get<double>());
+    }
+    return options;
+}
 
 std::vector<Eigen::Matrix2Xf> turned_shapes(const std::vector<candide::FitResult>& fits,
                                             const PoseAugmentationOptions& options)

@@ -10,6 +10,7 @@
 #include "candide/fit.hpp"
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <vector>
 
 namespace facedrive::pipeline
@@ -19,10 +20,12 @@ struct PoseAugmentationOptions
 {
     // Out-of-plane offsets (pitch, yaw) in degrees (MPEG-4 signs, docs/head-pose.md) applied to every
     // training fit; roll is in the image plane, which the shape model's similarity already covers.
-    std::vector<Eigen::Vector2d> pitch_yaw_deg = {{0, -40},   {0, -25},  {0, 25},   {0, 40},
-                                                  {-25, 0},   {-12, 0},  {12, 0},   {25, 0},
-                                                  {-20, -30}, {-20, 30}, {20, -30}, {20, 30}};
+    std::vector<Eigen::Vector2d> pitch_yaw_deg;
 };
+
+// Reads the offsets from data/pipeline/pose_augmentation.json (or `path`); throws Error naming the file
+// for a bad entry.
+[[nodiscard]] PoseAugmentationOptions load_pose_augmentation_options(const std::filesystem::path& path = {});
 
 // One 2D shape (2 x vertices, image pixels) per fit and offset, fits in order.
 [[nodiscard]] std::vector<Eigen::Matrix2Xf> turned_shapes(const std::vector<candide::FitResult>& fits,

@@ -29,8 +29,9 @@ struct PipelineOptions
     // false trains on the least-squares fits as they are.
     bool correct_shapes = true;
     // Automatic annotation: the chosen frames' Candide-3 fits turned through these poses join the shape
-    // model (pose_augmentation.hpp); nullopt: the shape model learns only the poses seen.
-    std::optional<PoseAugmentationOptions> pose_augmentation = PoseAugmentationOptions{};
+    // model (pose_augmentation.hpp, data/pipeline/pose_augmentation.json); nullopt: the shape model learns
+    // only the poses seen.
+    std::optional<PoseAugmentationOptions> pose_augmentation = load_pose_augmentation_options();
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
 };
