@@ -8,8 +8,24 @@
 
 namespace facedrive::aam
 {
+namespace
+{
+
+// Octave sizes follow pyrDown's: each side halved, rounded up (so side_o = ceil(side_0 / 2^o)).
+int side_at(int side, int octave)
+{
+    return (side + (1 << octave) - 1) >> octave;
+}
+
+} // namespace
 
 void ImagePyramid::build(const cv::Mat& gray, int octaves)
+{
+    build_region(gray, octaves, cv::Rect(0, 0, gray.cols, gray.rows));
+    compute_up_to(count_ - 1);
+}
+
+void ImagePyramid::build_region(const cv::Mat& gray, int octaves, const cv::Rect& region)
 {
     if (gray.empty() || gray.channels() != 1)
     {
@@ -20,25 +36,104 @@ void ImagePyramid::build(const cv::Mat& gray, int octaves)
     {
         octaves_.resize(static_cast<std::size_t>(octaves));
     }
-    if (gray.type() == CV_32FC1)
-    {
-        gray.copyTo(octaves_[0]);
-    }
-    else
-    {
-        gray.convertTo(octaves_[0], CV_32F);
-    }
+    source_ = gray;
     count_ = 1;
-    for (int o = 1; o < octaves; ++o)
+    while (count_ < octaves && side_at(gray.cols, count_ - 1) >= 8 && side_at(gray.rows, count_ - 1) >= 8)
     {
-        const cv::Mat& previous = octaves_[static_cast<std::size_t>(o - 1)];
-        if (previous.cols < 8 || previous.rows < 8)
-        {
-            break;
-        }
-        cv::pyrDown(previous, octaves_[static_cast<std::size_t>(o)]);
         ++count_;
     }
+    built_ = 0;
+    set_region(region);
+}
+
+void ImagePyramid::set_region(const cv::Rect& region)
+{
+    // Aligned to whole pixels of the coarsest octave, so every pyrDown starts on an even pixel and the
+    // octave-o region is exactly the pyrDown of the octave-(o - 1) one.
+    const int step = 1 << (count_ - 1);
+    const int x0 = std::clamp(region.x, 0, source_.cols) / step * step;
+    const int y0 = std::clamp(region.y, 0, source_.rows) / step * step;
+    const int x1 = std::min(source_.cols,
+                            (std::clamp(region.x + region.width, 0, source_.cols) + step - 1) / step * step);
+    const int y1 = std::min(source_.rows,
+                            (std::clamp(region.y + region.height, 0, source_.rows) + step - 1) / step * step);
+    region_ = cv::Rect(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
+    if (region_.empty())
+    {
+        region_ = cv::Rect(0, 0, source_.cols, source_.rows);
+    }
+}
+
+cv::Rect ImagePyramid::region_at(int o) const
+{
+    const int x0 = region_.x >> o;
+    const int y0 = region_.y >> o;
+    return {x0, y0, side_at(region_.x + region_.width, o) - x0, side_at(region_.y + region_.height, o) - y0};
+}
+
+void ImagePyramid::compute_up_to(int o)
+{
+    for (; built_ <= o; ++built_)
+    {
+        const auto k = static_cast<std::size_t>(built_);
+        if (built_ == 0)
+        {
+            if (source_.type() == CV_32FC1)
+            {
+                octaves_[0] = source_;
+            }
+            else
+            {
+                converted_.create(source_.size(), CV_32FC1);
+                cv::Mat into = converted_(region_);
+                source_(region_).convertTo(into, CV_32F);
+                octaves_[0] = converted_;
+            }
+            continue;
+        }
+        octaves_[k].create(side_at(source_.rows, built_), side_at(source_.cols, built_), CV_32FC1);
+        cv::Mat into = octaves_[k](region_at(built_));
+        cv::pyrDown(octaves_[k - 1](region_at(built_ - 1)), into, into.size());
+    }
+}
+
+const cv::Mat& ImagePyramid::octave(int o)
+{
+    compute_up_to(o);
+    return octaves_[static_cast<std::size_t>(o)];
+}
+
+bool ImagePyramid::covers(int o, const cv::Rect2f& box) const
+{
+    const cv::Rect r = region_at(o);
+    const int width = side_at(source_.cols, o);
+    const int height = side_at(source_.rows, o);
+    const auto guard = static_cast<float>(guard_px());
+    // A side on the image border is exact (the same border rule as the whole image); an inner side is
+    // exact from guard_px() in; a bilinear read at x touches floor(x) and floor(x) + 1.
+    const bool left = r.x == 0 || box.x >= static_cast<float>(r.x) + guard;
+    const bool top = r.y == 0 || box.y >= static_cast<float>(r.y) + guard;
+    const bool right =
+        r.x + r.width == width || box.x + box.width + 1 <= static_cast<float>(r.x + r.width) - guard;
+    const bool bottom =
+        r.y + r.height == height || box.y + box.height + 1 <= static_cast<float>(r.y + r.height) - guard;
+    return left && top && right && bottom;
+}
+
+bool ImagePyramid::cover(const cv::Rect2f& box, float margin_px)
+{
+    const int x0 = static_cast<int>(std::floor(box.x - margin_px));
+    const int y0 = static_cast<int>(std::floor(box.y - margin_px));
+    const int x1 = static_cast<int>(std::ceil(box.x + box.width + margin_px));
+    const int y1 = static_cast<int>(std::ceil(box.y + box.height + margin_px));
+    const cv::Rect wanted = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, source_.cols, source_.rows);
+    if ((wanted & region_) == wanted)
+    {
+        return false;
+    }
+    set_region(wanted | region_);
+    built_ = 0;
+    return true;
 }
 
 Similarity octave_transform(int octave)

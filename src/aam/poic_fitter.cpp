@@ -82,6 +82,8 @@ struct PoicFitter::Workspace
     ImagePyramid pyramid;
     Eigen::Matrix2Xf shape_octave; // current shape in the sampled octave's pixels
     Eigen::Matrix2Xf shape_image;  // current shape in image pixels
+    Eigen::Matrix2Xf start_shape;  // fit(FitParams): the start as a shape
+    Eigen::Matrix2Xf local;        // shape_into / params_into: the level-0 frame shape
 };
 
 namespace
@@ -239,6 +241,8 @@ PoicFitter::PoicFitter(const AamModel& model) : model_(&model), work_(std::make_
     }
     work_->shape_octave.resize(2, model.vertex_count());
     work_->shape_image.resize(2, model.vertex_count());
+    work_->start_shape.resize(2, model.vertex_count());
+    work_->local.resize(2, model.vertex_count());
 }
 
 PoicFitter::~PoicFitter() = default;
@@ -251,29 +255,111 @@ FitParams PoicFitter::start_from_box(const cv::Rect& face_box) const
                      Eigen::VectorXf::Zero(model_->levels.front().shape.mode_count())};
 }
 
-Eigen::Matrix2Xf PoicFitter::shape_for(const FitParams& params) const
+void PoicFitter::shape_into(const FitParams& params, Eigen::Matrix2Xf& out) const
 {
     const ShapeModel& shape = model_->levels.front().shape;
-    Eigen::VectorXf p = Eigen::VectorXf::Zero(shape.mode_count());
-    p.head(std::min<Eigen::Index>(p.size(), params.shape.size())) =
-        params.shape.head(std::min<Eigen::Index>(p.size(), params.shape.size()));
-    return shape.instance(params.pose, p);
+    Eigen::Matrix2Xf& local = work_->local;
+    local = shape.mean;
+    const Eigen::Index k = std::min<Eigen::Index>(shape.mode_count(), params.shape.size());
+    if (k > 0)
+    {
+        Eigen::Map<Eigen::VectorXf>(local.data(), local.size()).noalias() +=
+            shape.modes.leftCols(k) * params.shape.head(k);
+    }
+    out.resize(2, local.cols());
+    apply_into(params.pose, local, out);
+}
+
+void PoicFitter::params_into(const Eigen::Matrix2Xf& shape, FitParams& out) const
+{
+    const ShapeModel& model = model_->levels.front().shape;
+    Eigen::Matrix2Xf& local = work_->local;
+    out.pose = align_no_alloc(model.mean, shape);
+    apply_into(out.pose.inverse(), shape, local);
+    local -= model.mean;
+    out.shape.resize(model.mode_count());
+    out.shape.noalias() =
+        model.modes.transpose() * Eigen::Map<const Eigen::VectorXf>(local.data(), local.size());
+}
+
+Eigen::Matrix2Xf PoicFitter::shape_for(const FitParams& params) const
+{
+    Eigen::Matrix2Xf out;
+    shape_into(params, out);
+    return out;
 }
 
 FitParams PoicFitter::params_for(const Eigen::Matrix2Xf& shape) const
 {
     FitParams out;
-    model_->levels.front().shape.project(shape, out.pose, out.shape);
+    params_into(shape, out);
     return out;
 }
 
 FitResult PoicFitter::fit(const cv::Mat& image, const FitParams& start, const FitOptions& options)
 {
-    return fit(image, shape_for(start), options);
+    FitResult out;
+    fit(image, start, options, out);
+    return out;
 }
 
 FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape,
                           const FitOptions& options)
+{
+    FitResult out;
+    fit(image, start_shape, options, out);
+    return out;
+}
+
+void PoicFitter::fit(const cv::Mat& image, const FitParams& start, const FitOptions& options, FitResult& out)
+{
+    shape_into(start, work_->start_shape);
+    fit(image, work_->start_shape, options, out);
+}
+
+namespace
+{
+
+cv::Rect2f bounds(const Eigen::Matrix2Xf& shape)
+{
+    const Eigen::Vector2f lo = shape.rowwise().minCoeff();
+    const Eigen::Vector2f hi = shape.rowwise().maxCoeff();
+    return {lo.x(), lo.y(), hi.x() - lo.x(), hi.y() - lo.y()};
+}
+
+bool finite(const cv::Rect2f& box)
+{
+    return std::isfinite(box.x) && std::isfinite(box.y) && std::isfinite(box.width) &&
+           std::isfinite(box.height);
+}
+
+// Room around the face in the pyramid's region (octave-0 pixels): a quarter of the face for motion
+// during the fit plus a few pixels of octave `octave` for its pyrDown edge.
+float region_margin_px(const cv::Rect2f& face, int octave)
+{
+    return 0.25f * std::max(face.width, face.height) +
+           static_cast<float>((ImagePyramid::guard_px() + 2) << octave);
+}
+
+// Octave `octave` for sampling `shape_octave` (its pixels): the pyramid's region grown first if the
+// shape has left the part of it that equals the whole-image pyramid.
+const cv::Mat& sampled_octave(ImagePyramid& pyramid, int octave, const Eigen::Matrix2Xf& shape_octave)
+{
+    const cv::Rect2f box = bounds(shape_octave);
+    if (finite(box) && !pyramid.covers(octave, box)) // a shape gone non-finite is plausible()'s to reject
+    {
+        const float f = std::ldexp(1.0f, octave);
+        const cv::Rect2f image_box((box.x + 0.5f) * f - 0.5f, (box.y + 0.5f) * f - 0.5f, box.width * f,
+                                   box.height * f);
+        pyramid.cover(image_box, region_margin_px(image_box, octave));
+    }
+    return pyramid.octave(octave);
+}
+
+} // namespace
+
+void PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape, const FitOptions& options,
+                     FitResult& result)
 {
     if (image.empty() || image.channels() != 1)
     {
@@ -288,7 +374,6 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
     const int level_count = static_cast<int>(model_->levels.size());
     const int coarsest =
         options.coarsest_level < 0 ? level_count - 1 : std::min(options.coarsest_level, level_count - 1);
-    w.pyramid.build(image, octaves_for_size(image.size()));
     if (options.algorithm == FitAlgorithm::Simultaneous && w.simultaneous.empty())
     {
         for (const AamLevel& level : model_->levels)
@@ -298,9 +383,26 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
     }
     w.shape_image = start_shape;
     const float start_scale = align_no_alloc(model_->levels.front().shape.mean, start_shape).scale();
+    {
+        const int octaves = octaves_for_size(image.size());
+        const cv::Rect2f face = bounds(start_shape);
+        const int first_octave = choose_octave(
+            align_no_alloc(model_->levels[static_cast<std::size_t>(coarsest)].shape.mean, start_shape)
+                .scale(),
+            octaves);
+        const float margin = region_margin_px(face, first_octave);
+        w.pyramid.build_region(image, octaves,
+                               finite(face)
+                                   ? cv::Rect(cv::Point(static_cast<int>(std::floor(face.x - margin)),
+                                                        static_cast<int>(std::floor(face.y - margin))),
+                                              cv::Point(static_cast<int>(std::ceil(face.br().x + margin)),
+                                                        static_cast<int>(std::ceil(face.br().y + margin))))
+                                   : cv::Rect(0, 0, image.cols, image.rows));
+    }
 
-    FitResult result;
     result.status = FitStatus::MaxIterations;
+    result.quality = FitQuality{};
+    result.iterations = 0;
     bool converged_last = false;
     for (int l = coarsest; l >= 0; --l)
     {
@@ -315,7 +417,6 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
             choose_octave(align_no_alloc(level.shape.mean, w.shape_image).scale(), w.pyramid.octave_count());
         const Similarity to_octave = octave_transform(octave);
         const float octave_px = std::ldexp(1.0f, octave);
-        const cv::Mat& octave_image = w.pyramid.octave(octave);
         apply_into(to_octave, w.shape_image, s.next);
         Similarity pose;
         project_onto_model(level.shape, s, s.next, options.clamp_sigmas, pose, w.shape_octave);
@@ -323,6 +424,7 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
         for (int it = 0; it < cap; ++it)
         {
             ++result.iterations;
+            const cv::Mat& octave_image = sampled_octave(w.pyramid, octave, w.shape_octave);
             if (!residual_at(level, s, octave_image, w.shape_octave))
             {
                 result.status = FitStatus::Diverged;
@@ -366,7 +468,7 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
         }
     }
     result.shape = w.shape_image;
-    result.params = params_for(w.shape_image);
+    params_into(w.shape_image, result.params);
     if (result.status != FitStatus::Diverged)
     {
         result.status = converged_last ? FitStatus::Converged : FitStatus::MaxIterations;
@@ -379,7 +481,7 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
         choose_octave(align_no_alloc(fine.shape.mean, w.shape_image).scale(), w.pyramid.octave_count());
     apply_into(octave_transform(octave), w.shape_image, w.shape_octave);
     if (result.status != FitStatus::Diverged &&
-        residual_at(fine, s, w.pyramid.octave(octave), w.shape_octave))
+        residual_at(fine, s, sampled_octave(w.pyramid, octave, w.shape_octave), w.shape_octave))
     {
         s.projection.noalias() = s.projected_out.transpose() * s.residual;
         s.residual.noalias() -= s.projected_out * s.projection;
@@ -396,7 +498,6 @@ FitResult PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_sh
     result.quality.score =
         std::isfinite(r) ? std::exp(-r * r) * std::exp(-std::max(0.0f, result.quality.shape_sigma_max - 3.0f))
                          : 0.0f;
-    return result;
 }
 
 } // namespace facedrive::aam

@@ -8,9 +8,13 @@
 // FitOptions::algorithm may replace the fixed update matrix by the simultaneous algorithm's increment
 // (aam/simultaneous_update.hpp); warping, composition and the pyramid schedule stay the same.
 //
+// Only the face region of the octaves a fit samples is computed (aam/image_pyramid.hpp build_region).
+//
 // Usage: PoicFitter fitter(model); FitResult r = fitter.fit(gray_f32, fitter.start_from_box(box));
-// then next frame fitter.fit(gray_f32, r.params). A fitter owns its Workspace (sized once, no allocation
-// per frame after the first at a given image size) and is therefore not thread-safe: one per thread.
+// then next frame fitter.fit(gray_f32, r.shape, options, r). A fitter owns its Workspace and the
+// `FitResult&` forms reuse the result's buffers, so a frame allocates nothing once the first frame at that
+// image size has sized them (tests/aam/poic_fitter_test.cpp counts); the forms returning a FitResult
+// allocate it. Not thread-safe: one fitter per thread.
 #pragma once
 
 #include "aam/image_pyramid.hpp"
@@ -93,6 +97,10 @@ public:
     [[nodiscard]] FitResult fit(const cv::Mat& image, const FitParams& start, const FitOptions& options = {});
     [[nodiscard]] FitResult fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape,
                                 const FitOptions& options = {});
+    // The same into `out` (whose shape and parameter buffers are reused). `start_shape` may be out.shape.
+    void fit(const cv::Mat& image, const FitParams& start, const FitOptions& options, FitResult& out);
+    void fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape, const FitOptions& options,
+             FitResult& out);
 
     // Initial parameters for a Viola-Jones box through the model's box-to-shape relation.
     [[nodiscard]] FitParams start_from_box(const cv::Rect& face_box) const;
@@ -108,6 +116,8 @@ public:
 
 private:
     struct Workspace;
+    void shape_into(const FitParams& params, Eigen::Matrix2Xf& out) const;
+    void params_into(const Eigen::Matrix2Xf& shape, FitParams& out) const;
     const AamModel* model_;
     Shape3dConstraint* constraint_ = nullptr;
     std::unique_ptr<Workspace> work_;
