@@ -102,23 +102,38 @@ WarpTable build_warp_table(const Eigen::Matrix2Xf& base_shape, const std::vector
 namespace
 {
 
-inline float sample_bilinear(const cv::Mat& image, float x, float y)
+// Bilinear reads with border clamping from one CV_32FC1 image, its geometry hoisted out of the pixel loop.
+struct BilinearSampler
 {
-    const float max_x = static_cast<float>(image.cols - 1);
-    const float max_y = static_cast<float>(image.rows - 1);
-    x = std::clamp(x, 0.0f, max_x);
-    y = std::clamp(y, 0.0f, max_y);
-    const int ix = std::min(static_cast<int>(x), image.cols - 2 < 0 ? 0 : image.cols - 2);
-    const int iy = std::min(static_cast<int>(y), image.rows - 2 < 0 ? 0 : image.rows - 2);
-    const float fx = x - static_cast<float>(ix);
-    const float fy = y - static_cast<float>(iy);
-    const float* row0 = image.ptr<float>(iy);
-    const float* row1 = image.rows > 1 ? image.ptr<float>(iy + 1) : row0;
-    const int ix1 = image.cols > 1 ? ix + 1 : ix;
-    const float top = row0[ix] + fx * (row0[ix1] - row0[ix]);
-    const float bottom = row1[ix] + fx * (row1[ix1] - row1[ix]);
-    return top + fy * (bottom - top);
-}
+    explicit BilinearSampler(const cv::Mat& image)
+        : data(image.ptr<float>(0)), stride(static_cast<std::ptrdiff_t>(image.step1())),
+          max_x(static_cast<float>(image.cols - 1)), max_y(static_cast<float>(image.rows - 1)),
+          last_ix(std::max(0, image.cols - 2)), last_iy(std::max(0, image.rows - 2)),
+          next_x(image.cols > 1 ? 1 : 0), next_y(image.rows > 1 ? stride : 0)
+    {
+    }
+
+    [[nodiscard]] float operator()(float x, float y) const
+    {
+        x = std::clamp(x, 0.0f, max_x);
+        y = std::clamp(y, 0.0f, max_y);
+        const int ix = std::min(static_cast<int>(x), last_ix);
+        const int iy = std::min(static_cast<int>(y), last_iy);
+        const float fx = x - static_cast<float>(ix);
+        const float fy = y - static_cast<float>(iy);
+        const float* row0 = data + iy * stride + ix;
+        const float* row1 = row0 + next_y;
+        const float top = row0[0] + fx * (row0[next_x] - row0[0]);
+        const float bottom = row1[0] + fx * (row1[next_x] - row1[0]);
+        return top + fy * (bottom - top);
+    }
+
+    const float* data;
+    std::ptrdiff_t stride;
+    float max_x, max_y;
+    int last_ix, last_iy, next_x;
+    std::ptrdiff_t next_y;
+};
 
 } // namespace
 
@@ -128,13 +143,12 @@ WarpSums warp_image(const cv::Mat& image, const Eigen::Matrix2Xf& shape, const W
     {
         throw Error("warp_image needs a non-empty CV_32FC1 image");
     }
+    const BilinearSampler sample(image);
     const float* vertices = shape.data();
     const Triangle* triangles = table.triangles.data();
     const std::uint16_t* tri = table.triangle.data();
     const std::array<float, 3>* weights = table.weights.data();
     const int count = table.pixel_count();
-    double sum = 0;
-    double sum_squares = 0;
     for (int i = 0; i < count; ++i)
     {
         const Triangle& t = triangles[tri[i]];
@@ -144,12 +158,11 @@ WarpSums warp_image(const cv::Mat& image, const Eigen::Matrix2Xf& shape, const W
         const float* v2 = vertices + 2 * t[2];
         const float x = w[0] * v0[0] + w[1] * v1[0] + w[2] * v2[0];
         const float y = w[0] * v0[1] + w[1] * v1[1] + w[2] * v2[1];
-        const float value = sample_bilinear(image, x, y);
-        out[i] = value;
-        sum += value;
-        sum_squares += static_cast<double>(value) * value;
+        out[i] = sample(x, y);
     }
-    return {sum, sum_squares};
+    // The sums apart from the gather, so the sampling loop carries no chain of double additions.
+    const Eigen::Map<const Eigen::ArrayXf> values(out, count);
+    return {values.cast<double>().sum(), values.cast<double>().square().sum()};
 }
 
 Eigen::Matrix2Xf warp_positions(const Eigen::Matrix2Xf& shape, const WarpTable& table)

@@ -33,7 +33,7 @@ void AamFitterOptions::set_algorithm(std::string_view name)
     }
 }
 
-FitOutcome AamShapeFitter::fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box)
+void AamShapeFitter::fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box, FitOutcome& out)
 {
     // Offsets in box widths (dx, dy) and scale factors; the first is the box itself.
     static constexpr std::array<std::array<float, 3>, 9> starts{{{0, 0, 1},
@@ -46,7 +46,8 @@ FitOutcome AamShapeFitter::fit_from_box(const cv::Mat& gray_f32, const cv::Rect&
                                                                  {-0.04f, -0.04f, 1},
                                                                  {0.04f, 0.04f, 1}}};
     const int count = std::clamp(options_.detection_starts, 1, static_cast<int>(starts.size()));
-    aam::FitResult best;
+    aam::FitResult& best = result_;
+    best.status = aam::FitStatus::Diverged;
     best.quality.score = -1;
     for (int i = 0; i < count; ++i)
     {
@@ -55,16 +56,17 @@ FitOutcome AamShapeFitter::fit_from_box(const cv::Mat& gray_f32, const cv::Rect&
         const float w = static_cast<float>(box.width);
         start.pose = aam::Similarity::from_scale_angle(start.pose.scale() * scale, start.pose.angle_rad(),
                                                        start.pose.tx + dx * w, start.pose.ty + dy * w);
-        aam::FitResult r = fitter_.fit(gray_f32, start, options_.from_box);
+        aam::FitResult& r = attempt_;
+        fitter_.fit(gray_f32, start, options_.from_box, r);
         const bool usable = r.status != aam::FitStatus::Diverged;
         const bool best_usable = best.status != aam::FitStatus::Diverged;
         if (best.quality.score < 0 || (usable && !best_usable) ||
             (usable == best_usable && r.quality.score > best.quality.score))
         {
-            best = std::move(r);
+            std::swap(best, r);
         }
     }
-    return outcome(std::move(best));
+    outcome(best, out);
 }
 
 } // namespace facedrive::track

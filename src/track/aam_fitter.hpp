@@ -54,26 +54,39 @@ public:
         }
     }
 
+    // Into `out`, reusing its shape buffer: tracking from a shape allocates nothing once sized.
+    void fit_from_shape(const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start, FitOutcome& out)
+    {
+        fitter_.fit(gray_f32, start, options_.from_shape, result_);
+        outcome(result_, out);
+    }
+    void fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box, FitOutcome& out);
+    // The same, returning a new outcome.
     [[nodiscard]] FitOutcome fit_from_shape(const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start)
     {
-        return outcome(fitter_.fit(gray_f32, start, options_.from_shape));
+        FitOutcome out;
+        fit_from_shape(gray_f32, start, out);
+        return out;
     }
-    [[nodiscard]] FitOutcome fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box);
+    [[nodiscard]] FitOutcome fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box)
+    {
+        FitOutcome out;
+        fit_from_box(gray_f32, box, out);
+        return out;
+    }
 
     [[nodiscard]] aam::PoicFitter& fitter() noexcept { return fitter_; }
     // The quality details of the last fit (residual, shape parameter bound).
     [[nodiscard]] const aam::FitQuality& last_quality() const noexcept { return last_quality_; }
 
 private:
-    FitOutcome outcome(aam::FitResult&& r)
+    void outcome(const aam::FitResult& r, FitOutcome& out)
     {
         last_quality_ = r.quality;
-        FitOutcome out;
         out.converged = r.status != aam::FitStatus::Diverged;
         out.quality = r.quality.score;
-        out.shape = std::move(r.shape);
+        out.shape = r.shape;
         out.iterations = r.iterations;
-        return out;
     }
 
     std::unique_ptr<candide::Model> candide_;
@@ -81,6 +94,7 @@ private:
     aam::PoicFitter fitter_;
     AamFitterOptions options_;
     aam::FitQuality last_quality_;
+    aam::FitResult result_, attempt_; // reused: the fit's output, and a detection start's candidate
 };
 
 static_assert(ShapeFitter<AamShapeFitter>);

@@ -41,17 +41,18 @@ struct FitOutcome
 };
 
 // The fitter the tracker drives (the AAM POIC fitter through a thin adapter; fakes in tests). Called
-// once or a few times per frame, so this is a compile-time interface, not a virtual one.
+// once or a few times per frame, so this is a compile-time interface, not a virtual one. The outcome is
+// written into `out`, whose shape buffer the tracker recycles (no allocation per tracked frame).
 template <class F>
 concept ShapeFitter = requires(F& fitter, const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start,
-                               const cv::Rect& box)
+                               const cv::Rect& box, FitOutcome& out)
 {
     {
-        fitter.fit_from_shape(gray_f32, start)
-        } -> std::same_as<FitOutcome>;
+        fitter.fit_from_shape(gray_f32, start, out)
+        } -> std::same_as<void>;
     {
-        fitter.fit_from_box(gray_f32, box)
-        } -> std::same_as<FitOutcome>;
+        fitter.fit_from_box(gray_f32, box, out)
+        } -> std::same_as<void>;
 };
 
 // A face detector (detect::FaceDetector or a fake): boxes largest first.

@@ -63,15 +63,15 @@ struct FakeFitter
         out.shape = square_shape(captured ? found : start);
         return out;
     }
-    FitOutcome fit_from_shape(const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start)
+    void fit_from_shape(const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start, FitOutcome& out)
     {
         ++calls_from_shape;
-        return fit_near(gray_f32, {start(0, 0), start(1, 0)});
+        out = fit_near(gray_f32, {start(0, 0), start(1, 0)});
     }
-    FitOutcome fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box)
+    void fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box, FitOutcome& out)
     {
         ++calls_from_box;
-        return fit_near(gray_f32, cv::Point2f(box.tl()));
+        out = fit_near(gray_f32, cv::Point2f(box.tl()));
     }
 };
 

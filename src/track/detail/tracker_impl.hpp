@@ -32,8 +32,8 @@ public:
         const bool restart = options_.redetect_every > 0 && since_detection_ >= options_.redetect_every;
         if (state_ == TrackState::Tracking && !restart)
         {
-            FitOutcome fit = fitter_.fit_from_shape(gray_f32, last_shape_);
-            if (accept(fit, FrameStatus::Tracked, std::nullopt))
+            fitter_.fit_from_shape(gray_f32, last_shape_, attempt_);
+            if (accept(attempt_, FrameStatus::Tracked, std::nullopt))
             {
                 return result_;
             }
@@ -68,8 +68,8 @@ private:
         const int tries = std::min<int>(options_.boxes_tried, static_cast<int>(boxes.size()));
         for (int i = 0; i < tries; ++i)
         {
-            FitOutcome fit = fitter_.fit_from_box(gray_f32, boxes[static_cast<std::size_t>(i)]);
-            if (accept(fit, FrameStatus::Redetected, boxes[static_cast<std::size_t>(i)]))
+            fitter_.fit_from_box(gray_f32, boxes[static_cast<std::size_t>(i)], attempt_);
+            if (accept(attempt_, FrameStatus::Redetected, boxes[static_cast<std::size_t>(i)]))
             {
                 return true;
             }
@@ -103,6 +103,7 @@ private:
     TrackerOptions options_;
     TrackState state_ = TrackState::Searching;
     TrackedFrame result_;
+    FitOutcome attempt_; // the fitter's output, swapped into result_ when accepted (buffers recycled)
     Eigen::Matrix2Xf last_shape_;
     cv::Rect last_box_;
     cv::Size image_size_;
