@@ -128,6 +128,10 @@ IrisLocator::IrisLocator(const IrisLocatorOptions& options)
     gy_.assign(n, 0.0f);
     mask_.assign(n, 0);
     gradient_index_.reserve(n);
+    for (std::vector<float>* v : {&strong_x_, &strong_y_, &strong_gx_, &strong_gy_})
+    {
+        v->resize(n);
+    }
     edge_x_.reserve(static_cast<std::size_t>(std::max(options.rays, 1)));
     edge_y_.reserve(static_cast<std::size_t>(std::max(options.rays, 1)));
     lid_top_.assign(static_cast<std::size_t>(w_), 0.0f);
@@ -263,21 +267,26 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     {
         return out;
     }
+    for (std::size_t k = 0; k < kept; ++k)
+    {
+        const auto i = static_cast<std::size_t>(gradient_index_[k]);
+        strong_x_[k] = static_cast<float>(gradient_index_[k] % w_);
+        strong_y_[k] = static_cast<float>(gradient_index_[k] / w_);
+        strong_gx_[k] = gx_[i];
+        strong_gy_[k] = gy_[i];
+    }
 
     // Timm & Barth objective at a candidate centre (patch pixel).
     const auto objective = [&](int cx, int cy)
     {
         float acc = 0;
-        for (const int i : gradient_index_)
+        const auto fx = static_cast<float>(cx), fy = static_cast<float>(cy);
+        for (std::size_t k = 0; k < kept; ++k)
         {
-            const auto dx = static_cast<float>(i % w_ - cx), dy = static_cast<float>(i / w_ - cy);
+            const float dx = strong_x_[k] - fx, dy = strong_y_[k] - fy;
             const float d2 = dx * dx + dy * dy;
-            if (d2 < 1.0f)
-            {
-                continue;
-            }
-            const float dot = dx * gx_[static_cast<std::size_t>(i)] + dy * gy_[static_cast<std::size_t>(i)];
-            if (dot > 0)
+            const float dot = dx * strong_gx_[k] + dy * strong_gy_[k];
+            if (d2 >= 1.0f && dot > 0)
             {
                 acc += dot * dot / d2;
             }
