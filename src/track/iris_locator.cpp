@@ -128,7 +128,7 @@ IrisLocator::IrisLocator(const IrisLocatorOptions& options)
     gy_.assign(n, 0.0f);
     mask_.assign(n, 0);
     gradient_index_.reserve(n);
-    for (std::vector<float>* v : {&strong_x_, &strong_y_, &strong_gx_, &strong_gy_})
+    for (std::vector<float>* v : {&strong_x_, &strong_y_, &strong_gx_, &strong_gy_, &strong_term_})
     {
         v->resize(n);
     }
@@ -279,17 +279,20 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     // Timm & Barth objective at a candidate centre (patch pixel).
     const auto objective = [&](int cx, int cy)
     {
-        float acc = 0;
+        // The terms in a branch-free (vectorisable) pass, then summed in order: the same float sum as
+        // one loop adding only the positive terms (adding 0 changes nothing).
         const auto fx = static_cast<float>(cx), fy = static_cast<float>(cy);
         for (std::size_t k = 0; k < kept; ++k)
         {
             const float dx = strong_x_[k] - fx, dy = strong_y_[k] - fy;
             const float d2 = dx * dx + dy * dy;
             const float dot = dx * strong_gx_[k] + dy * strong_gy_[k];
-            if (d2 >= 1.0f && dot > 0)
-            {
-                acc += dot * dot / d2;
-            }
+            strong_term_[k] = d2 >= 1.0f && dot > 0 ? dot * dot / std::max(d2, 1.0f) : 0.0f;
+        }
+        float acc = 0;
+        for (std::size_t k = 0; k < kept; ++k)
+        {
+            acc += strong_term_[k];
         }
         const float darkness = (hi - smooth_[static_cast<std::size_t>(cy * w_ + cx)]) / range;
         return darkness * acc / static_cast<float>(gradient_index_.size());

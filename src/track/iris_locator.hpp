@@ -78,7 +78,7 @@ private:
     std::vector<unsigned char> mask_;
     std::vector<int> gradient_index_; // strong-gradient pixels of the current patch
     // The strong gradients packed for the objective's inner loop: position and unit direction.
-    std::vector<float> strong_x_, strong_y_, strong_gx_, strong_gy_;
+    std::vector<float> strong_x_, strong_y_, strong_gx_, strong_gy_, strong_term_;
     std::vector<float> edge_x_, edge_y_;
     std::vector<float> lid_top_, lid_bottom_; // per patch column, the lid opening
 };
