@@ -1,5 +1,7 @@
 #include "track/track_outputs.hpp"
 
+#include "track/frame_prefetch.hpp"
+
 #include <chrono>
 
 namespace facedrive::track
@@ -87,11 +89,12 @@ TrackRunSummary track_frames(FrameSource& source, const TrackStep& step, TrackOu
     {
         total = max_frames;
     }
-    Frame frame;
     bool previous_lost = false;
     std::size_t iterations = 0;
-    while ((max_frames == 0 || summary.frames < max_frames) && source.next(frame))
+    FramePrefetcher frames(source, max_frames); // decoding on its own thread, a few frames ahead
+    while (const Frame* next = frames.next())
     {
+        const Frame& frame = *next;
         const auto t0 = clock::now();
         const TrackedFrame& tracked = step(frame);
         summary.tracker_seconds += std::chrono::duration<double>(clock::now() - t0).count();
@@ -115,6 +118,7 @@ TrackRunSummary track_frames(FrameSource& source, const TrackStep& step, TrackOu
         ++summary.frames;
         report_progress(progress, "track", summary.frames, std::max(total, summary.frames));
     }
+    frames.stop();
     summary.missing_frames = source.missing_frames();
     summary.ended_early = source.ended_early();
     summary.announced_frames = source.frame_count_hint();

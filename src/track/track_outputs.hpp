@@ -70,8 +70,8 @@ private:
 // The tracker's per-frame step (a Tracker::process bound to its fitter and detector).
 using TrackStep = std::function<const TrackedFrame&(const Frame& frame)>;
 
-// Reads every frame (up to max_frames, 0 = all), tracks it, writes it, reports progress ("track") and
-// commits the outputs. Returns the counts and timings.
+// Reads every frame (up to max_frames, 0 = all; decoded ahead on a second thread, frame_prefetch.hpp),
+// tracks it, writes it, reports progress ("track") and commits the outputs. Returns the counts and timings.
 TrackRunSummary track_frames(FrameSource& source, const TrackStep& step, TrackOutputs& outputs,
                              std::size_t max_frames = 0, const ProgressCallback& progress = {});
 
