@@ -2,7 +2,7 @@
 // face is about 120 px wide as in issue 5:
 //  - POIC fit per frame when tracking (each frame starts from the previous frame's fit), median over a
 //    clip segment, against dlib's 68-point shape predictor on the same frames and Viola-Jones boxes;
-//  - frames/s of the whole `track` run (decode + fit + JSONL output) at the clip's own size.
+//  - frames/s of the whole `track` run against dlib's whole run the same way (report_whole_runs below).
 // The model is $FACEDRIVE_BENCH_AAM, else out/franck.aam when present (facedrive train --video franck.webm
 // --auto), else one trained here (automatic dlib annotation, about 20 s) and kept in the temp folder.
 // OpenCV runs single-threaded so every figure is one core.
@@ -13,10 +13,13 @@
 #include "detect/landmark_detector.hpp"
 #include "pipeline/training_pipeline.hpp"
 #include "track/aam_fitter.hpp"
+#include "track/frame_prefetch.hpp"
+#include "track/frame_source.hpp"
 #include "track/track_run.hpp"
 
 #include <algorithm>
 #include <benchmark/benchmark.h>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -24,6 +27,7 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 
 namespace
 {
@@ -143,12 +147,20 @@ FitTimes time_poic(const track::AamFitterOptions& options = {})
 {
     track::AamShapeFitter fitter(model(), options);
     FitTimes t;
+    t.fit_ms.reserve(frames().size());
     Eigen::Matrix2Xf last;
+    track::FitOutcome r;
     for (std::size_t i = 0; i < frames().size(); ++i)
     {
         const double t0 = thread_cpu_ms();
-        track::FitOutcome r = last.cols() > 0 ? fitter.fit_from_shape(frames()[i].gray_f32, last)
-                                              : fitter.fit_from_box(frames()[i].gray_f32, boxes()[i]);
+        if (last.cols() > 0)
+        {
+            fitter.fit_from_shape(frames()[i].gray_f32, last, r);
+        }
+        else
+        {
+            fitter.fit_from_box(frames()[i].gray_f32, boxes()[i], r);
+        }
         t.fit_ms.push_back(thread_cpu_ms() - t0);
         t.iterations += r.iterations;
         const bool ok = r.converged && r.quality >= track::TrackerOptions{}.min_quality;
@@ -175,14 +187,15 @@ void BM_PoicTrackFrame320x240(benchmark::State& state)
 {
     track::AamShapeFitter fitter(model());
     Eigen::Matrix2Xf last = fitter.fit_from_box(frames()[0].gray_f32, boxes()[0]).shape;
+    track::FitOutcome r;
     std::size_t i = 0;
     for (auto _ : state)
     {
         i = (i + 1) % frames().size();
-        track::FitOutcome r = fitter.fit_from_shape(frames()[i].gray_f32, last);
+        fitter.fit_from_shape(frames()[i].gray_f32, last, r);
         if (i == 0 || !r.converged)
         {
-            r = fitter.fit_from_box(frames()[i].gray_f32, boxes()[i]);
+            fitter.fit_from_box(frames()[i].gray_f32, boxes()[i], r);
         }
         last = r.shape;
         benchmark::DoNotOptimize(last.data());
@@ -213,23 +226,112 @@ void BM_ViolaJonesFrame320x240(benchmark::State& state)
 }
 BENCHMARK(BM_ViolaJonesFrame320x240)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
-// The whole run on the clip's first 500 frames at its own 360x288 (decode + fit + JSONL).
-void report_track_run()
+// Whole runs on the clip at its own 360x288, each the same way around one decoder: frames from
+// track::FrameSource decoded ahead on a second thread (track::FramePrefetcher), then
+//  - facedrive: `facedrive track --points --fap` (detection on the first frame and when lost, POIC fit from
+//    the previous frame, irises, JSONL per frame, FAP encoding and .fap at the end);
+//  - dlib: Viola-Jones on the first frame, then each frame's box from the previous frame's 68 points (the
+//    cheapest box a predictor can have: no detection per frame), and the 68-point shape predictor; it writes
+//    nothing, so the ratio flatters dlib.
+// Frames/s of the loop's wall time (the pipelining counts) and of process CPU time, median of 3, runs
+// alternating. FACEDRIVE_BENCH_FRAMES: frames per run (default 1500; 0: the whole clip).
+struct RunSpeed
+{
+    double wall_fps = 0;
+    double cpu_fps = 0;
+    std::size_t frames = 0;
+    std::size_t lost = 0;
+};
+
+double process_cpu_s()
+{
+    return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
+
+std::size_t whole_run_frames()
+{
+    const char* env = std::getenv("FACEDRIVE_BENCH_FRAMES");
+    return env != nullptr ? static_cast<std::size_t>(std::atol(env)) : 1500;
+}
+
+RunSpeed facedrive_whole_run()
 {
     track::TrackRunOptions options;
     options.model = model_path();
     options.input = asset_path("video/franck.webm").string();
     options.points = fs::temp_directory_path() / "facedrive_track_bench.jsonl";
-    options.max_frames = 500;
-    const auto start = std::clock();
-    const auto s = track::run_track(options);
-    const double cpu_s = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
-    std::printf(
-        "track run (decode + fit + JSONL), 360x288, %zu frames: %.1f frames/s wall (%.2f ms/frame wall in "
-        "the tracker), %.1f frames/s of CPU time including model and cascade loading; lost %zu, "
-        "redetected %zu\n",
-        s.frames, s.frames_per_second(), 1000.0 * s.tracker_seconds / std::max<std::size_t>(1, s.frames),
-        static_cast<double>(s.frames) / cpu_s, s.lost, s.redetected);
+    options.fap = fs::temp_directory_path() / "facedrive_track_bench.fap";
+    options.max_frames = whole_run_frames();
+    const double cpu0 = process_cpu_s();
+    const track::TrackRunSummary s = track::run_track(options); // the loop's wall time excludes loading
+    const double cpu_s = process_cpu_s() - cpu0;
+    return {s.frames_per_second(), static_cast<double>(s.frames) / cpu_s, s.frames, s.lost};
+}
+
+RunSpeed dlib_whole_run(const detect::LandmarkDetector& dlib)
+{
+    track::FrameSource source(asset_path("video/franck.webm").string());
+    const double cpu0 = process_cpu_s();
+    const auto start = std::chrono::steady_clock::now();
+    track::FramePrefetcher frames(source, whole_run_frames());
+    RunSpeed speed;
+    std::optional<cv::Rect> box;
+    while (const track::Frame* frame = frames.next())
+    {
+        if (!box)
+        {
+            const std::vector<cv::Rect> found = detector().detect(frame->gray_u8);
+            if (!found.empty())
+            {
+                box = found.front();
+            }
+        }
+        ++speed.frames;
+        if (!box)
+        {
+            ++speed.lost;
+            continue;
+        }
+        const Eigen::Matrix2Xf points = dlib.landmarks(frame->gray_u8, *box);
+        const Eigen::Vector2f lo = points.rowwise().minCoeff();
+        const Eigen::Vector2f hi = points.rowwise().maxCoeff();
+        box = cv::Rect(cv::Point(static_cast<int>(lo.x()), static_cast<int>(lo.y())),
+                       cv::Point(static_cast<int>(hi.x()), static_cast<int>(hi.y())));
+        if (box->width < 16 || box->height < 16)
+        {
+            box.reset();
+        }
+    }
+    frames.stop();
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    speed.wall_fps = static_cast<double>(speed.frames) / wall_s;
+    speed.cpu_fps = static_cast<double>(speed.frames) / (process_cpu_s() - cpu0);
+    return speed;
+}
+
+void report_whole_runs()
+{
+    const detect::LandmarkDetector dlib;
+    (void)dlib_whole_run(dlib); // warm-up: pages the predictor's trees and the decoder in
+    std::vector<double> ours_wall, ours_cpu, dlib_wall, dlib_cpu;
+    RunSpeed ours, theirs;
+    for (int run = 0; run < 3; ++run)
+    {
+        ours = facedrive_whole_run();
+        theirs = dlib_whole_run(dlib);
+        ours_wall.push_back(ours.wall_fps);
+        ours_cpu.push_back(ours.cpu_fps);
+        dlib_wall.push_back(theirs.wall_fps);
+        dlib_cpu.push_back(theirs.cpu_fps);
+    }
+    const double ow = median(ours_wall), oc = median(ours_cpu), dw = median(dlib_wall), dc = median(dlib_cpu);
+    std::printf("whole run, franck.webm 360x288, %zu frames, median of 3:\n"
+                "  facedrive track (decode + detect/init + fit + irises + JSONL + FAP): %.1f frames/s wall, "
+                "%.1f frames/s of CPU time; lost %zu\n"
+                "  dlib (decode + box + 68-point predictor):                          %.1f frames/s wall, "
+                "%.1f frames/s of CPU time\n"
+                "  ratio facedrive / dlib: %.2f wall, %.2f CPU time\n",
+                ours.frames, ow, oc, ours.lost, dw, dc, ow / dw, oc / dc);
 }
 } // namespace
 
@@ -260,7 +362,7 @@ int main(int argc, char** argv)
     std::printf("POIC with the 2D+3D constraint: median %.3f ms, %.1f iterations/frame, %d below the "
                 "threshold; ratio dlib / constrained POIC: %.2f\n",
                 poic_3d_median, poic_3d.iterations, poic_3d.lost, dlib_median / poic_3d_median);
-    report_track_run();
+    report_whole_runs();
     std::fflush(stdout);
     benchmark::Initialize(&argc, argv);
     benchmark::RunSpecifiedBenchmarks();

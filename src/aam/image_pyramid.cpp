@@ -44,6 +44,21 @@ void ImagePyramid::build_region(const cv::Mat& gray, int octaves, const cv::Rect
     }
     built_ = 0;
     set_region(region);
+    // Every buffer at its largest now, so a region that moves or grows later allocates nothing.
+    for (int o = 1; o < count_; ++o)
+    {
+        octaves_[static_cast<std::size_t>(o)].create(side_at(gray.rows, o), side_at(gray.cols, o), CV_32FC1);
+    }
+    const auto largest_rows =
+        static_cast<std::size_t>(gray.rows) * static_cast<std::size_t>(side_at(gray.cols, 1));
+    if (rows_.size() < largest_rows)
+    {
+        rows_.resize(largest_rows);
+    }
+    if (gray.type() != CV_32FC1)
+    {
+        converted_.create(gray.size(), CV_32FC1);
+    }
 }
 
 void ImagePyramid::set_region(const cv::Rect& region)
@@ -93,7 +108,7 @@ void ImagePyramid::compute_up_to(int o)
         }
         octaves_[k].create(side_at(source_.rows, built_), side_at(source_.cols, built_), CV_32FC1);
         cv::Mat into = octaves_[k](region_at(built_));
-        cv::pyrDown(octaves_[k - 1](region_at(built_ - 1)), into, into.size());
+        pyr_down(octaves_[k - 1](region_at(built_ - 1)), into, rows_);
     }
 }
 
@@ -134,6 +149,75 @@ bool ImagePyramid::cover(const cv::Rect2f& box, float margin_px)
     set_region(wanted | region_);
     built_ = 0;
     return true;
+}
+
+namespace
+{
+
+// Reflect-101 (dcb|abcd|cba) of an index into [0, n).
+int reflect_101(int i, int n)
+{
+    if (n == 1)
+    {
+        return 0;
+    }
+    while (i < 0 || i >= n)
+    {
+        i = i < 0 ? -i : 2 * n - 2 - i;
+    }
+    return i;
+}
+
+} // namespace
+
+void pyr_down(const cv::Mat& src, cv::Mat& dst, std::vector<float>& rows)
+{
+    const int sw = src.cols, sh = src.rows, dw = dst.cols, dh = dst.rows;
+    if (src.type() != CV_32FC1 || dst.type() != CV_32FC1 || dw != (sw + 1) / 2 || dh != (sh + 1) / 2)
+    {
+        throw Error("pyr_down needs CV_32FC1 images, the destination of half the size (rounded up)");
+    }
+    // Horizontal pass: every source row filtered at the even columns, as cv::pyrDown's row step
+    // (s0 * 6 + (s-1 + s1) * 4 + s-2 + s2).
+    const auto needed = static_cast<std::size_t>(sh) * static_cast<std::size_t>(dw);
+    if (rows.size() < needed)
+    {
+        rows.resize(needed);
+    }
+    for (int y = 0; y < sh; ++y)
+    {
+        const float* s = src.ptr<float>(y);
+        float* out = rows.data() + static_cast<std::ptrdiff_t>(y) * dw;
+        for (int x = 0; x < dw; ++x)
+        {
+            const int c = 2 * x;
+            if (c >= 2 && c + 2 < sw)
+            {
+                out[x] = s[c] * 6 + (s[c - 1] + s[c + 1]) * 4 + s[c - 2] + s[c + 2];
+            }
+            else
+            {
+                out[x] = s[reflect_101(c, sw)] * 6 +
+                         (s[reflect_101(c - 1, sw)] + s[reflect_101(c + 1, sw)]) * 4 +
+                         s[reflect_101(c - 2, sw)] + s[reflect_101(c + 2, sw)];
+            }
+        }
+    }
+    // Vertical pass over the filtered rows, scaled by 1 / 256.
+    for (int y = 0; y < dh; ++y)
+    {
+        const int c = 2 * y;
+        const float* r0 = rows.data() + static_cast<std::ptrdiff_t>(reflect_101(c - 2, sh)) * dw;
+        const float* r1 = rows.data() + static_cast<std::ptrdiff_t>(reflect_101(c - 1, sh)) * dw;
+        const float* r2 = rows.data() + static_cast<std::ptrdiff_t>(reflect_101(c, sh)) * dw;
+        const float* r3 = rows.data() + static_cast<std::ptrdiff_t>(reflect_101(c + 1, sh)) * dw;
+        const float* r4 = rows.data() + static_cast<std::ptrdiff_t>(reflect_101(c + 2, sh)) * dw;
+        float* out = dst.ptr<float>(y);
+        for (int x = 0; x < dw; ++x)
+        {
+            out[x] = (r2[x] * 6 + (r1[x] + r3[x]) * 4 + r0[x] + r4[x]) * (1.0f / 256);
+        }
+    }
 }
 
 Similarity octave_transform(int octave)

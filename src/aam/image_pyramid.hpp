@@ -49,11 +49,18 @@ private:
 
     std::vector<cv::Mat> octaves_; // [0]: header onto the input or onto converted_
     cv::Mat converted_;            // an 8-bit input as float, over the region
+    std::vector<float> rows_;      // pyrDown's horizontally filtered rows (sized once)
     cv::Mat source_;               // the input (header)
     cv::Rect region_;              // octave-0 pixels, aligned to the coarsest octave
     int count_ = 0;
     int built_ = 0; // octaves 0 .. built_ - 1 are valid over region_
 };
+
+// OpenCV's pyrDown of a CV_32FC1 image or view into `dst` (already ((cols + 1) / 2, (rows + 1) / 2)):
+// the 5-tap [1 4 6 4 1] / 16 filter in both directions, reflect-101 borders at the view's edges (equal to
+// cv::pyrDown's values up to the order of float additions: 1 ulp); `rows` is its scratch (grown, never
+// shrunk), so it allocates nothing once sized, unlike cv::pyrDown.
+void pyr_down(const cv::Mat& src, cv::Mat& dst, std::vector<float>& rows);
 
 // Maps octave-0 pixel coordinates (pixel centres at integers) into octave o's: x_o = (x + 0.5) / 2^o - 0.5.
 [[nodiscard]] Similarity octave_transform(int octave);

@@ -1,8 +1,10 @@
 #include "aam/poic_fitter.hpp"
 #include "aam/train.hpp"
+#include "support/allocation_counter.hpp"
 #include "synthetic_face.hpp"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 namespace facedrive::aam
 {
@@ -142,6 +144,114 @@ TEST(PoicFitter, ParamsAndShapesConvertBothWays)
     EXPECT_NEAR(back.pose.scale(), params.pose.scale(), 1e-4f);
     EXPECT_NEAR(back.pose.tx, params.pose.tx, 1e-3f);
     EXPECT_NEAR(back.shape(0), 1.0f, 1e-3f);
+}
+
+// Tracking: each frame's fit starts from the previous one's and writes into the same FitResult; after the
+// first frame has sized every buffer, nothing is allocated (the per-frame claim of poic_fitter.hpp), and the
+// face moving across the image (the pyramid's region following it) changes nothing in that.
+TEST(PoicFitter, TrackingFitAllocatesNothingAfterTheFirstFrame)
+{
+    FACEDRIVE_REQUIRE_ALLOCATION_COUNTING();
+    const Trained& t = trained();
+    PoicFitter fitter(t.model);
+    std::vector<cv::Mat> frames;
+    std::vector<Eigen::Matrix2Xf> truths;
+    for (int i = 0; i < 8; ++i)
+    {
+        FitParams truth;
+        truth.pose =
+            Similarity::from_scale_angle(1.2f, 0.02f * static_cast<float>(i), 90.0f + 4.0f * i, 95.0f);
+        truth.shape = Eigen::VectorXf::Zero(t.model.levels[0].shape.mode_count());
+        truths.push_back(fitter.shape_for(truth));
+        frames.push_back(
+            testing::render(t.mesh.vertices, truths.back(), t.mesh.triangles, cv::Size(240, 200), half_size));
+    }
+    FitOptions options;
+    FitResult result;
+    fitter.fit(frames[0], truths[0], options, result);
+    std::size_t allocations = 0;
+    for (std::size_t i = 1; i < frames.size(); ++i)
+    {
+        facedrive::testing::AllocationCounter counter;
+        fitter.fit(frames[i], result.shape, options, result);
+        allocations += counter.count();
+        EXPECT_NE(result.status, FitStatus::Diverged) << "frame " << i;
+        EXPECT_LT(rms_px(result.shape, truths[i]), 1.0f) << "frame " << i;
+    }
+    EXPECT_EQ(allocations, 0u);
+}
+
+// The lazy region pyramid equals the whole-image one wherever covers() says so, also after cover() has
+// grown the region; and it does not claim the pixels next to an inner region edge.
+TEST(ImagePyramid, RegionOctavesEqualTheWholeImagePyramidWhereCovered)
+{
+    cv::Mat image(181, 203, CV_32FC1);
+    cv::randu(image, 0.0f, 255.0f);
+    ImagePyramid whole;
+    whole.build(image, 4);
+    ImagePyramid region;
+    region.build_region(image, 4, cv::Rect(64, 56, 96, 80));
+    ASSERT_EQ(region.octave_count(), whole.octave_count());
+    const auto check = [&](const char* when)
+    {
+        for (int o = 0; o < whole.octave_count(); ++o)
+        {
+            const cv::Mat& expected = whole.octave(o);
+            const cv::Mat& actual = region.octave(o);
+            ASSERT_EQ(actual.size(), expected.size()) << when << ", octave " << o;
+            int covered = 0, uncovered = 0, wrong = 0;
+            for (int y = 0; y + 1 < expected.rows; ++y)
+            {
+                for (int x = 0; x + 1 < expected.cols; ++x)
+                {
+                    if (!region.covers(o, cv::Rect2f(static_cast<float>(x), static_cast<float>(y), 0, 0)))
+                    {
+                        ++uncovered;
+                        continue;
+                    }
+                    ++covered;
+                    wrong += actual.at<float>(y, x) != expected.at<float>(y, x) ||
+                                     actual.at<float>(y + 1, x + 1) != expected.at<float>(y + 1, x + 1)
+                                 ? 1
+                                 : 0;
+                }
+            }
+            EXPECT_GT(covered, 0) << when << ", octave " << o;
+            EXPECT_GT(uncovered, 0) << when << ", octave " << o;
+            EXPECT_EQ(wrong, 0) << when << ", octave " << o;
+        }
+    };
+    check("first region");
+    EXPECT_FALSE(region.covers(0, cv::Rect2f(20, 30, 10, 10)));
+    EXPECT_TRUE(region.cover(cv::Rect2f(20, 30, 10, 10), 4));
+    EXPECT_TRUE(region.covers(0, cv::Rect2f(20, 30, 10, 10)));
+    EXPECT_FALSE(region.cover(cv::Rect2f(22, 32, 5, 5), 0)); // already inside: nothing to grow
+    check("grown region");
+}
+
+} // namespace
+} // namespace facedrive::aam
+
+namespace facedrive::aam
+{
+namespace
+{
+
+// The allocation-free pyr_down gives cv::pyrDown's values to float rounding (its SIMD body adds the taps
+// in another order: 1 ulp at most), odd and even sizes, borders included.
+TEST(ImagePyramid, PyrDownEqualsOpenCvs)
+{
+    for (const cv::Size size : {cv::Size(37, 29), cv::Size(64, 48), cv::Size(5, 3)})
+    {
+        cv::Mat image(size, CV_32FC1);
+        cv::randu(image, 0.0f, 255.0f);
+        cv::Mat expected;
+        cv::pyrDown(image, expected);
+        cv::Mat actual((size.height + 1) / 2, (size.width + 1) / 2, CV_32FC1);
+        std::vector<float> rows;
+        pyr_down(image, actual, rows);
+        EXPECT_LE(cv::norm(actual, expected, cv::NORM_INF), 1e-4) << size;
+    }
 }
 
 } // namespace
