@@ -279,16 +279,16 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     // Timm & Barth objective at a candidate centre (patch pixel).
     const auto objective = [&](int cx, int cy)
     {
-        // The terms in a branch-free (vectorisable) pass, then summed in order: the same float sum as
-        // one loop adding only the positive terms (adding 0 changes nothing).
-        const auto fx = static_cast<float>(cx), fy = static_cast<float>(cy);
-        for (std::size_t k = 0; k < kept; ++k)
-        {
-            const float dx = strong_x_[k] - fx, dy = strong_y_[k] - fy;
-            const float d2 = dx * dx + dy * dy;
-            const float dot = dx * strong_gx_[k] + dy * strong_gy_[k];
-            strong_term_[k] = d2 >= 1.0f && dot > 0 ? dot * dot / std::max(d2, 1.0f) : 0.0f;
-        }
+        // The terms max(0, d . g)^2 / |d|^2 in one vectorised pass, then summed in order: the same float
+        // sum as adding only the positive terms (positions are whole pixels, so |d|^2 < 1 only at the
+        // centre itself, where d . g = 0 too; adding 0 changes nothing).
+        using Array = Eigen::Map<const Eigen::ArrayXf>;
+        const auto n = static_cast<Eigen::Index>(kept);
+        const auto dx = Array(strong_x_.data(), n) - static_cast<float>(cx);
+        const auto dy = Array(strong_y_.data(), n) - static_cast<float>(cy);
+        Eigen::Map<Eigen::ArrayXf>(strong_term_.data(), n) =
+            (dx * Array(strong_gx_.data(), n) + dy * Array(strong_gy_.data(), n)).max(0.0f).square() /
+            (dx * dx + dy * dy).max(1.0f);
         float acc = 0;
         for (std::size_t k = 0; k < kept; ++k)
         {
