@@ -188,19 +188,22 @@ void pyr_down(const cv::Mat& src, cv::Mat& dst, std::vector<float>& rows)
     {
         const float* s = src.ptr<float>(y);
         float* out = rows.data() + static_cast<std::ptrdiff_t>(y) * dw;
-        for (int x = 0; x < dw; ++x)
+        const auto at_border = [&](int x)
         {
             const int c = 2 * x;
-            if (c >= 2 && c + 2 < sw)
-            {
-                out[x] = s[c] * 6 + (s[c - 1] + s[c + 1]) * 4 + s[c - 2] + s[c + 2];
-            }
-            else
-            {
-                out[x] = s[reflect_101(c, sw)] * 6 +
-                         (s[reflect_101(c - 1, sw)] + s[reflect_101(c + 1, sw)]) * 4 +
-                         s[reflect_101(c - 2, sw)] + s[reflect_101(c + 2, sw)];
-            }
+            out[x] = s[reflect_101(c, sw)] * 6 + (s[reflect_101(c - 1, sw)] + s[reflect_101(c + 1, sw)]) * 4 +
+                     s[reflect_101(c - 2, sw)] + s[reflect_101(c + 2, sw)];
+        };
+        const int inner_end = std::min(dw, std::max(1, (sw - 1) / 2)); // x < inner_end: 2x + 2 < sw
+        at_border(0);
+        for (int x = 1; x < inner_end; ++x)
+        {
+            const float* c = s + 2 * x;
+            out[x] = c[0] * 6 + (c[-1] + c[1]) * 4 + c[-2] + c[2];
+        }
+        for (int x = std::max(1, inner_end); x < dw; ++x)
+        {
+            at_border(x);
         }
     }
     // Vertical pass over the filtered rows, scaled by 1 / 256.
