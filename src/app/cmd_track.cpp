@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 
 namespace facedrive::app
 {
@@ -52,6 +53,10 @@ int run_track_command(TrackArgs& args)
     }
     args.run.fitter.set_algorithm(args.fitter);
     args.run.progress = stderr_progress();
+    // The run keeps two cores busy itself (decoding on one thread, fitting and writing on another);
+    // OpenCV's pool would only add threads that spin beside them on frames this small (perf on franck.webm:
+    // kernel, TBB and sched_yield about 13% of the samples), for a little slower re-detection.
+    cv::setNumThreads(1);
     const track::TrackRunSummary s = track::run_track(args.run);
     std::printf("frames %zu  tracked %zu  redetected %zu  lost %zu (%zu episodes)  %.1f frames/s  "
                 "(tracker %.2f ms/frame, %.1f iterations/frame)\n",
