@@ -237,6 +237,29 @@ namespace facedrive::aam
 namespace
 {
 
+// An 8-bit image (converted over the face region only) fits exactly as its float copy does.
+TEST(ImagePyramid, EightBitInputFitsAsItsFloatCopy)
+{
+    const Trained& t = trained();
+    PoicFitter fitter(t.model);
+    FitParams truth;
+    truth.pose = Similarity::from_scale_angle(1.2f, 0.05f, 104.0f, 96.0f);
+    truth.shape = Eigen::VectorXf::Zero(t.model.levels[0].shape.mode_count());
+    const Eigen::Matrix2Xf shape = fitter.shape_for(truth);
+    cv::Mat image_u8;
+    testing::render(t.mesh.vertices, shape, t.mesh.triangles, cv::Size(240, 200), half_size)
+        .convertTo(image_u8, CV_8U);
+    cv::Mat image_f32;
+    image_u8.convertTo(image_f32, CV_32F);
+    FitParams start = truth;
+    start.pose.tx += 3;
+    const FitResult from_u8 = fitter.fit(image_u8, start);
+    const FitResult from_f32 = fitter.fit(image_f32, start);
+    EXPECT_EQ(from_u8.iterations, from_f32.iterations);
+    EXPECT_EQ((from_u8.shape - from_f32.shape).cwiseAbs().maxCoeff(), 0.0f);
+    EXPECT_LT(rms_px(from_u8.shape, shape), 0.5f);
+}
+
 // The allocation-free pyr_down gives cv::pyrDown's values to float rounding (its SIMD body adds the taps
 // in another order: 1 ulp at most), odd and even sizes, borders included.
 TEST(ImagePyramid, PyrDownEqualsOpenCvs)
