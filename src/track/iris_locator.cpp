@@ -128,6 +128,10 @@ IrisLocator::IrisLocator(const IrisLocatorOptions& options)
     gy_.assign(n, 0.0f);
     mask_.assign(n, 0);
     gradient_index_.reserve(n);
+    for (std::vector<float>* v : {&strong_x_, &strong_y_, &strong_gx_, &strong_gy_, &strong_term_})
+    {
+        v->resize(n);
+    }
     edge_x_.reserve(static_cast<std::size_t>(std::max(options.rays, 1)));
     edge_y_.reserve(static_cast<std::size_t>(std::max(options.rays, 1)));
     lid_top_.assign(static_cast<std::size_t>(w_), 0.0f);
@@ -263,24 +267,32 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     {
         return out;
     }
+    for (std::size_t k = 0; k < kept; ++k)
+    {
+        const auto i = static_cast<std::size_t>(gradient_index_[k]);
+        strong_x_[k] = static_cast<float>(gradient_index_[k] % w_);
+        strong_y_[k] = static_cast<float>(gradient_index_[k] / w_);
+        strong_gx_[k] = gx_[i];
+        strong_gy_[k] = gy_[i];
+    }
 
     // Timm & Barth objective at a candidate centre (patch pixel).
     const auto objective = [&](int cx, int cy)
     {
+        // The terms max(0, d . g)^2 / |d|^2 in one vectorised pass, then summed in order: the same float
+        // sum as adding only the positive terms (positions are whole pixels, so |d|^2 < 1 only at the
+        // centre itself, where d . g = 0 too; adding 0 changes nothing).
+        using Array = Eigen::Map<const Eigen::ArrayXf>;
+        const auto n = static_cast<Eigen::Index>(kept);
+        const auto dx = Array(strong_x_.data(), n) - static_cast<float>(cx);
+        const auto dy = Array(strong_y_.data(), n) - static_cast<float>(cy);
+        Eigen::Map<Eigen::ArrayXf>(strong_term_.data(), n) =
+            (dx * Array(strong_gx_.data(), n) + dy * Array(strong_gy_.data(), n)).max(0.0f).square() /
+            (dx * dx + dy * dy).max(1.0f);
         float acc = 0;
-        for (const int i : gradient_index_)
+        for (std::size_t k = 0; k < kept; ++k)
         {
-            const auto dx = static_cast<float>(i % w_ - cx), dy = static_cast<float>(i / w_ - cy);
-            const float d2 = dx * dx + dy * dy;
-            if (d2 < 1.0f)
-            {
-                continue;
-            }
-            const float dot = dx * gx_[static_cast<std::size_t>(i)] + dy * gy_[static_cast<std::size_t>(i)];
-            if (dot > 0)
-            {
-                acc += dot * dot / d2;
-            }
+            acc += strong_term_[k];
         }
         const float darkness = (hi - smooth_[static_cast<std::size_t>(cy * w_ + cx)]) / range;
         return darkness * acc / static_cast<float>(gradient_index_.size());
