@@ -6,8 +6,10 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace facedrive::anatomy
@@ -57,7 +59,16 @@ QuasiStaticSolver::QuasiStaticSolver(const TissueModel& model, const SolverSpec&
         }
     }
     stiffness_ = rest_stiffness();
+    stiffness_.makeCompressed();
     point_stiffness_ = stiffness_.diagonal();
+    diagonal_entry_.resize(point_of_unknown_.size());
+    for (Eigen::Index u = 0; u < stiffness_.outerSize(); ++u)
+    {
+        // Columns are sorted, and the lower triangle's column u starts at its diagonal.
+        const Eigen::Index entry = stiffness_.outerIndexPtr()[u];
+        assert(stiffness_.innerIndexPtr()[entry] == u);
+        diagonal_entry_[static_cast<std::size_t>(u)] = entry;
+    }
     factor_ = std::make_unique<detail::SparseCholesky>(stiffness_);
 }
 
@@ -279,12 +290,6 @@ void QuasiStaticSolver::add_contacts(const JawPose& jaw, State& state) const
     }
 }
 
-Eigen::MatrixX3d QuasiStaticSolver::solve_step(const detail::SparseCholesky& factor,
-                                               const Eigen::MatrixX3d& gradient) const
-{
-    return factor.solve(-gradient);
-}
-
 Eigen::MatrixX3d QuasiStaticSolver::linear_response(const Load& load) const
 {
     const Eigen::Matrix3Xd carried = carried_rest(load.jaw);
@@ -292,10 +297,11 @@ Eigen::MatrixX3d QuasiStaticSolver::linear_response(const Load& load) const
     state.carried = &carried;
     state.points = carried;
     evaluate(load, state);
-    return to_model(carried_displacement(carried) + solve_step(*factor_, state.gradient));
+    return to_model(carried_displacement(carried) + factor_->solve(-state.gradient));
 }
 
-SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* warm_start) const
+SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* warm_start,
+                                     const std::shared_ptr<const ContactFactor>& contact_factor) const
 {
     const auto nu = static_cast<Eigen::Index>(point_of_unknown_.size());
     SolveResult result;
@@ -326,42 +332,136 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
         }
     }
     // The contact penalties' stiffness is not in the rest matrix: once contacts persist, it is factored in
-    // (isotropically, so the matrix still bounds the Hessian and full steps still lower the energy).
-    std::unique_ptr<detail::SparseCholesky> with_contacts;
+    // (isotropically, so the matrix still bounds the Hessian and full steps still lower the energy). A
+    // larger diagonal keeps that bound, so the contacts an earlier solve factored in are a safe start.
     const detail::SparseCholesky* factor = factor_.get();
-    Eigen::VectorXd contact_stiffness = Eigen::VectorXd::Zero(nu);
+    std::shared_ptr<const ContactFactor> with_contacts;
+    Eigen::VectorXd covered = Eigen::VectorXd::Zero(nu); // contact stiffness in the factor or the update
+    if (contact_factor != nullptr && contact_factor->stiffness.size() == nu)
+    {
+        with_contacts = contact_factor;
+        factor = &with_contacts->factor;
+        covered = with_contacts->stiffness;
+        result.refactored = true;
+    }
+    // Contacts that arrive a few at a time (most do) are added to the factor's matrix A as a low-rank
+    // update, by the Woodbury identity: (A + U D U^T)^-1 = A^-1 - W S^-1 W^T, W = A^-1 U,
+    // S = D^-1 + U^T W, where U's columns are the contact unknowns' unit vectors and D their stiffness. That
+    // costs one factor solve per three contacts instead of a factorisation; past `update_limit` contacts
+    // the factorisation is the cheaper one.
+    const Eigen::Index update_limit = std::clamp<Eigen::Index>(
+        static_cast<Eigen::Index>(factor_->refactor_cost_in_solves()) * 3 / 2, 0, 96);
+    std::vector<Eigen::Index> update_unknowns;
+    std::vector<double> update_stiffness;
+    Eigen::MatrixXd update_w;      // nu x k: A^-1 U
+    Eigen::MatrixX3d unit_columns; // right-hand sides for W, three contacts at a time
+    Eigen::MatrixX3d unit_solution;
+    Eigen::MatrixXd update_capacitance;
+    Eigen::LDLT<Eigen::MatrixXd> update_ldlt;
+    Eigen::MatrixX3d update_rhs, update_z;
+    std::vector<double> work;
+    Eigen::SparseMatrix<double> contact_matrix; // the rest matrix plus the contacts, made on first need
     auto refactor = [&](const State& at)
     {
-        bool grew = false;
+        const auto first_new = static_cast<Eigen::Index>(update_unknowns.size());
         for (const auto& c : at.contacts)
         {
-            if (contact_stiffness[c.unknown] < c.stiffness)
+            if (covered[c.unknown] < c.stiffness)
             {
-                contact_stiffness[c.unknown] = c.stiffness;
-                grew = true;
+                update_unknowns.push_back(c.unknown);
+                update_stiffness.push_back(c.stiffness - covered[c.unknown]);
+                covered[c.unknown] = c.stiffness;
             }
         }
-        if (!grew)
+        const auto k = static_cast<Eigen::Index>(update_unknowns.size());
+        if (k == first_new)
         {
             return false;
         }
-        Eigen::SparseMatrix<double> k = stiffness_;
-        for (Eigen::Index u = 0; u < nu; ++u)
-        {
-            k.coeffRef(u, u) += contact_stiffness[u];
-        }
-        with_contacts = std::make_unique<detail::SparseCholesky>(k);
-        factor = with_contacts.get();
         result.refactored = true;
+        if (k > update_limit)
+        {
+            if (contact_matrix.nonZeros() == 0)
+            {
+                contact_matrix = stiffness_;
+            }
+            for (Eigen::Index u = 0; u < nu; ++u)
+            {
+                const auto entry = diagonal_entry_[static_cast<std::size_t>(u)];
+                contact_matrix.valuePtr()[entry] = stiffness_.valuePtr()[entry] + covered[u];
+            }
+            with_contacts = std::make_shared<const ContactFactor>(
+                ContactFactor{covered, factor_->refactored(contact_matrix)});
+            factor = &with_contacts->factor;
+            update_unknowns.clear();
+            update_stiffness.clear();
+            update_w.resize(nu, 0);
+            return true;
+        }
+        update_w.conservativeResize(nu, k);
+        unit_columns.setZero(nu, 3);
+        for (Eigen::Index j = first_new; j < k; j += 3)
+        {
+            const Eigen::Index m = std::min<Eigen::Index>(3, k - j);
+            for (Eigen::Index c = 0; c < m; ++c)
+            {
+                unit_columns(update_unknowns[static_cast<std::size_t>(j + c)], c) = 1;
+            }
+            factor->solve(unit_columns, unit_solution, work);
+            update_w.middleCols(j, m) = unit_solution.leftCols(m);
+            for (Eigen::Index c = 0; c < m; ++c)
+            {
+                unit_columns(update_unknowns[static_cast<std::size_t>(j + c)], c) = 0;
+            }
+        }
+        update_capacitance.resize(k, k);
+        for (Eigen::Index i = 0; i < k; ++i)
+        {
+            for (Eigen::Index j = 0; j <= i; ++j)
+            {
+                // W's rows at the contact unknowns: A^-1 is symmetric, so S is too.
+                const double v = 0.5 * (update_w(update_unknowns[static_cast<std::size_t>(i)], j) +
+                                        update_w(update_unknowns[static_cast<std::size_t>(j)], i));
+                update_capacitance(i, j) = update_capacitance(j, i) = v;
+            }
+            update_capacitance(i, i) += 1.0 / update_stiffness[static_cast<std::size_t>(i)];
+        }
+        update_ldlt.compute(update_capacitance);
         return true;
+    };
+    // One step: solves the factored matrix (with the low-rank contact update) against the residual force.
+    Eigen::MatrixX3d step(nu, 3), negative_gradient(nu, 3);
+    auto solve_step = [&]
+    {
+        negative_gradient = -state.gradient;
+        factor->solve(negative_gradient, step, work);
+        const auto k = static_cast<Eigen::Index>(update_unknowns.size());
+        if (k > 0)
+        {
+            update_rhs.resize(k, 3);
+            for (Eigen::Index i = 0; i < k; ++i)
+            {
+                update_rhs.row(i) = step.row(update_unknowns[static_cast<std::size_t>(i)]);
+            }
+            update_z = update_ldlt.solve(update_rhs);
+            step.noalias() -= update_w * update_z;
+        }
     };
 
     // Anderson acceleration (type II, Peng et al. 2018) of the fixed-point map x -> x + step(x), safeguarded
-    // by the energy: the accelerated point is taken only when it is lower than the plain step's.
+    // by the energy: the accelerated point is taken only when it is lower than the plain step's. The last
+    // `window` differences of steps (f) and iterates (g) are kept as a ring of columns.
     constexpr int window = 5;
     const Eigen::Index dim = nu * 3;
-    std::vector<Eigen::VectorXd> d_f, d_g;
-    Eigen::VectorXd f_prev, g_prev;
+    Eigen::MatrixXd d_f(dim, window), d_g(dim, window);
+    int history = 0, oldest = 0; // columns in use; the oldest one's index
+    auto clear_history = [&] { history = oldest = 0; };
+    bool have_prev = false;
+    Eigen::VectorXd f_prev(dim), g_prev(dim), candidate(dim);
+    Eigen::MatrixX3d next(nu, 3);
+    Eigen::MatrixXd normal(window, window);
+    Eigen::VectorXd rhs(window), gamma(window);
+    Eigen::LDLT<Eigen::MatrixXd> normal_ldlt(window);
     State plain, accelerated;
     plain.carried = accelerated.carried = &carried;
     for (int it = 0;; ++it)
@@ -384,12 +484,11 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
         }
         if (!state.contacts.empty() && it >= spec_.contact_refactor_after && refactor(state))
         {
-            d_f.clear();
-            d_g.clear();
-            f_prev.resize(0);
+            clear_history();
+            have_prev = false;
         }
-        Eigen::MatrixX3d step = solve_step(*factor, state.gradient);
-        Eigen::MatrixX3d next = result.displacement + step;
+        solve_step();
+        next = result.displacement + step;
         plain.points = state.points;
         place(next, plain.points);
         evaluate(load, plain);
@@ -399,10 +498,9 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
             // that is not enough.
             if (refactor(plain))
             {
-                d_f.clear();
-                d_g.clear();
-                f_prev.resize(0);
-                step = solve_step(*factor, state.gradient);
+                clear_history();
+                have_prev = false;
+                solve_step();
             }
             for (int halving = 0; halving < 30; ++halving, step *= 0.5)
             {
@@ -417,45 +515,43 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
             }
         }
 
-        const Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(next.data(), dim);
-        const Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(step.data(), dim);
-        if (f_prev.size() == dim)
+        const Eigen::Map<const Eigen::VectorXd> g(next.data(), dim);
+        const Eigen::Map<const Eigen::VectorXd> f(step.data(), dim);
+        if (have_prev)
         {
-            d_f.push_back(f - f_prev);
-            d_g.push_back(g - g_prev);
-            if (static_cast<int>(d_f.size()) > window)
-            {
-                d_f.erase(d_f.begin());
-                d_g.erase(d_g.begin());
-            }
+            const int column = history < window ? history++ : std::exchange(oldest, (oldest + 1) % window);
+            d_f.col(column) = f - f_prev;
+            d_g.col(column) = g - g_prev;
         }
         f_prev = f;
         g_prev = g;
+        have_prev = true;
         bool took_accelerated = false;
-        if (!d_f.empty())
+        if (history > 0)
         {
-            const auto k = static_cast<Eigen::Index>(d_f.size());
-            Eigen::MatrixXd normal(k, k);
-            Eigen::VectorXd rhs(k);
+            // Oldest first, as the history was once kept, so that the sums run in the same order.
+            auto column = [&](Eigen::Index a) { return (oldest + a) % window; };
+            const Eigen::Index k = history;
             for (Eigen::Index a = 0; a < k; ++a)
             {
-                rhs[a] = d_f[static_cast<std::size_t>(a)].dot(f);
+                rhs[a] = d_f.col(column(a)).dot(f);
                 for (Eigen::Index b = 0; b <= a; ++b)
                 {
-                    normal(a, b) = normal(b, a) =
-                        d_f[static_cast<std::size_t>(a)].dot(d_f[static_cast<std::size_t>(b)]);
+                    normal(a, b) = normal(b, a) = d_f.col(column(a)).dot(d_f.col(column(b)));
                 }
             }
-            normal.diagonal().array() += 1e-10 * normal.diagonal().maxCoeff() + 1e-300;
-            const Eigen::VectorXd gamma = normal.ldlt().solve(rhs);
-            if (gamma.allFinite())
+            auto used = normal.topLeftCorner(k, k);
+            used.diagonal().array() += 1e-10 * used.diagonal().maxCoeff() + 1e-300;
+            normal_ldlt.compute(used);
+            gamma.head(k) = normal_ldlt.solve(rhs.head(k));
+            if (gamma.head(k).allFinite())
             {
-                Eigen::VectorXd candidate = g;
+                candidate = g;
                 for (Eigen::Index a = 0; a < k; ++a)
                 {
-                    candidate -= gamma[a] * d_g[static_cast<std::size_t>(a)];
+                    candidate -= gamma[a] * d_g.col(column(a));
                 }
-                const Eigen::MatrixX3d x = Eigen::Map<const Eigen::MatrixX3d>(candidate.data(), nu, 3);
+                const Eigen::Map<const Eigen::MatrixX3d> x(candidate.data(), nu, 3);
                 accelerated.points = state.points;
                 place(x, accelerated.points);
                 evaluate(load, accelerated);
@@ -479,6 +575,7 @@ SolveResult QuasiStaticSolver::solve(const Load& load, const Eigen::MatrixX3d* w
             std::swap(state, plain);
         }
     }
+    result.contact_factor = with_contacts;
     result.displacement = to_model(result.displacement);
     return result;
 }

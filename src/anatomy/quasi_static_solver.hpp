@@ -7,8 +7,13 @@
 // energy further. Contacts (skin outside the bone, eyelids outside the eyeball, lips in front of the teeth)
 // are one-sided penalties; when they stay active the solve factors their stiffness in once more. Converged
 // when the RMS residual force falls below the tolerance times that of the load on the undeformed tissue.
-// Loads change only the right-hand side, so one factorisation serves every FAP. solve() is const and
-// thread-safe; results do not depend on threads.
+// Loads change only the right-hand side, so one factorisation serves every FAP. The contacts' factor keeps
+// the rest matrix's ordering and symbolic analysis (only the diagonal changes), and a solve can start from
+// the contacts an earlier solve of a similar load factored in, so calibrating a
+// target's load scale factors its contacts about once rather than once per round
+// (SolveResult::contact_factor). Each solve allocates its buffers once (step, Anderson history as a ring of
+// columns); an iteration allocates nothing unless it refactors. solve() is const and thread-safe; results do
+// not depend on threads.
 #pragma once
 
 #include "anatomy/anatomy_config.hpp"
@@ -42,6 +47,14 @@ struct Load
     JawPose jaw;
 };
 
+// The contact penalties' stiffness one solve factored in, for the next solve of a similar load to start from
+// (read-only, shared).
+struct ContactFactor
+{
+    Eigen::VectorXd stiffness; // per unknown of the solver that made it
+    detail::SparseCholesky factor;
+};
+
 struct SolveResult
 {
     Eigen::MatrixX3d displacement; // unknown_count x 3
@@ -50,7 +63,8 @@ struct SolveResult
     double residual_limit = 0; // the convergence threshold it was compared with
     bool converged = false;
     int contacts = 0;        // active contact penalties at the end
-    bool refactored = false; // the contacts' stiffness was factored in
+    bool refactored = false; // the contacts' stiffness was factored in (here or by the solve it started from)
+    std::shared_ptr<const ContactFactor> contact_factor; // what it factored in (null: the rest matrix served)
 };
 
 class QuasiStaticSolver
@@ -61,8 +75,11 @@ public:
     QuasiStaticSolver(const TissueModel& model, const SolverSpec& spec,
                       const std::vector<char>* region = nullptr);
 
-    // Equilibrium under `load`, starting from `warm_start` displacements when given (unknown_count x 3).
-    [[nodiscard]] SolveResult solve(const Load& load, const Eigen::MatrixX3d* warm_start = nullptr) const;
+    // Equilibrium under `load`, starting from `warm_start` displacements when given (unknown_count x 3), and
+    // from the contact stiffness `contact_factor` (a result of this solver's) when given.
+    [[nodiscard]] SolveResult
+    solve(const Load& load, const Eigen::MatrixX3d* warm_start = nullptr,
+          const std::shared_ptr<const ContactFactor>& contact_factor = nullptr) const;
     // One global step from the undeformed state: the linearised response to the load.
     [[nodiscard]] Eigen::MatrixX3d linear_response(const Load& load) const;
 
@@ -92,8 +109,6 @@ private:
     void add_contacts(const JawPose& jaw, State& state) const;
     [[nodiscard]] Eigen::MatrixX3d carried_displacement(const Eigen::Matrix3Xd& carried) const;
     [[nodiscard]] Eigen::MatrixX3d to_model(const Eigen::MatrixX3d& local) const;
-    [[nodiscard]] Eigen::MatrixX3d solve_step(const detail::SparseCholesky& factor,
-                                              const Eigen::MatrixX3d& gradient) const;
 
     // A spring with at least one end in this solver's region, with its ends' unknowns (-1: held at rest).
     struct LocalSpring
@@ -116,8 +131,9 @@ private:
     std::vector<Anchor> anchors_;
     std::vector<std::int32_t> unknown_of_point_; // this solver's unknowns (a region of the model's)
     std::vector<std::uint32_t> point_of_unknown_;
-    Eigen::SparseMatrix<double> stiffness_; // lower triangle of the rest stiffness
-    Eigen::VectorXd point_stiffness_;       // per unknown: mean diagonal of its 3x3 block
+    Eigen::SparseMatrix<double> stiffness_;    // lower triangle of the rest stiffness (compressed)
+    std::vector<Eigen::Index> diagonal_entry_; // per unknown: where its diagonal is in stiffness_'s values
+    Eigen::VectorXd point_stiffness_;          // per unknown: mean diagonal of its 3x3 block
     std::unique_ptr<detail::SparseCholesky> factor_;
 };
 

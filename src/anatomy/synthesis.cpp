@@ -286,6 +286,8 @@ Calibrated calibrate(const Context& c, const QuasiStaticSolver& solver, const mp
     bool have_prev = false;
     Eigen::MatrixX3d warm;
     double warm_scale = 0;
+    // The rounds' loads differ only in scale, so the contacts one round factored in serve the next.
+    std::shared_ptr<const ContactFactor> contacts;
     for (int round = 0; round < std::max(1, solver_spec.calibration_rounds); ++round)
     {
         Eigen::MatrixX3d start;
@@ -293,7 +295,8 @@ Calibrated calibrate(const Context& c, const QuasiStaticSolver& solver, const mp
         {
             start = warm * (s / warm_scale);
         }
-        SolveResult r = solver.solve(load_at(s), warm_scale != 0 ? &start : nullptr);
+        SolveResult r = solver.solve(load_at(s), warm_scale != 0 ? &start : nullptr, contacts);
+        contacts = r.contact_factor;
         out.iterations += r.iterations;
         const double v =
             mpeg4::fap_value_from_displacement(id, node_displacement(c.tissue, r.displacement, node), fapu);
