@@ -250,6 +250,39 @@ TEST(AnatomySynthesis, NoLoadMeansNoMotion)
     EXPECT_EQ(r.displacement.cwiseAbs().maxCoeff(), 0.0);
 }
 
+TEST(AnatomySynthesis, StartingFromAnEarlierSolvesContactsReachesTheSameEquilibrium)
+{
+    // The skin pressed inwards everywhere meets the bone at a couple of hundred nodes: the solve factors
+    // those contacts in as they come, a few at a time as a low-rank update, many at once by refactoring. A
+    // second solve of the same load that starts from the contacts the first one factored in (as calibration
+    // rounds do) converges to the same equilibrium.
+    const auto& f = fixture();
+    const TissueModel& tissue = f.synthesis.tissue;
+    const QuasiStaticSolver solver(tissue, f.config.tissue.solver);
+    Load load;
+    load.forces = Eigen::MatrixX3d::Zero(static_cast<Eigen::Index>(tissue.unknown_count()), 3);
+    for (std::size_t i = 0; i < tissue.node_count; ++i)
+    {
+        if (const auto u = tissue.unknown_of_point[i]; u >= 0)
+        {
+            load.forces.row(u) =
+                -0.01 * tissue.es0 * tissue.normals.col(static_cast<Eigen::Index>(i)).transpose();
+        }
+    }
+    const SolveResult cold = solver.solve(load);
+    ASSERT_TRUE(cold.converged);
+    ASSERT_GT(cold.contacts, 20) << "the load must bring contacts for this test to mean anything";
+    ASSERT_TRUE(cold.refactored);
+    ASSERT_NE(cold.contact_factor, nullptr);
+    const SolveResult warm = solver.solve(load, nullptr, cold.contact_factor);
+    ASSERT_TRUE(warm.converged);
+    EXPECT_TRUE(warm.refactored);
+    const double peak = cold.displacement.rowwise().norm().maxCoeff();
+    ASSERT_GT(peak, 0.0);
+    EXPECT_LT((warm.displacement - cold.displacement).rowwise().norm().maxCoeff(), 0.02 * peak);
+    EXPECT_LE(std::abs(warm.contacts - cold.contacts), cold.contacts / 20);
+}
+
 TEST(AnatomySynthesis, RunsAreIdenticalWhateverTheThreadCount)
 {
     const auto& f = fixture();
