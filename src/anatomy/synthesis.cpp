@@ -348,14 +348,13 @@ std::vector<char> muscle_region(const TissueModel& tissue, const std::vector<con
     std::sort(seeds.begin(), seeds.end());
     seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
     const double margin = margin_es0 * tissue.es0;
-    const detail::PointGrid grid(surface, {}, std::max(margin, tissue.mean_edge * 2));
+    // A node is in when a seed is within the margin: one bounded query per node over a grid of the seeds,
+    // rather than listing (and sorting) every seed's neighbourhood, which overlap by the thousands.
+    const detail::PointGrid seed_grid(surface, std::move(seeds), std::max(margin, tissue.mean_edge * 2));
     std::vector<char> region(tissue.node_count, 0);
-    for (const auto s : seeds)
+    for (Eigen::Index i = 0; i < n; ++i)
     {
-        for (const auto i : grid.within(surface.col(s), margin))
-        {
-            region[i] = 1;
-        }
+        region[static_cast<std::size_t>(i)] = seed_grid.any_within(surface.col(i), margin) ? 1 : 0;
     }
     return region;
 }

@@ -118,4 +118,32 @@ std::vector<std::uint32_t> PointGrid::within(const Eigen::Vector3d& p, double ra
     return out;
 }
 
+bool PointGrid::any_within(const Eigen::Vector3d& p, double radius) const
+{
+    const Eigen::Vector3i a = cell_of(p - Eigen::Vector3d::Constant(radius));
+    const Eigen::Vector3i b = cell_of(p + Eigen::Vector3d::Constant(radius));
+    for (int x = a.x(); x <= b.x(); ++x)
+    {
+        for (int y = a.y(); y <= b.y(); ++y)
+        {
+            for (int z = a.z(); z <= b.z(); ++z)
+            {
+                const auto it = cells_.find(key(x, y, z));
+                if (it == cells_.end())
+                {
+                    continue;
+                }
+                for (const auto id : it->second)
+                {
+                    if ((points_.col(id) - p).squaredNorm() <= radius * radius)
+                    {
+                        return true;
+                    }
+                }
+            }
+        }
+    }
+    return false;
+}
+
 } // namespace facedrive::anatomy::detail

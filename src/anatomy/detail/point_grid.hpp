@@ -20,6 +20,8 @@ public:
     [[nodiscard]] std::uint32_t nearest(const Eigen::Vector3d& p) const;
     // Indexed points within `radius` of p, ascending.
     [[nodiscard]] std::vector<std::uint32_t> within(const Eigen::Vector3d& p, double radius) const;
+    // Whether any indexed point is within `radius` of p (what within() would find, without listing it).
+    [[nodiscard]] bool any_within(const Eigen::Vector3d& p, double radius) const;
 
 private:
     [[nodiscard]] std::int64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const noexcept;
