@@ -88,9 +88,9 @@ std::uint32_t PointGrid::nearest(const Eigen::Vector3d& p) const
     return best;
 }
 
-std::vector<std::uint32_t> PointGrid::within(const Eigen::Vector3d& p, double radius) const
+template <class Visit>
+bool PointGrid::visit_within(const Eigen::Vector3d& p, double radius, Visit&& visit) const
 {
-    std::vector<std::uint32_t> out;
     const Eigen::Vector3i a = cell_of(p - Eigen::Vector3d::Constant(radius));
     const Eigen::Vector3i b = cell_of(p + Eigen::Vector3d::Constant(radius));
     for (int x = a.x(); x <= b.x(); ++x)
@@ -106,44 +106,33 @@ std::vector<std::uint32_t> PointGrid::within(const Eigen::Vector3d& p, double ra
                 }
                 for (const auto id : it->second)
                 {
-                    if ((points_.col(id) - p).squaredNorm() <= radius * radius)
+                    if ((points_.col(id) - p).squaredNorm() <= radius * radius && !visit(id))
                     {
-                        out.push_back(id);
+                        return false;
                     }
                 }
             }
         }
     }
+    return true;
+}
+
+std::vector<std::uint32_t> PointGrid::within(const Eigen::Vector3d& p, double radius) const
+{
+    std::vector<std::uint32_t> out;
+    visit_within(p, radius,
+                 [&](std::uint32_t id)
+                 {
+                     out.push_back(id);
+                     return true;
+                 });
     std::sort(out.begin(), out.end());
     return out;
 }
 
 bool PointGrid::any_within(const Eigen::Vector3d& p, double radius) const
 {
-    const Eigen::Vector3i a = cell_of(p - Eigen::Vector3d::Constant(radius));
-    const Eigen::Vector3i b = cell_of(p + Eigen::Vector3d::Constant(radius));
-    for (int x = a.x(); x <= b.x(); ++x)
-    {
-        for (int y = a.y(); y <= b.y(); ++y)
-        {
-            for (int z = a.z(); z <= b.z(); ++z)
-            {
-                const auto it = cells_.find(key(x, y, z));
-                if (it == cells_.end())
-                {
-                    continue;
-                }
-                for (const auto id : it->second)
-                {
-                    if ((points_.col(id) - p).squaredNorm() <= radius * radius)
-                    {
-                        return true;
-                    }
-                }
-            }
-        }
-    }
-    return false;
+    return !visit_within(p, radius, [](std::uint32_t) { return false; });
 }
 
 } // namespace facedrive::anatomy::detail

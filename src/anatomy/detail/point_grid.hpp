@@ -26,6 +26,9 @@ public:
 private:
     [[nodiscard]] std::int64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const noexcept;
     [[nodiscard]] Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const;
+    // Calls visit(id) for each indexed point within `radius` of p until it returns false; false if it did.
+    template <class Visit>
+    bool visit_within(const Eigen::Vector3d& p, double radius, Visit&& visit) const;
     const Eigen::Matrix3Xd& points_;
     double cell_;
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells_;
