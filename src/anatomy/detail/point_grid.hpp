@@ -20,10 +20,15 @@ public:
     [[nodiscard]] std::uint32_t nearest(const Eigen::Vector3d& p) const;
     // Indexed points within `radius` of p, ascending.
     [[nodiscard]] std::vector<std::uint32_t> within(const Eigen::Vector3d& p, double radius) const;
+    // Whether any indexed point is within `radius` of p (what within() would find, without listing it).
+    [[nodiscard]] bool any_within(const Eigen::Vector3d& p, double radius) const;
 
 private:
     [[nodiscard]] std::int64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const noexcept;
     [[nodiscard]] Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const;
+    // Calls visit(id) for each indexed point within `radius` of p until it returns false; false if it did.
+    template <class Visit>
+    bool visit_within(const Eigen::Vector3d& p, double radius, Visit&& visit) const;
     const Eigen::Matrix3Xd& points_;
     double cell_;
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells_;
