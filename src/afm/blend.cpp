@@ -156,6 +156,27 @@ FapBlender::FapBlender(const FaceModel& model, BlendOptions options)
         packed.run_count = static_cast<std::uint32_t>(runs_.size()) - packed.first_run;
         packed_.push_back(packed);
     }
+    moved_ranges_ = runs_;
+    std::sort(moved_ranges_.begin(), moved_ranges_.end(),
+              [](const Run& a, const Run& b) { return a.first < b.first; });
+    std::size_t merged = 0;
+    for (const Run& run : moved_ranges_)
+    {
+        Run& last = moved_ranges_[merged == 0 ? 0 : merged - 1];
+        if (merged > 0 && run.first <= last.first + last.count)
+        {
+            last.count = std::max(last.count, run.first + run.count - last.first);
+        }
+        else
+        {
+            moved_ranges_[merged++] = run;
+        }
+    }
+    moved_ranges_.resize(merged);
+    constexpr float unit_tolerance = 1e-5f;
+    neutral_normals_unit_ =
+        model.neutral.normals.cols() == 0 ||
+        ((model.neutral.normals.colwise().norm().array() - 1.0f).abs() <= unit_tolerance).all();
 }
 
 void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
@@ -290,7 +311,8 @@ void FapBlender::rigid(const Eigen::Quaternionf& q, const Eigen::Vector3f& centr
     }
 }
 
-void FapBlender::apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen::Matrix3Xf* normals) const
+void FapBlender::apply_local(const FramePose& pose, Eigen::Matrix3Xf& positions,
+                             Eigen::Matrix3Xf* normals) const
 {
     const auto& neutral = model_.neutral;
     if (positions.cols() != neutral.positions.cols())
@@ -329,15 +351,34 @@ void FapBlender::apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen
         }
     }
     Eigen::Matrix3Xf* rotated_normals = blend_normals ? normals : nullptr;
-    if (blend_normals)
+    if (blend_normals && !neutral_normals_unit_)
     {
         normals->colwise().normalize();
+    }
+    else if (blend_normals)
+    {
+        for (const Run& range : moved_ranges_)
+        {
+            normals->middleCols(range.first / 3, range.count / 3).colwise().normalize();
+        }
     }
     rigid(pose.left_eye_rotation, model_.left_eye.centre, &model_.left_eye.vertices, positions,
           rotated_normals);
     rigid(pose.right_eye_rotation, model_.right_eye.centre, &model_.right_eye.vertices, positions,
           rotated_normals);
-    rigid(pose.head_rotation, model_.head_pivot, nullptr, positions, rotated_normals);
+}
+
+Eigen::Affine3f FapBlender::head_transform(const FramePose& pose) const
+{
+    const Eigen::Vector3f& pivot = model_.head_pivot;
+    return Eigen::Translation3f(pivot) * pose.head_rotation * Eigen::Translation3f(-pivot);
+}
+
+void FapBlender::apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen::Matrix3Xf* normals) const
+{
+    apply_local(pose, positions, normals);
+    rigid(pose.head_rotation, model_.head_pivot, nullptr, positions,
+          normals != nullptr && model_.neutral.normals.cols() != 0 ? normals : nullptr);
 }
 
 void blend_all_targets(const FaceModel& model, const FramePose& pose, Eigen::Matrix3Xf& positions)

@@ -50,8 +50,15 @@ public:
 
     // Geometry for a pose: only targets with a nonzero weight are visited. `positions` (and `normals`, if
     // given and the model has normals) are resized only when their size is wrong, so reusing them does not
-    // allocate. Normals are renormalised.
+    // allocate. Normals are renormalised where a target moves them (the rest keep the neutral's unit
+    // normals). Thread-safe (const, no scratch).
     void apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen::Matrix3Xf* normals = nullptr) const;
+    // apply() without the head rotation, which head_transform() gives instead as a rigid transform (for a
+    // renderer that applies it as a model matrix rather than turning every vertex on the processor):
+    // head_transform(pose) * apply_local(pose) == apply(pose).
+    void apply_local(const FramePose& pose, Eigen::Matrix3Xf& positions,
+                     Eigen::Matrix3Xf* normals = nullptr) const;
+    [[nodiscard]] Eigen::Affine3f head_transform(const FramePose& pose) const;
 
     // FAP numbers seen with a nonzero value that this model has no target or rig for, sorted.
     [[nodiscard]] std::vector<int> missing_faps() const { return {missing_.begin(), missing_.end()}; }
@@ -83,6 +90,10 @@ private:
     std::vector<PackedTarget> packed_;
     std::vector<float> position_pool_;
     std::vector<float> normal_pool_; // same runs; empty when the model has no normal deltas
+    // The union of all runs as merged float ranges [first, first + count): the only normals a pose can
+    // change, so the only ones renormalised (all of them when the neutral normals are not unit length).
+    std::vector<Run> moved_ranges_;
+    bool neutral_normals_unit_ = true;
     std::set<int> missing_;
     std::vector<double> values_; // scratch: effective FAP values, index = FAP number
 };

@@ -29,7 +29,7 @@ layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
 layout(location = 3) in vec3 in_color;
 layout(location = 4) in float in_eye;
-uniform mat4 u_view;
+uniform mat4 u_model_view; // view * model (the model matrix: a rigid transform)
 uniform mat4 u_projection;
 out vec3 v_position;
 out vec3 v_normal;
@@ -38,10 +38,10 @@ out vec3 v_color;
 out float v_eye;
 void main()
 {
-    vec4 p = u_view * vec4(in_position, 1.0);
+    vec4 p = u_model_view * vec4(in_position, 1.0);
     v_eye = in_eye;
     v_position = p.xyz;
-    v_normal = mat3(u_view) * in_normal;
+    v_normal = mat3(u_model_view) * in_normal;
     v_uv = in_uv;
     v_color = in_color;
     gl_Position = u_projection * p;
@@ -131,7 +131,7 @@ struct Framebuffer
     std::vector<GLuint> colors;
     int width = 0, height = 0;
 
-    void create(int w, int h, std::initializer_list<GLenum> formats)
+    void create(int w, int h, std::initializer_list<GLenum> formats, int samples = 0)
     {
         width = w;
         height = h;
@@ -143,7 +143,7 @@ struct Framebuffer
             GLuint rb = 0;
             glGenRenderbuffers(1, &rb);
             glBindRenderbuffer(GL_RENDERBUFFER, rb);
-            glRenderbufferStorage(GL_RENDERBUFFER, format, w, h);
+            glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, w, h);
             const auto attachment = static_cast<GLenum>(GL_COLOR_ATTACHMENT0 + colors.size());
             glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachment, GL_RENDERBUFFER, rb);
             colors.push_back(rb);
@@ -151,7 +151,7 @@ struct Framebuffer
         }
         glGenRenderbuffers(1, &depth);
         glBindRenderbuffer(GL_RENDERBUFFER, depth);
-        glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, w, h);
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
         glDrawBuffers(static_cast<GLsizei>(draw.size()), draw.data());
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
@@ -196,26 +196,89 @@ cv::Mat read_texture(const head::Mesh& mesh)
     return image;
 }
 
+// Uniform locations, looked up once when the programs are linked.
+struct ShadeUniforms
+{
+    GLint model_view = -1, projection = -1, textured = -1, texture = -1, eye_textured = -1, eye_texture = -1,
+          key_dir = -1, fill_dir = -1, light = -1;
+};
+struct IdUniforms
+{
+    GLint model_view = -1, projection = -1;
+};
+
+// A vertex buffer whose storage is allocated by the first upload and overwritten in place afterwards.
+struct DynamicBuffer
+{
+    GLuint vbo = 0;
+    GLsizeiptr bytes = 0;
+
+    void upload(GLuint location, const Eigen::Matrix3Xf& values)
+    {
+        const auto size = static_cast<GLsizeiptr>(sizeof(float) * static_cast<std::size_t>(values.size()));
+        if (vbo == 0)
+        {
+            glGenBuffers(1, &vbo);
+        }
+        glBindBuffer(GL_ARRAY_BUFFER, vbo);
+        if (size != bytes)
+        {
+            glBufferData(GL_ARRAY_BUFFER, size, values.data(), GL_DYNAMIC_DRAW);
+            glEnableVertexAttribArray(location);
+            glVertexAttribPointer(location, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+            bytes = size;
+        }
+        else
+        {
+            glBufferSubData(GL_ARRAY_BUFFER, 0, size, values.data());
+        }
+    }
+};
+
+// GL rows run bottom-up: `bgra` (rows x cols, CV_8UC4, bottom row first) into `bgr` top row first, in one
+// pass.
+void flip_drop_alpha(const cv::Mat& bgra, cv::Mat& bgr)
+{
+    bgr.create(bgra.rows, bgra.cols, CV_8UC3);
+    for (int y = 0; y < bgra.rows; ++y)
+    {
+        const std::uint8_t* src = bgra.ptr<std::uint8_t>(bgra.rows - 1 - y);
+        std::uint8_t* dst = bgr.ptr<std::uint8_t>(y);
+        for (int x = 0; x < bgra.cols; ++x)
+        {
+            dst[3 * x] = src[4 * x];
+            dst[3 * x + 1] = src[4 * x + 1];
+            dst[3 * x + 2] = src[4 * x + 2];
+        }
+    }
+}
+
 } // namespace
 
 struct MeshRenderer::Impl
 {
     RenderOptions options;
     Camera camera;
+    Eigen::Matrix4f model_matrix = Eigen::Matrix4f::Identity();
     OSMesaContext context = nullptr;
     std::vector<unsigned char> dummy_buffer = std::vector<unsigned char>(4 * 4 * 4);
     GLuint shade_program = 0, id_program = 0;
-    GLuint vao = 0, position_vbo = 0, normal_vbo = 0, uv_vbo = 0, color_vbo = 0, index_ebo = 0, texture = 0;
+    ShadeUniforms shade_uniforms;
+    IdUniforms id_uniforms;
+    GLuint vao = 0, uv_vbo = 0, color_vbo = 0, index_ebo = 0, texture = 0;
+    DynamicBuffer positions_buffer, normals_buffer;
     GLuint eye_vbo = 0, eye_texture = 0;
     bool eye_textured = false;
-    Framebuffer color_fb, id_fb;
+    // color_fb at the supersampled size; resolve_fb at the output size, the target of the GPU's 2:1 box
+    // filter (a linear blit whose samples fall midway between four source pixels).
+    Framebuffer color_fb, resolve_fb, id_fb;
     Eigen::Index vertex_count = 0;
     GLsizei index_count = 0;
     bool textured = false;
     Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic> triangles;
     std::vector<std::uint32_t> drawn_triangles; // GL primitive id -> Mesh triangle
     Eigen::Matrix3Xf normals_scratch;
-    cv::Mat rgba_scratch, flipped_scratch;
+    cv::Mat bgra_scratch, bgr_scratch, ids_scratch, depth_scratch;
 
     void make_current()
     {
@@ -225,89 +288,109 @@ struct MeshRenderer::Impl
         }
     }
 
-    void set_uniforms(GLuint program)
+    [[nodiscard]] bool resolves_on_gpu() const
     {
-        glUseProgram(program);
-        const Eigen::Matrix4f view = camera.view_matrix();
-        const Eigen::Matrix4f projection =
-            camera.projection_matrix(static_cast<float>(options.width) / static_cast<float>(options.height));
-        glUniformMatrix4fv(glGetUniformLocation(program, "u_view"), 1, GL_FALSE, view.data());
-        glUniformMatrix4fv(glGetUniformLocation(program, "u_projection"), 1, GL_FALSE, projection.data());
+        return options.multisample > 0 || (options.supersample == 2 && options.downsample == Downsample::Gpu);
     }
 
-    void draw(const Framebuffer& fb)
+    void set_matrices(GLint model_view_location, GLint projection_location) const
+    {
+        const Eigen::Matrix4f model_view = camera.view_matrix() * model_matrix;
+        const Eigen::Matrix4f projection =
+            camera.projection_matrix(static_cast<float>(options.width) / static_cast<float>(options.height));
+        glUniformMatrix4fv(model_view_location, 1, GL_FALSE, model_view.data());
+        glUniformMatrix4fv(projection_location, 1, GL_FALSE, projection.data());
+    }
+
+    // The uniforms that change only with set_mesh / set_eye_texture (the shade program must be in use).
+    void set_static_shade_uniforms() const
+    {
+        const ShadeUniforms& u = shade_uniforms;
+        glUniform1i(u.textured, textured ? 1 : 0);
+        glUniform1i(u.texture, 0);
+        glUniform1i(u.eye_textured, eye_textured ? 1 : 0);
+        glUniform1i(u.eye_texture, 1);
+        const Eigen::Vector3f key = options.key_light_dir.normalized(),
+                              fill = options.fill_light_dir.normalized();
+        glUniform3fv(u.key_dir, 1, key.data());
+        glUniform3fv(u.fill_dir, 1, fill.data());
+        glUniform4f(u.light, options.key_intensity, options.fill_intensity, options.ambient,
+                    options.specular);
+    }
+
+    void draw(const Framebuffer& fb) const
     {
         glBindFramebuffer(GL_FRAMEBUFFER, fb.fbo);
         glViewport(0, 0, fb.width, fb.height);
-        glEnable(GL_DEPTH_TEST);
         glBindVertexArray(vao);
         glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
     }
 
-    cv::Mat render_color()
+    // Draws the shaded image and leaves it, anti-aliased, in `bgr` (width x height, CV_8UC3).
+    void render_color(cv::Mat& bgr)
     {
         if (index_count == 0)
         {
             throw Error("render: set_mesh was not called");
         }
         make_current();
-        set_uniforms(shade_program);
-        glUniform1i(glGetUniformLocation(shade_program, "u_textured"), textured ? 1 : 0);
-        glUniform1i(glGetUniformLocation(shade_program, "u_texture"), 0);
-        glUniform1i(glGetUniformLocation(shade_program, "u_eye_textured"), eye_textured ? 1 : 0);
-        glUniform1i(glGetUniformLocation(shade_program, "u_eye_texture"), 1);
+        glUseProgram(shade_program);
+        set_matrices(shade_uniforms.model_view, shade_uniforms.projection);
         glActiveTexture(GL_TEXTURE1);
         glBindTexture(GL_TEXTURE_2D, eye_texture);
-        const Eigen::Vector3f key = options.key_light_dir.normalized(),
-                              fill = options.fill_light_dir.normalized();
-        glUniform3fv(glGetUniformLocation(shade_program, "u_key_dir"), 1, key.data());
-        glUniform3fv(glGetUniformLocation(shade_program, "u_fill_dir"), 1, fill.data());
-        glUniform4f(glGetUniformLocation(shade_program, "u_light"), options.key_intensity,
-                    options.fill_intensity, options.ambient, options.specular);
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, texture);
         glBindFramebuffer(GL_FRAMEBUFFER, color_fb.fbo);
-        const auto& bg = options.background_bgr;
-        glClearColor(static_cast<float>(bg[2] / 255.0), static_cast<float>(bg[1] / 255.0),
-                     static_cast<float>(bg[0] / 255.0), 1.f);
-        glClearDepth(1.0);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         draw(color_fb);
-        rgba_scratch.create(color_fb.height, color_fb.width, CV_8UC4);
-        glPixelStorei(GL_PACK_ALIGNMENT, 1);
-        glReadPixels(0, 0, color_fb.width, color_fb.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba_scratch.data);
-        cv::flip(rgba_scratch, flipped_scratch, 0); // GL rows start at the bottom
-        cv::Mat bgr;
-        cv::cvtColor(flipped_scratch, bgr, cv::COLOR_RGBA2BGR);
-        if (options.supersample > 1)
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        if (options.supersample == 1 || resolves_on_gpu())
         {
-            cv::Mat small;
-            cv::resize(bgr, small, cv::Size(options.width, options.height), 0, 0, cv::INTER_AREA);
-            return small;
+            const Framebuffer* source = &color_fb;
+            if (resolves_on_gpu())
+            {
+                glBindFramebuffer(GL_READ_FRAMEBUFFER, color_fb.fbo);
+                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fb.fbo);
+                // A multisampled target resolves at its own size (GL_NEAREST is the rule for that).
+                glBlitFramebuffer(0, 0, color_fb.width, color_fb.height, 0, 0, resolve_fb.width,
+                                  resolve_fb.height, GL_COLOR_BUFFER_BIT,
+                                  options.multisample > 0 ? GL_NEAREST : GL_LINEAR);
+                source = &resolve_fb;
+            }
+            glBindFramebuffer(GL_FRAMEBUFFER, source->fbo);
+            bgra_scratch.create(source->height, source->width, CV_8UC4);
+            glReadPixels(0, 0, source->width, source->height, GL_BGRA, GL_UNSIGNED_BYTE, bgra_scratch.data);
+            flip_drop_alpha(bgra_scratch, bgr);
+            return;
         }
-        return bgr;
+        // Any other factor: the supersampled image read back and area-averaged on the CPU.
+        bgra_scratch.create(color_fb.height, color_fb.width, CV_8UC4);
+        glReadPixels(0, 0, color_fb.width, color_fb.height, GL_BGRA, GL_UNSIGNED_BYTE, bgra_scratch.data);
+        flip_drop_alpha(bgra_scratch, bgr_scratch);
+        cv::resize(bgr_scratch, bgr, cv::Size(options.width, options.height), 0, 0, cv::INTER_AREA);
     }
 
     void render_ids(RenderBuffers& out)
     {
         make_current();
-        set_uniforms(id_program);
+        glUseProgram(id_program);
+        set_matrices(id_uniforms.model_view, id_uniforms.projection);
         glBindFramebuffer(GL_FRAMEBUFFER, id_fb.fbo);
         const GLint no_id[4] = {-1, 0, 0, 0};
         const GLfloat no_depth[4] = {std::numeric_limits<float>::quiet_NaN(), 0, 0, 0};
         glClearBufferiv(GL_COLOR, 0, no_id);
         glClearBufferfv(GL_COLOR, 1, no_depth);
-        glClearDepth(1.0);
         glClear(GL_DEPTH_BUFFER_BIT);
         draw(id_fb);
-        cv::Mat ids(id_fb.height, id_fb.width, CV_32SC1), depth(id_fb.height, id_fb.width, CV_32FC1);
+        ids_scratch.create(id_fb.height, id_fb.width, CV_32SC1);
+        depth_scratch.create(id_fb.height, id_fb.width, CV_32FC1);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);
         glReadBuffer(GL_COLOR_ATTACHMENT0);
-        glReadPixels(0, 0, id_fb.width, id_fb.height, GL_RED_INTEGER, GL_INT, ids.data);
+        glReadPixels(0, 0, id_fb.width, id_fb.height, GL_RED_INTEGER, GL_INT, ids_scratch.data);
         glReadBuffer(GL_COLOR_ATTACHMENT1);
-        glReadPixels(0, 0, id_fb.width, id_fb.height, GL_RED, GL_FLOAT, depth.data);
-        cv::flip(ids, out.triangle_id, 0);
-        cv::flip(depth, out.depth, 0);
+        glReadPixels(0, 0, id_fb.width, id_fb.height, GL_RED, GL_FLOAT, depth_scratch.data);
+        cv::flip(ids_scratch, out.triangle_id, 0);
+        cv::flip(depth_scratch, out.depth, 0);
         for (int y = 0; y < out.depth.rows; ++y)
         {
             int* id_row = out.triangle_id.ptr<int>(y);
@@ -329,13 +412,16 @@ struct MeshRenderer::Impl
 
 MeshRenderer::MeshRenderer(const RenderOptions& options) : impl_(std::make_unique<Impl>())
 {
-    if (options.width <= 0 || options.height <= 0 || options.supersample < 1)
+    if (options.width <= 0 || options.height <= 0 || options.supersample < 1 || options.multisample < 0 ||
+        (options.multisample > 0 && options.supersample != 1))
     {
         throw Error("render: bad image size " + std::to_string(options.width) + "x" +
                     std::to_string(options.height) + " or supersampling " +
-                    std::to_string(options.supersample));
+                    std::to_string(options.supersample) + " with multisampling " +
+                    std::to_string(options.multisample) + " (multisampling needs supersample 1)");
     }
-    impl_->options = options;
+    auto& s = *impl_;
+    s.options = options;
     const int attributes[] = {OSMESA_FORMAT,
                               OSMESA_RGBA,
                               OSMESA_DEPTH_BITS,
@@ -347,19 +433,40 @@ MeshRenderer::MeshRenderer(const RenderOptions& options) : impl_(std::make_uniqu
                               OSMESA_CONTEXT_MINOR_VERSION,
                               3,
                               0};
-    impl_->context = OSMesaCreateContextAttribs(attributes, nullptr);
-    if (impl_->context == nullptr)
+    s.context = OSMesaCreateContextAttribs(attributes, nullptr);
+    if (s.context == nullptr)
     {
         throw Error("render: cannot create an OSMesa OpenGL 3.3 core context (is libosmesa6 installed?)");
     }
-    impl_->make_current();
-    impl_->shade_program = link(shade_fragment);
-    impl_->id_program = link(id_fragment);
-    impl_->color_fb.create(options.width * options.supersample, options.height * options.supersample,
-                           {GL_RGBA8});
-    impl_->id_fb.create(options.width, options.height, {GL_R32I, GL_R32F});
-    glGenVertexArrays(1, &impl_->vao);
+    s.make_current();
+    s.shade_program = link(shade_fragment);
+    s.id_program = link(id_fragment);
+    const GLuint shade = s.shade_program;
+    s.shade_uniforms = {
+        glGetUniformLocation(shade, "u_model_view"),   glGetUniformLocation(shade, "u_projection"),
+        glGetUniformLocation(shade, "u_textured"),     glGetUniformLocation(shade, "u_texture"),
+        glGetUniformLocation(shade, "u_eye_textured"), glGetUniformLocation(shade, "u_eye_texture"),
+        glGetUniformLocation(shade, "u_key_dir"),      glGetUniformLocation(shade, "u_fill_dir"),
+        glGetUniformLocation(shade, "u_light")};
+    s.id_uniforms = {glGetUniformLocation(s.id_program, "u_model_view"),
+                     glGetUniformLocation(s.id_program, "u_projection")};
+    s.color_fb.create(options.width * options.supersample, options.height * options.supersample, {GL_RGBA8},
+                      options.multisample);
+    // The clear colour and depth stay set: only the colour target is cleared with them (the id target
+    // clears its attachments with glClearBuffer).
+    const auto& bg = options.background_bgr;
+    glClearColor(static_cast<float>(bg[2] / 255.0), static_cast<float>(bg[1] / 255.0),
+                 static_cast<float>(bg[0] / 255.0), 1.f);
+    glClearDepth(1.0);
+    if (s.resolves_on_gpu())
+    {
+        s.resolve_fb.create(options.width, options.height, {GL_RGBA8});
+    }
+    s.id_fb.create(options.width, options.height, {GL_R32I, GL_R32F});
+    glGenVertexArrays(1, &s.vao);
     glEnable(GL_DEPTH_TEST);
+    glUseProgram(s.shade_program);
+    s.set_static_shade_uniforms();
 }
 
 MeshRenderer::~MeshRenderer()
@@ -368,9 +475,14 @@ MeshRenderer::~MeshRenderer()
     {
         impl_->make_current();
         impl_->color_fb.destroy();
+        impl_->resolve_fb.destroy();
         impl_->id_fb.destroy();
-        const GLuint buffers[] = {impl_->position_vbo, impl_->normal_vbo, impl_->uv_vbo,
-                                  impl_->color_vbo,    impl_->index_ebo,  impl_->eye_vbo};
+        const GLuint buffers[] = {impl_->positions_buffer.vbo,
+                                  impl_->normals_buffer.vbo,
+                                  impl_->uv_vbo,
+                                  impl_->color_vbo,
+                                  impl_->index_ebo,
+                                  impl_->eye_vbo};
         glDeleteBuffers(6, buffers);
         glDeleteTextures(1, &impl_->texture);
         glDeleteTextures(1, &impl_->eye_texture);
@@ -484,6 +596,8 @@ void MeshRenderer::set_mesh(const head::Mesh& mesh)
         }
     }
     s.eye_textured = false;
+    glUseProgram(s.shade_program);
+    s.set_static_shade_uniforms();
     update_positions(mesh.positions, mesh.normals.cols() == v ? &mesh.normals : nullptr);
 }
 
@@ -492,6 +606,8 @@ void MeshRenderer::set_eye_texture(const cv::Mat& bgr, const std::vector<std::ui
     auto& s = *impl_;
     s.make_current();
     s.eye_textured = !bgr.empty() && !vertices.empty() && s.vertex_count > 0;
+    glUseProgram(s.shade_program);
+    s.set_static_shade_uniforms();
     if (!s.eye_textured)
     {
         return;
@@ -524,15 +640,19 @@ void MeshRenderer::update_positions(const Eigen::Matrix3Xf& positions, const Eig
     }
     s.make_current();
     glBindVertexArray(s.vao);
-    s.position_vbo =
-        upload_attribute(s.position_vbo, 0, 3, positions.data(), s.vertex_count, GL_DYNAMIC_DRAW);
+    s.positions_buffer.upload(0, positions);
     const Eigen::Matrix3Xf* n = normals;
     if (n == nullptr || n->cols() != s.vertex_count)
     {
         head::compute_normals(positions, s.triangles, s.normals_scratch);
         n = &s.normals_scratch;
     }
-    s.normal_vbo = upload_attribute(s.normal_vbo, 1, 3, n->data(), s.vertex_count, GL_DYNAMIC_DRAW);
+    s.normals_buffer.upload(1, *n);
+}
+
+void MeshRenderer::set_model_matrix(const Eigen::Matrix4f& model)
+{
+    impl_->model_matrix = model;
 }
 
 void MeshRenderer::set_camera(const Camera& camera)
@@ -550,13 +670,20 @@ const RenderOptions& MeshRenderer::options() const
 
 cv::Mat MeshRenderer::render()
 {
-    return impl_->render_color();
+    cv::Mat image;
+    impl_->render_color(image);
+    return image;
+}
+
+void MeshRenderer::render(cv::Mat& image)
+{
+    impl_->render_color(image);
 }
 
 RenderBuffers MeshRenderer::render_buffers()
 {
     RenderBuffers out;
-    out.color = impl_->render_color();
+    impl_->render_color(out.color);
     impl_->render_ids(out);
     return out;
 }

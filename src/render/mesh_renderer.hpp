@@ -2,7 +2,10 @@
 // window or GPU needed). Topology, UVs, per-part colours and the diffuse texture are uploaded once by
 // set_mesh; positions (and normals) can change every frame. Shading: two directional lights (key and fill,
 // Lambert + a little Blinn-Phong), the diffuse texture modulating when present, else the part colour.
-// Anti-aliasing by supersampling (render at `supersample` x size, area-downsample).
+// Anti-aliasing by supersampling (render at `supersample` x size, area-downsample: for the usual factor 2
+// on the GPU, one linear blit whose samples fall midway between four pixels, so only the final image is
+// read back). Per frame nothing is allocated: vertex buffers are overwritten in place, uniform locations
+// are looked up once, images are reused (render(cv::Mat&)).
 #pragma once
 
 #include "head/mesh.hpp"
@@ -18,11 +21,24 @@
 namespace facedrive::render
 {
 
+// Where the supersampled image is averaged down. Gpu (factor 2 only; other factors fall back to Cpu) and
+// Cpu give the same picture to within rounding (one grey level); Cpu reads back the whole supersampled
+// image and is the reference that the tests and bench_render compare against.
+enum class Downsample
+{
+    Gpu,
+    Cpu
+};
+
 struct RenderOptions
 {
     int width = 640;
     int height = 480;
-    int supersample = 2;                      // 1: no anti-aliasing
+    int supersample = 2; // 1: no anti-aliasing
+    Downsample downsample = Downsample::Gpu;
+    // Instead of supersampling (which must then be 1): this many coverage samples per pixel (MSAA, e.g. 4),
+    // shading once per pixel, resolved on the GPU. 0: off.
+    int multisample = 0;
     cv::Scalar background_bgr = {40, 40, 40}; // 0..255
     bool use_texture = true;                  // when the mesh has a diffuse texture
     // Mesh parts not drawn (e.g. transparent eye-occlusion shells); the triangle-id buffer still reports
@@ -61,11 +77,17 @@ public:
     // Per-frame update (3 x V, same V as set_mesh). Normals recomputed when `normals` is null.
     void update_positions(const Eigen::Matrix3Xf& positions, const Eigen::Matrix3Xf* normals = nullptr);
 
+    // The model's rigid transform (e.g. the head rotation about its pivot), applied to positions and
+    // normals in the vertex shader; identity until set. Its linear part must be a rotation.
+    void set_model_matrix(const Eigen::Matrix4f& model);
+
     void set_camera(const Camera& camera);
     [[nodiscard]] const Camera& camera() const;
     [[nodiscard]] const RenderOptions& options() const;
 
-    [[nodiscard]] cv::Mat render();               // CV_8UC3 BGR, width x height
+    [[nodiscard]] cv::Mat render(); // CV_8UC3 BGR, width x height, a new image
+    // The same into `image`, reusing its storage when it already has that size and type (no allocation).
+    void render(cv::Mat& image);
     [[nodiscard]] RenderBuffers render_buffers(); // colour + depth + triangle ids
 
 private:

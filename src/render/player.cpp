@@ -2,14 +2,17 @@
 
 #include "afm/gltf_animation.hpp"
 #include "core/error.hpp"
+#include "core/slot_pipe.hpp"
 #include "render/mesh_renderer.hpp"
 #include "render/video_sink.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 namespace facedrive::render
 {
@@ -36,26 +39,45 @@ void check_sequence(const mpeg4::FapSequence& sequence)
     }
 }
 
-// The head image beside the left panel scaled to the same height.
-cv::Mat side_by_side(const cv::Mat& left, const cv::Mat& head)
+// The head image beside the left panel scaled to the same height, cropped to even sizes for H.264; the
+// buffers are sized at the first frame and reused.
+class SideBySide
 {
-    if (left.empty())
+public:
+    const cv::Mat& compose(const cv::Mat& left, const cv::Mat& head)
     {
-        return head;
+        if (left.empty())
+        {
+            return head;
+        }
+        const cv::Mat* source = &left;
+        if (left.type() != head.type())
+        {
+            cv::cvtColor(left, colour_, cv::COLOR_GRAY2BGR);
+            source = &colour_;
+        }
+        const double scale = static_cast<double>(head.rows) / left.rows;
+        const cv::Size scaled_size(std::max(1, static_cast<int>(left.cols * scale + 0.5)), head.rows);
+        cv::resize(*source, scaled_, scaled_size, 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+        canvas_.create(head.rows & ~1, (scaled_.cols + head.cols) & ~1, head.type());
+        const int rows = canvas_.rows;
+        const int left_cols = std::min(scaled_.cols, canvas_.cols);
+        scaled_(cv::Rect(0, 0, left_cols, rows)).copyTo(canvas_(cv::Rect(0, 0, left_cols, rows)));
+        const int head_cols = canvas_.cols - left_cols;
+        head(cv::Rect(0, 0, head_cols, rows)).copyTo(canvas_(cv::Rect(left_cols, 0, head_cols, rows)));
+        return canvas_;
     }
-    cv::Mat scaled;
-    const double scale = static_cast<double>(head.rows) / left.rows;
-    cv::resize(left, scaled, cv::Size(std::max(1, static_cast<int>(left.cols * scale + 0.5)), head.rows), 0,
-               0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
-    if (scaled.type() != head.type())
-    {
-        cv::cvtColor(scaled, scaled, cv::COLOR_GRAY2BGR);
-    }
-    cv::Mat out;
-    cv::hconcat(scaled, head, out);
-    // Even sizes for H.264.
-    return out(cv::Rect(0, 0, out.cols & ~1, out.rows & ~1)).clone();
-}
+
+private:
+    cv::Mat colour_, scaled_, canvas_;
+};
+
+// One rendered head frame on its way from the renderer to the video encoder.
+struct RenderedFrame
+{
+    std::size_t index = 0;
+    cv::Mat head;
+};
 
 // Evenly spaced frames tiled 4 per row, each labelled with its frame number and time.
 class ContactSheet
@@ -187,18 +209,27 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     }
     const std::size_t n = sequence.frames.size();
     ContactSheet sheet(n, options.contact_sheet.empty() ? 0 : options.contact_sheet_frames);
-    for (std::size_t k = 0; k < n; ++k)
+    SideBySide side_by_side;
+    // Renders frame `k` (blend, upload, draw, read back) into `head`.
+    auto render_frame = [&](std::size_t k, cv::Mat& head)
     {
-        const double time_s = static_cast<double>(k) / sequence.frame_rate;
         auto t0 = Clock::now();
         blender.pose(sequence.frames[k], pose);
-        blender.apply(pose, positions, &normals);
+        blender.apply_local(pose, positions, &normals);
+        renderer.set_model_matrix(blender.head_transform(pose).matrix());
         report.blend_seconds += seconds_since(t0);
         t0 = Clock::now();
         renderer.update_positions(positions, model.neutral.normals.cols() != 0 ? &normals : nullptr);
-        cv::Mat head = renderer.render();
+        renderer.render(head);
         report.render_seconds += seconds_since(t0);
-        const cv::Mat image = options.left_panel ? side_by_side(options.left_panel(k, time_s), head) : head;
+    };
+    // Composes frame `k` and writes it (video encoder or PNG).
+    auto write_frame = [&](std::size_t k, const cv::Mat& head)
+    {
+        const auto t0 = Clock::now();
+        const double time_s = static_cast<double>(k) / sequence.frame_rate;
+        const cv::Mat& image =
+            options.left_panel ? side_by_side.compose(options.left_panel(k, time_s), head) : head;
         sheet.offer(k, time_s, image);
         if (video)
         {
@@ -216,8 +247,67 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
             std::snprintf(name, sizeof name, "frame_%05zu.png", k);
             write_image(out / name, image);
         }
+        report.write_seconds += seconds_since(t0);
         ++report.frames;
         report_progress(options.progress, "render", k + 1, n);
+    };
+    if (options.pipelined)
+    {
+        // The renderer (its GL context) stays on this thread; composing and encoding run beside it.
+        SlotPipe<RenderedFrame> pipe;
+        std::exception_ptr failure;
+        std::thread writer(
+            [&]
+            {
+                try
+                {
+                    while (RenderedFrame* frame = pipe.take_ready())
+                    {
+                        write_frame(frame->index, frame->head);
+                        pipe.give_back(frame);
+                    }
+                }
+                catch (...)
+                {
+                    failure = std::current_exception();
+                    pipe.close();
+                }
+            });
+        try
+        {
+            for (std::size_t k = 0; k < n; ++k)
+            {
+                RenderedFrame* frame = pipe.take_free();
+                if (frame == nullptr)
+                {
+                    break; // the writer failed
+                }
+                frame->index = k;
+                render_frame(k, frame->head);
+                pipe.push_ready(frame);
+            }
+        }
+        catch (...)
+        {
+            pipe.close();
+            writer.join();
+            throw;
+        }
+        pipe.end();
+        writer.join();
+        if (failure)
+        {
+            std::rethrow_exception(failure);
+        }
+    }
+    else
+    {
+        cv::Mat head;
+        for (std::size_t k = 0; k < n; ++k)
+        {
+            render_frame(k, head);
+            write_frame(k, head);
+        }
     }
     if (sink)
     {

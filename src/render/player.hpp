@@ -2,6 +2,7 @@
 // (afm::FapBlender: morph targets, visemes/expressions, rigid eye and head rotation) and rendered offscreen
 // at the stream's frame rate into an MP4 or a directory of PNG frames, optionally beside a source panel
 // (e.g. the tracked video, as in the paper's Fig. 1); or baked into an animated glTF for Blender/three.js.
+// Rendering and video encoding run as a two-stage pipeline on two threads (PlayOptions::pipelined).
 #pragma once
 
 #include "afm/blend.hpp"
@@ -33,6 +34,9 @@ struct PlayOptions
     // When set: a PNG of `contact_sheet_frames` evenly spaced frames, labelled with their numbers.
     std::filesystem::path contact_sheet;
     int contact_sheet_frames = 12;
+    // Composing and encoding (left panel, side-by-side image, video encoder or PNG) on a second thread
+    // beside blending and rendering; false: one thread, frame by frame (the same output).
+    bool pipelined = true;
 };
 
 struct PlayReport
@@ -42,6 +46,7 @@ struct PlayReport
     std::vector<int> missing_faps; // FAPs the stream sets that the model cannot show (reported once)
     double blend_seconds = 0.0;    // wall time in FapBlender (pose + apply)
     double render_seconds = 0.0;   // wall time in the renderer (upload + draw + read back)
+    double write_seconds = 0.0;    // wall time composing and writing (beside rendering when pipelined)
     std::string codec;             // video output: the FourCC that opened
 };
 
