@@ -72,6 +72,16 @@ void axpy(float* __restrict dst, const float* __restrict src, float w, std::uint
     }
 }
 
+// Columns [first, first + count) to unit length, in place (Eigen's colwise().normalize() would allocate
+// the column norms).
+void normalize_columns(Eigen::Matrix3Xf& m, Eigen::Index first, Eigen::Index count)
+{
+    for (Eigen::Index i = first; i < first + count; ++i)
+    {
+        m.col(i).normalize();
+    }
+}
+
 } // namespace
 
 Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au)
@@ -207,7 +217,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         {
             if (s != 0 && find_combination(model_.visemes, s) == nullptr)
             {
-                missing_.insert(viseme_fap);
+                missing_.set(static_cast<std::size_t>(viseme_fap));
             }
         }
     }
@@ -220,7 +230,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         {
             if (s != 0 && i != 0 && find_combination(model_.expressions, s) == nullptr)
             {
-                missing_.insert(expression_fap);
+                missing_.set(static_cast<std::size_t>(expression_fap));
             }
         }
     }
@@ -231,7 +241,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         const double value = values_[static_cast<std::size_t>(fap)];
         if (value != 0.0 && target_of_fap_[static_cast<std::size_t>(fap)] < 0 && !rig_exists)
         {
-            missing_.insert(fap);
+            missing_.set(static_cast<std::size_t>(fap));
         }
         return target_of_fap_[static_cast<std::size_t>(fap)] < 0 && rig_exists ? value : 0.0;
     };
@@ -265,7 +275,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         }
         if (t < 0)
         {
-            missing_.insert(f);
+            missing_.set(static_cast<std::size_t>(f));
             continue;
         }
         pose.weights[static_cast<std::size_t>(t)] +=
@@ -353,19 +363,32 @@ void FapBlender::apply_local(const FramePose& pose, Eigen::Matrix3Xf& positions,
     Eigen::Matrix3Xf* rotated_normals = blend_normals ? normals : nullptr;
     if (blend_normals && !neutral_normals_unit_)
     {
-        normals->colwise().normalize();
+        normalize_columns(*normals, 0, normals->cols());
     }
     else if (blend_normals)
     {
         for (const Run& range : moved_ranges_)
         {
-            normals->middleCols(range.first / 3, range.count / 3).colwise().normalize();
+            normalize_columns(*normals, range.first / 3, range.count / 3);
         }
     }
     rigid(pose.left_eye_rotation, model_.left_eye.centre, &model_.left_eye.vertices, positions,
           rotated_normals);
     rigid(pose.right_eye_rotation, model_.right_eye.centre, &model_.right_eye.vertices, positions,
           rotated_normals);
+}
+
+std::vector<int> FapBlender::missing_faps() const
+{
+    std::vector<int> faps;
+    for (int f = 1; f <= mpeg4::fap_count; ++f)
+    {
+        if (missing_.test(static_cast<std::size_t>(f)))
+        {
+            faps.push_back(f);
+        }
+    }
+    return faps;
 }
 
 Eigen::Affine3f FapBlender::head_transform(const FramePose& pose) const

@@ -12,8 +12,8 @@
 #include "mpeg4/fap_frame.hpp"
 
 #include <Eigen/Geometry>
+#include <bitset>
 #include <cstdint>
-#include <set>
 #include <vector>
 
 namespace facedrive::afm
@@ -44,7 +44,7 @@ public:
     explicit FapBlender(const FaceModel& model, BlendOptions options = {});
 
     // The pose for a frame. FAPs with a nonzero value that the model cannot show (no target, no rig) are
-    // collected in missing_faps(). Reuses `pose`'s storage.
+    // collected in missing_faps(). Reuses `pose`'s storage: after the first frame nothing is allocated.
     void pose(const mpeg4::FapFrame& frame, FramePose& pose);
     [[nodiscard]] FramePose pose(const mpeg4::FapFrame& frame);
 
@@ -61,7 +61,7 @@ public:
     [[nodiscard]] Eigen::Affine3f head_transform(const FramePose& pose) const;
 
     // FAP numbers seen with a nonzero value that this model has no target or rig for, sorted.
-    [[nodiscard]] std::vector<int> missing_faps() const { return {missing_.begin(), missing_.end()}; }
+    [[nodiscard]] std::vector<int> missing_faps() const;
 
     [[nodiscard]] const FaceModel& model() const noexcept { return model_; }
 
@@ -94,8 +94,8 @@ private:
     // change, so the only ones renormalised (all of them when the neutral normals are not unit length).
     std::vector<Run> moved_ranges_;
     bool neutral_normals_unit_ = true;
-    std::set<int> missing_;
-    std::vector<double> values_; // scratch: effective FAP values, index = FAP number
+    std::bitset<mpeg4::fap_count + 1> missing_; // by FAP number (a set bit allocates nothing per frame)
+    std::vector<double> values_;                // scratch: effective FAP values, index = FAP number
 };
 
 // The head rotation of FAPs 48-50 (values in AU, 1e-5 rad) in the face frame, composed in the order of

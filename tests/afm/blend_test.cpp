@@ -1,5 +1,6 @@
 #include "afm/blend.hpp"
 #include "afm/synthetic.hpp"
+#include "support/allocation_counter.hpp"
 
 #include <gtest/gtest.h>
 #include <numbers>
@@ -171,6 +172,76 @@ TEST(AfmBlend, EyeRotationMovesOnlyTheEye)
             EXPECT_EQ(moved, 0.0f) << "vertex " << i;
         }
     }
+}
+
+// A frame that exercises every part of the blend: morph targets of both signs, a viseme and an expression,
+// eye and head rotations.
+mpeg4::FapFrame busy_frame(double t)
+{
+    mpeg4::FapFrame frame = frame_with({{3, 300.0 * t},
+                                        {4, -120.0},
+                                        {5, -200.0 * t},
+                                        {12, 80.0},
+                                        {19, 150.0},
+                                        {23, 9000.0 * t},
+                                        {26, -4000.0},
+                                        {48, 5000.0 * t},
+                                        {49, -12000.0},
+                                        {50, 3000.0}});
+    return frame;
+}
+
+TEST(AfmBlend, LocalGeometryUnderTheHeadTransformIsTheFullBlend)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    Eigen::Matrix3Xf full, full_normals, local, local_normals;
+    const FramePose pose = blender.pose(busy_frame(0.7));
+    blender.apply(pose, full, &full_normals);
+    blender.apply_local(pose, local, &local_normals);
+    const Eigen::Affine3f head = blender.head_transform(pose);
+    EXPECT_GT((local - full).cwiseAbs().maxCoeff(), 0.01f); // the head does turn
+    EXPECT_LE(((head * local) - full).cwiseAbs().maxCoeff(), 1e-5f);
+    EXPECT_LE(((head.linear() * local_normals) - full_normals).cwiseAbs().maxCoeff(), 1e-5f);
+}
+
+TEST(AfmBlend, NormalsAreUnitLengthEverywhere)
+{
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    Eigen::Matrix3Xf positions, normals;
+    blender.apply(blender.pose(busy_frame(1.0)), positions, &normals);
+    EXPECT_GT((normals - model.neutral.normals).cwiseAbs().maxCoeff(), 0.01f); // the targets move normals
+    EXPECT_LE((normals.colwise().norm().array() - 1.0f).abs().maxCoeff(), 1e-5f);
+}
+
+// The per-frame blend (pose + apply into reused buffers) allocates nothing after the first frame.
+TEST(AfmBlend, PerFrameBlendDoesNotAllocateAfterTheFirstFrame)
+{
+    FACEDRIVE_REQUIRE_ALLOCATION_COUNTING();
+    const FaceModel model = make_synthetic_face_model();
+    FapBlender blender(model);
+    FramePose pose;
+    Eigen::Matrix3Xf positions, normals, local, local_normals;
+    std::vector<mpeg4::FapFrame> frames;
+    for (int k = 0; k < 8; ++k)
+    {
+        frames.push_back(busy_frame(k / 8.0));
+    }
+    blender.pose(frames[0], pose); // the first frame sizes the buffers
+    blender.apply(pose, positions, &normals);
+    blender.apply_local(pose, local, &local_normals);
+    testing::AllocationCounter counter;
+    float checksum = 0;
+    for (std::size_t k = 1; k < frames.size(); ++k)
+    {
+        blender.pose(frames[k], pose);
+        blender.apply(pose, positions, &normals);
+        blender.apply_local(pose, local, &local_normals);
+        checksum += positions(0, 0) + local(1, 0) + blender.head_transform(pose)(0, 3);
+    }
+    EXPECT_EQ(counter.count(), 0u) << counter.bytes() << " bytes";
+    EXPECT_TRUE(std::isfinite(checksum));
 }
 
 } // namespace
