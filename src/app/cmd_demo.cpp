@@ -3,19 +3,23 @@
 // train a person-specific AAM from franck.webm, track the video into points and a FAP stream, plot the
 // FAPs, build the animatable ICT head, play the stream on it, write the side-by-side video and an HTML
 // page with the results, each stage's timing and the web player's interactive head (when the folder is
-// served: `facedrive serve --root OUT`).
+// served: `facedrive serve --root OUT`). Independent stages run side by side (demo_phases).
 #include "app/subcommand.hpp"
 #include "core/assets.hpp"
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 #include "core/stage_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 #include <sys/stat.h>
+#include <thread>
 
 namespace facedrive::app
 {
@@ -89,6 +93,14 @@ std::vector<Stage> demo_stages(const DemoOptions& options, const fs::path& exe)
          {d / "ict.afm.glb", d / "franck.fap"},
          {d / "franck_ict.glb"}},
     };
+}
+
+// The stages in phases of independent lanes: a lane runs its stages in order, the lanes of a phase run
+// at the same time (the head is built while the AAM is trained and the video tracked; the animation is
+// exported to glTF while the video is rendered). Every stage of demo_stages appears once.
+std::vector<std::vector<std::vector<std::string>>> demo_phases()
+{
+    return {{{"train", "track", "fap-plot"}, {"build-head"}}, {{"play"}, {"export-gltf"}}};
 }
 
 std::string format_seconds(double seconds)
@@ -168,13 +180,65 @@ int run_demo(const DemoOptions& options)
         fs::remove_all(options.out_dir / ".stages");
     }
     StageRunner runner(options.out_dir / ".stages", program_identity(exe));
-    std::vector<StageOutcome> outcomes;
-    for (const auto& stage : demo_stages(options, exe))
+    const std::vector<Stage> stages = demo_stages(options, exe);
+    std::vector<StageOutcome> outcomes(stages.size());
+    std::mutex log_mutex;
+    // Runs one lane's stages in order (each a child process), recording their outcomes by stage index.
+    auto run_lane = [&](const std::vector<std::string>& names)
     {
-        std::cerr << "== demo: " << stage.name << "\n";
-        outcomes.push_back(runner.run(stage));
-        std::cerr << "== demo: " << stage.name << (outcomes.back().reused ? " reused" : " done in ")
-                  << (outcomes.back().reused ? "" : format_seconds(outcomes.back().seconds)) << "\n";
+        for (const auto& name : names)
+        {
+            const auto it =
+                std::find_if(stages.begin(), stages.end(), [&](const Stage& s) { return s.name == name; });
+            if (it == stages.end())
+            {
+                throw Error("demo: no stage named " + name);
+            }
+            const auto index = static_cast<std::size_t>(it - stages.begin());
+            {
+                std::lock_guard lock(log_mutex);
+                std::cerr << "== demo: " << name << "\n";
+            }
+            outcomes[index] = runner.run(*it);
+            std::lock_guard lock(log_mutex);
+            std::cerr << "== demo: " << name
+                      << (outcomes[index].reused ? " reused"
+                                                 : " done in " + format_seconds(outcomes[index].seconds))
+                      << "\n";
+        }
+    };
+    for (const auto& phase : demo_phases())
+    {
+        // The lanes of a phase share no files, so they run side by side; a failed stage fails the demo
+        // once every lane has stopped.
+        std::vector<std::exception_ptr> failures(phase.size());
+        std::vector<std::thread> lanes;
+        for (std::size_t lane = 0; lane < phase.size(); ++lane)
+        {
+            lanes.emplace_back(
+                [&, lane]
+                {
+                    try
+                    {
+                        run_lane(phase[lane]);
+                    }
+                    catch (...)
+                    {
+                        failures[lane] = std::current_exception();
+                    }
+                });
+        }
+        for (auto& lane : lanes)
+        {
+            lane.join();
+        }
+        for (const auto& failure : failures)
+        {
+            if (failure)
+            {
+                std::rethrow_exception(failure);
+            }
+        }
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_page(options.out_dir, outcomes, total);

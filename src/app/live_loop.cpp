@@ -5,6 +5,7 @@
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "core/error.hpp"
+#include "core/slot_pipe.hpp"
 #include "detect/face_detector.hpp"
 #include "render/mesh_renderer.hpp"
 #include "render/player.hpp"
@@ -17,14 +18,11 @@
 #include "track/tracker.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <ctime>
 #include <exception>
 #include <memory>
-#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
@@ -179,12 +177,13 @@ public:
         }
         auto t = Clock::now();
         blender_.pose(packet.faps, pose_);
-        blender_.apply(pose_, positions_, &normals_);
+        blender_.apply_local(pose_, positions_, &normals_);
+        renderer_->set_model_matrix(blender_.head_transform(pose_).matrix());
         report.stages.blend += seconds_since(t);
         renderer_->update_positions(positions_, head_.neutral.normals.cols() != 0 ? &normals_ : nullptr);
-        const cv::Mat head_image = renderer_->render();
+        renderer_->render(head_image_);
         report.stages.render += seconds_since(t);
-        compose(packet.panel, head_image);
+        compose(packet.panel, head_image_);
         report.stages.compose += seconds_since(t) + packet.overlay_s;
         if (sink_)
         {
@@ -282,77 +281,12 @@ private:
     std::unique_ptr<render::MeshRenderer> renderer_;
     std::unique_ptr<render::VideoSink> sink_;
     cv::Size head_size_, left_size_;
-    cv::Mat canvas_, scaled_;
+    cv::Mat canvas_, scaled_, head_image_;
 };
 
-// A fixed pool of packets passed between the two threads: the producer fills free ones, the consumer
-// returns them after use, so nothing is allocated per frame once the buffers have their sizes.
-class PacketPipe
-{
-public:
-    TrackedPacket* take_free()
-    {
-        std::unique_lock lock(mutex_);
-        changed_.wait(lock, [&] { return closed_ || free_count_ > 0; });
-        return closed_ ? nullptr : free_[--free_count_];
-    }
-    void push_ready(TrackedPacket* packet)
-    {
-        {
-            std::lock_guard lock(mutex_);
-            ready_[(ready_first_ + ready_count_++) % ready_.size()] = packet;
-        }
-        changed_.notify_all();
-    }
-    // nullptr when the producer has finished and everything was consumed, or the pipe was closed.
-    TrackedPacket* take_ready()
-    {
-        std::unique_lock lock(mutex_);
-        changed_.wait(lock, [&] { return closed_ || ended_ || ready_count_ > 0; });
-        if (closed_ || ready_count_ == 0)
-        {
-            return nullptr;
-        }
-        TrackedPacket* p = ready_[ready_first_];
-        ready_first_ = (ready_first_ + 1) % ready_.size();
-        --ready_count_;
-        return p;
-    }
-    void give_back(TrackedPacket* packet)
-    {
-        {
-            std::lock_guard lock(mutex_);
-            free_[free_count_++] = packet;
-        }
-        changed_.notify_all();
-    }
-    void end() // producer: no more packets
-    {
-        {
-            std::lock_guard lock(mutex_);
-            ended_ = true;
-        }
-        changed_.notify_all();
-    }
-    void close() // consumer: stop now
-    {
-        {
-            std::lock_guard lock(mutex_);
-            closed_ = true;
-        }
-        changed_.notify_all();
-    }
-
-private:
-    static constexpr std::size_t size = 3;
-    std::array<TrackedPacket, size> packets_;
-    std::array<TrackedPacket*, size> free_{&packets_[0], &packets_[1], &packets_[2]};
-    std::array<TrackedPacket*, size> ready_{};
-    std::size_t free_count_ = size, ready_first_ = 0, ready_count_ = 0;
-    bool ended_ = false, closed_ = false;
-    std::mutex mutex_;
-    std::condition_variable changed_;
-};
+// The packets passed between the two threads (a fixed pool: nothing is allocated per frame once the
+// buffers have their sizes).
+using PacketPipe = SlotPipe<TrackedPacket>;
 
 bool stop_requested(const LiveOptions& options)
 {
