@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <spawn.h>
 #include <sstream>
 #include <sys/wait.h>
@@ -50,25 +51,36 @@ void hash_file_into(std::uint64_t& hash, const fs::path& file)
 }
 
 // While a stage runs, SIGINT/SIGTERM/SIGHUP sent to this process (a kill of `facedrive demo` alone, not of
-// its process group) are passed on to the stage, so it can remove its temporary outputs; once the stage
-// has ended, this process ends by the same signal (after its own clean-up handlers).
-std::atomic<pid_t> running_child{0};
+// its process group) are passed on to the stage, so it can remove its temporary outputs; once the last
+// running stage has ended, this process ends by the same signal (after its own clean-up handlers).
+// Stages may run concurrently from several threads (the demo's lanes): each holds a slot for its pid.
+constexpr std::size_t max_concurrent_children = 8;
+std::array<std::atomic<pid_t>, max_concurrent_children> running_children{};
 std::atomic<int> forwarded_signal{0};
 
 extern "C" void forward_to_child(int signal_number)
 {
     forwarded_signal.store(signal_number);
-    if (const pid_t child = running_child.load(); child > 0)
+    for (auto& slot : running_children)
     {
-        ::kill(child, signal_number);
+        if (const pid_t child = slot.load(); child > 0)
+        {
+            ::kill(child, signal_number);
+        }
     }
 }
 
+// Installed by the first concurrent stage, restored by the last.
 class ForwardSignals
 {
 public:
     ForwardSignals()
     {
+        const std::lock_guard lock(mutex());
+        if (users()++ > 0)
+        {
+            return;
+        }
         struct sigaction action
         {
         };
@@ -76,14 +88,19 @@ public:
         sigemptyset(&action.sa_mask);
         for (std::size_t i = 0; i < signals_.size(); ++i)
         {
-            ::sigaction(signals_[i], &action, &previous_[i]);
+            ::sigaction(signals_[i], &action, &previous()[i]);
         }
     }
     ~ForwardSignals()
     {
+        const std::lock_guard lock(mutex());
+        if (--users() > 0)
+        {
+            return;
+        }
         for (std::size_t i = 0; i < signals_.size(); ++i)
         {
-            ::sigaction(signals_[i], &previous_[i], nullptr);
+            ::sigaction(signals_[i], &previous()[i], nullptr);
         }
         if (const int signal_number = forwarded_signal.exchange(0); signal_number != 0)
         {
@@ -94,8 +111,52 @@ public:
     ForwardSignals& operator=(const ForwardSignals&) = delete;
 
 private:
+    static std::mutex& mutex()
+    {
+        static std::mutex m;
+        return m;
+    }
+    static int& users()
+    {
+        static int count = 0;
+        return count;
+    }
+    static std::array<struct sigaction, 3>& previous()
+    {
+        static std::array<struct sigaction, 3> actions{};
+        return actions;
+    }
     std::array<int, 3> signals_{SIGINT, SIGTERM, SIGHUP};
-    std::array<struct sigaction, 3> previous_{};
+};
+
+// A slot of running_children for one child while it runs.
+class ChildSlot
+{
+public:
+    explicit ChildSlot(pid_t pid)
+    {
+        for (auto& slot : running_children)
+        {
+            pid_t empty = 0;
+            if (slot.compare_exchange_strong(empty, pid))
+            {
+                slot_ = &slot;
+                return;
+            }
+        }
+    }
+    ~ChildSlot()
+    {
+        if (slot_ != nullptr)
+        {
+            slot_->store(0);
+        }
+    }
+    ChildSlot(const ChildSlot&) = delete;
+    ChildSlot& operator=(const ChildSlot&) = delete;
+
+private:
+    std::atomic<pid_t>* slot_ = nullptr;
 };
 
 int run_child(const std::vector<std::string>& command)
@@ -112,7 +173,7 @@ int run_child(const std::vector<std::string>& command)
     {
         throw Error("cannot start " + command[0] + ": " + std::strerror(rc));
     }
-    running_child.store(pid);
+    const ChildSlot slot(pid);
     if (const int early = forwarded_signal.load(); early != 0)
     {
         ::kill(pid, early); // arrived between installing the handlers and knowing the child
@@ -122,11 +183,9 @@ int run_child(const std::vector<std::string>& command)
     {
         if (errno != EINTR)
         {
-            running_child.store(0);
             throw Error("lost track of child process " + command[0]);
         }
     }
-    running_child.store(0);
     if (WIFEXITED(status))
     {
         return WEXITSTATUS(status);
