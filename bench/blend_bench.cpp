@@ -9,6 +9,7 @@
 #include "mpeg4/fap_file.hpp"
 
 #include <benchmark/benchmark.h>
+#include <chrono>
 #include <cstdlib>
 
 namespace
@@ -127,10 +128,69 @@ void BM_BlendActiveWithNormals(benchmark::State& state)
     report(state, poses);
 }
 
+// With the head turned (as a tracked stream's FAPs 48-50 turn it): apply() rotates every vertex and normal
+// on the processor; apply_local() leaves the rotation to the renderer's model matrix (head_transform).
+// Counter x_vs_apply: apply's time per frame over this one's, measured first in this process.
+double apply_with_turn_seconds = 0.0;
+
+std::vector<afm::FramePose> turned(std::vector<afm::FramePose> poses)
+{
+    for (std::size_t i = 0; i < poses.size(); ++i)
+    {
+        poses[i].head_rotation = afm::head_rotation(3000.0 + 10.0 * static_cast<double>(i), -8000.0, 1500.0);
+    }
+    return poses;
+}
+
+void BM_BlendWithNormalsHeadTurnedOnCpu(benchmark::State& state)
+{
+    const auto poses = turned(bench_poses(1000));
+    const afm::FapBlender blender(bench_model());
+    Eigen::Matrix3Xf positions, normals;
+    std::size_t i = 0;
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state)
+    {
+        blender.apply(poses[i++ % poses.size()], positions, &normals);
+        benchmark::DoNotOptimize(normals.data());
+        benchmark::ClobberMemory();
+    }
+    apply_with_turn_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+        static_cast<double>(state.iterations());
+    report(state, poses);
+}
+
+void BM_BlendLocalWithNormalsHeadAsMatrix(benchmark::State& state)
+{
+    const auto poses = turned(bench_poses(1000));
+    const afm::FapBlender blender(bench_model());
+    Eigen::Matrix3Xf positions, normals;
+    std::size_t i = 0;
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state)
+    {
+        const auto& pose = poses[i++ % poses.size()];
+        blender.apply_local(pose, positions, &normals);
+        benchmark::DoNotOptimize(blender.head_transform(pose).matrix().data());
+        benchmark::DoNotOptimize(normals.data());
+        benchmark::ClobberMemory();
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+                           static_cast<double>(state.iterations());
+    report(state, poses);
+    if (apply_with_turn_seconds > 0 && seconds > 0)
+    {
+        state.counters["x_vs_apply"] = apply_with_turn_seconds / seconds;
+    }
+}
+
 // Arg: at most this many active targets per frame (1000: all that anger.fap sets).
 BENCHMARK(BM_BlendActiveTargets)->Arg(1000)->Arg(10);
 BENCHMARK(BM_BlendNaiveAllTargets)->Arg(1000)->Arg(10);
 BENCHMARK(BM_BlendActiveWithNormals)->Arg(1000);
+BENCHMARK(BM_BlendWithNormalsHeadTurnedOnCpu);
+BENCHMARK(BM_BlendLocalWithNormalsHeadAsMatrix);
 
 } // namespace
 

@@ -10,7 +10,9 @@
 #include "render/camera.hpp"
 #include "render/mesh_renderer.hpp"
 
+#include <algorithm>
 #include <benchmark/benchmark.h>
+#include <chrono>
 #include <map>
 
 using namespace facedrive;
@@ -53,6 +55,7 @@ void render_ict(benchmark::State& state)
     Eigen::Matrix3Xf positions = mesh.positions;
     cv::Mat image;
     int frame = 0;
+    const auto start = std::chrono::steady_clock::now();
     for (auto _ : state)
     {
         positions.row(1).array() += (frame++ % 2 == 0 ? 0.01f : -0.01f);
@@ -60,13 +63,17 @@ void render_ict(benchmark::State& state)
         renderer.render(image);
         benchmark::DoNotOptimize(image.data);
     }
-    const double per_frame = state.iterations() > 0 ? 1.0 / static_cast<double>(state.iterations()) : 0.0;
     state.counters["fps"] =
         benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-    // Ratio against the peer measured earlier in this process (it runs first).
+    // The ratio against the peer, measured first in this process (wall time per frame).
+    const double per_frame = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+                             static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
     auto& seconds = seconds_per_frame();
-    seconds[variant] = per_frame; // filled in per iteration count below
-    (void)seconds;
+    seconds[variant] = per_frame;
+    if (seconds.contains(CpuSupersample2) && per_frame > 0)
+    {
+        state.counters["x_vs_cpu_ss2"] = seconds[CpuSupersample2] / per_frame;
+    }
 }
 
 void render_ict_buffers(benchmark::State& state)

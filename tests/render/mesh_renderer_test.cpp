@@ -153,3 +153,52 @@ TEST(VideoSink, WritesMp4Atomically)
     EXPECT_EQ(frames, 5);
     std::filesystem::remove(path);
 }
+
+TEST(MeshRenderer, GpuDownsamplingMatchesTheCpuAreaAverage)
+{
+    const auto mesh = sphere();
+    auto render_with = [&](render::Downsample downsample)
+    {
+        render::RenderOptions options;
+        options.width = 96;
+        options.height = 72;
+        options.supersample = 2;
+        options.downsample = downsample;
+        render::MeshRenderer renderer(options);
+        renderer.set_mesh(mesh);
+        renderer.set_camera(render::frame_face(head::bounds(mesh.positions), 96, 72, 0.8f));
+        return renderer.render();
+    };
+    const cv::Mat gpu = render_with(render::Downsample::Gpu), cpu = render_with(render::Downsample::Cpu);
+    ASSERT_EQ(gpu.size(), cpu.size());
+    EXPECT_LE(cv::norm(gpu, cpu, cv::NORM_INF), 1.0); // rounding only
+    // The silhouette is anti-aliased: some pixels lie between the surface and the background.
+    EXPECT_GT(cv::norm(gpu, cv::NORM_L1), 0.0);
+}
+
+TEST(MeshRenderer, ModelMatrixEqualsTransformedPositions)
+{
+    const auto mesh = sphere();
+    render::RenderOptions options;
+    options.width = options.height = 80;
+    render::MeshRenderer renderer(options);
+    renderer.set_mesh(mesh);
+    renderer.set_camera(render::frame_face(head::bounds(mesh.positions), 80, 80, 0.6f));
+    const Eigen::Affine3f turn = Eigen::Translation3f(0.2f, 0.0f, 0.0f) *
+                                 Eigen::AngleAxisf(0.4f, Eigen::Vector3f(0.3f, 1.0f, 0.2f).normalized());
+    // Reference: the vertices and normals turned on the processor.
+    const Eigen::Matrix3Xf positions = turn * mesh.positions;
+    const Eigen::Matrix3Xf normals = turn.linear() * mesh.normals;
+    renderer.update_positions(positions, &normals);
+    const cv::Mat reference = renderer.render();
+    renderer.update_positions(mesh.positions, &mesh.normals);
+    renderer.set_model_matrix(turn.matrix());
+    cv::Mat image;
+    renderer.render(image);
+    EXPECT_LE(cv::norm(image, reference, cv::NORM_INF), 2.0);
+    const uchar* data = image.data;
+    renderer.render(image); // the same image again, in the same storage
+    EXPECT_EQ(image.data, data);
+    renderer.set_model_matrix(Eigen::Matrix4f::Identity());
+    EXPECT_GT(cv::norm(renderer.render(), reference, cv::NORM_L1), 1000.0); // the matrix did the turn
+}
