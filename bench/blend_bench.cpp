@@ -9,8 +9,8 @@
 #include "mpeg4/fap_file.hpp"
 
 #include <benchmark/benchmark.h>
-#include <chrono>
 #include <cstdlib>
+#include <ctime>
 
 namespace
 {
@@ -130,8 +130,16 @@ void BM_BlendActiveWithNormals(benchmark::State& state)
 
 // With the head turned (as a tracked stream's FAPs 48-50 turn it): apply() rotates every vertex and normal
 // on the processor; apply_local() leaves the rotation to the renderer's model matrix (head_transform).
-// Counter x_vs_apply: apply's time per frame over this one's, measured first in this process.
+// Counter x_vs_apply: apply's processor time per frame over this one's, measured first in this process
+// (processor time of the benchmark thread, steadier than wall time on a loaded machine).
 double apply_with_turn_seconds = 0.0;
+
+double thread_cpu_seconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 std::vector<afm::FramePose> turned(std::vector<afm::FramePose> poses)
 {
@@ -142,44 +150,37 @@ std::vector<afm::FramePose> turned(std::vector<afm::FramePose> poses)
     return poses;
 }
 
-void BM_BlendWithNormalsHeadTurnedOnCpu(benchmark::State& state)
+// Arg 0: apply() (the peer, run first); 1: apply_local() + head_transform().
+void BM_BlendWithNormalsHeadTurned(benchmark::State& state)
 {
+    const bool as_matrix = state.range(0) != 0;
     const auto poses = turned(bench_poses(1000));
     const afm::FapBlender blender(bench_model());
     Eigen::Matrix3Xf positions, normals;
     std::size_t i = 0;
-    const auto start = std::chrono::steady_clock::now();
-    for (auto _ : state)
-    {
-        blender.apply(poses[i++ % poses.size()], positions, &normals);
-        benchmark::DoNotOptimize(normals.data());
-        benchmark::ClobberMemory();
-    }
-    apply_with_turn_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
-        static_cast<double>(state.iterations());
-    report(state, poses);
-}
-
-void BM_BlendLocalWithNormalsHeadAsMatrix(benchmark::State& state)
-{
-    const auto poses = turned(bench_poses(1000));
-    const afm::FapBlender blender(bench_model());
-    Eigen::Matrix3Xf positions, normals;
-    std::size_t i = 0;
-    const auto start = std::chrono::steady_clock::now();
+    const double start = thread_cpu_seconds();
     for (auto _ : state)
     {
         const auto& pose = poses[i++ % poses.size()];
-        blender.apply_local(pose, positions, &normals);
-        benchmark::DoNotOptimize(blender.head_transform(pose).matrix().data());
+        if (as_matrix)
+        {
+            blender.apply_local(pose, positions, &normals);
+            benchmark::DoNotOptimize(blender.head_transform(pose).matrix().data());
+        }
+        else
+        {
+            blender.apply(pose, positions, &normals);
+        }
         benchmark::DoNotOptimize(normals.data());
         benchmark::ClobberMemory();
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
-                           static_cast<double>(state.iterations());
+    const double seconds = (thread_cpu_seconds() - start) / static_cast<double>(state.iterations());
     report(state, poses);
-    if (apply_with_turn_seconds > 0 && seconds > 0)
+    if (!as_matrix)
+    {
+        apply_with_turn_seconds = seconds;
+    }
+    else if (apply_with_turn_seconds > 0 && seconds > 0)
     {
         state.counters["x_vs_apply"] = apply_with_turn_seconds / seconds;
     }
@@ -189,8 +190,7 @@ void BM_BlendLocalWithNormalsHeadAsMatrix(benchmark::State& state)
 BENCHMARK(BM_BlendActiveTargets)->Arg(1000)->Arg(10);
 BENCHMARK(BM_BlendNaiveAllTargets)->Arg(1000)->Arg(10);
 BENCHMARK(BM_BlendActiveWithNormals)->Arg(1000);
-BENCHMARK(BM_BlendWithNormalsHeadTurnedOnCpu);
-BENCHMARK(BM_BlendLocalWithNormalsHeadAsMatrix);
+BENCHMARK(BM_BlendWithNormalsHeadTurned)->Arg(0)->Arg(1)->ArgName("as_matrix");
 
 } // namespace
 
