@@ -10,6 +10,7 @@
 
 #include <benchmark/benchmark.h>
 #include <cstdlib>
+#include <ctime>
 
 namespace
 {
@@ -127,10 +128,69 @@ void BM_BlendActiveWithNormals(benchmark::State& state)
     report(state, poses);
 }
 
+// With the head turned (as a tracked stream's FAPs 48-50 turn it): apply() rotates every vertex and normal
+// on the processor; apply_local() leaves the rotation to the renderer's model matrix (head_transform).
+// Counter x_vs_apply: apply's processor time per frame over this one's, measured first in this process
+// (processor time of the benchmark thread, steadier than wall time on a loaded machine).
+double apply_with_turn_seconds = 0.0;
+
+double thread_cpu_seconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+std::vector<afm::FramePose> turned(std::vector<afm::FramePose> poses)
+{
+    for (std::size_t i = 0; i < poses.size(); ++i)
+    {
+        poses[i].head_rotation = afm::head_rotation(3000.0 + 10.0 * static_cast<double>(i), -8000.0, 1500.0);
+    }
+    return poses;
+}
+
+// Arg 0: apply() (the peer, run first); 1: apply_local() + head_transform().
+void BM_BlendWithNormalsHeadTurned(benchmark::State& state)
+{
+    const bool as_matrix = state.range(0) != 0;
+    const auto poses = turned(bench_poses(1000));
+    const afm::FapBlender blender(bench_model());
+    Eigen::Matrix3Xf positions, normals;
+    std::size_t i = 0;
+    const double start = thread_cpu_seconds();
+    for (auto _ : state)
+    {
+        const auto& pose = poses[i++ % poses.size()];
+        if (as_matrix)
+        {
+            blender.apply_local(pose, positions, &normals);
+            benchmark::DoNotOptimize(blender.head_transform(pose).matrix().data());
+        }
+        else
+        {
+            blender.apply(pose, positions, &normals);
+        }
+        benchmark::DoNotOptimize(normals.data());
+        benchmark::ClobberMemory();
+    }
+    const double seconds = (thread_cpu_seconds() - start) / static_cast<double>(state.iterations());
+    report(state, poses);
+    if (!as_matrix)
+    {
+        apply_with_turn_seconds = seconds;
+    }
+    else if (apply_with_turn_seconds > 0 && seconds > 0)
+    {
+        state.counters["x_vs_apply"] = apply_with_turn_seconds / seconds;
+    }
+}
+
 // Arg: at most this many active targets per frame (1000: all that anger.fap sets).
 BENCHMARK(BM_BlendActiveTargets)->Arg(1000)->Arg(10);
 BENCHMARK(BM_BlendNaiveAllTargets)->Arg(1000)->Arg(10);
 BENCHMARK(BM_BlendActiveWithNormals)->Arg(1000);
+BENCHMARK(BM_BlendWithNormalsHeadTurned)->Arg(0)->Arg(1)->ArgName("as_matrix");
 
 } // namespace
 

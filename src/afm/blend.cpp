@@ -72,6 +72,16 @@ void axpy(float* __restrict dst, const float* __restrict src, float w, std::uint
     }
 }
 
+// Columns [first, first + count) to unit length, in place (Eigen's colwise().normalize() would allocate
+// the column norms).
+void normalize_columns(Eigen::Matrix3Xf& m, Eigen::Index first, Eigen::Index count)
+{
+    for (Eigen::Index i = first; i < first + count; ++i)
+    {
+        m.col(i).normalize();
+    }
+}
+
 } // namespace
 
 Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au)
@@ -156,6 +166,27 @@ FapBlender::FapBlender(const FaceModel& model, BlendOptions options)
         packed.run_count = static_cast<std::uint32_t>(runs_.size()) - packed.first_run;
         packed_.push_back(packed);
     }
+    moved_ranges_ = runs_;
+    std::sort(moved_ranges_.begin(), moved_ranges_.end(),
+              [](const Run& a, const Run& b) { return a.first < b.first; });
+    std::size_t merged = 0;
+    for (const Run& run : moved_ranges_)
+    {
+        Run& last = moved_ranges_[merged == 0 ? 0 : merged - 1];
+        if (merged > 0 && run.first <= last.first + last.count)
+        {
+            last.count = std::max(last.count, run.first + run.count - last.first);
+        }
+        else
+        {
+            moved_ranges_[merged++] = run;
+        }
+    }
+    moved_ranges_.resize(merged);
+    constexpr float unit_tolerance = 1e-5f;
+    neutral_normals_unit_ =
+        model.neutral.normals.cols() == 0 ||
+        ((model.neutral.normals.colwise().norm().array() - 1.0f).abs() <= unit_tolerance).all();
 }
 
 void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
@@ -186,7 +217,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         {
             if (s != 0 && find_combination(model_.visemes, s) == nullptr)
             {
-                missing_.insert(viseme_fap);
+                missing_.set(static_cast<std::size_t>(viseme_fap));
             }
         }
     }
@@ -199,7 +230,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         {
             if (s != 0 && i != 0 && find_combination(model_.expressions, s) == nullptr)
             {
-                missing_.insert(expression_fap);
+                missing_.set(static_cast<std::size_t>(expression_fap));
             }
         }
     }
@@ -210,7 +241,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         const double value = values_[static_cast<std::size_t>(fap)];
         if (value != 0.0 && target_of_fap_[static_cast<std::size_t>(fap)] < 0 && !rig_exists)
         {
-            missing_.insert(fap);
+            missing_.set(static_cast<std::size_t>(fap));
         }
         return target_of_fap_[static_cast<std::size_t>(fap)] < 0 && rig_exists ? value : 0.0;
     };
@@ -244,7 +275,7 @@ void FapBlender::pose(const mpeg4::FapFrame& frame, FramePose& pose)
         }
         if (t < 0)
         {
-            missing_.insert(f);
+            missing_.set(static_cast<std::size_t>(f));
             continue;
         }
         pose.weights[static_cast<std::size_t>(t)] +=
@@ -290,7 +321,8 @@ void FapBlender::rigid(const Eigen::Quaternionf& q, const Eigen::Vector3f& centr
     }
 }
 
-void FapBlender::apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen::Matrix3Xf* normals) const
+void FapBlender::apply_local(const FramePose& pose, Eigen::Matrix3Xf& positions,
+                             Eigen::Matrix3Xf* normals) const
 {
     const auto& neutral = model_.neutral;
     if (positions.cols() != neutral.positions.cols())
@@ -329,15 +361,47 @@ void FapBlender::apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen
         }
     }
     Eigen::Matrix3Xf* rotated_normals = blend_normals ? normals : nullptr;
-    if (blend_normals)
+    if (blend_normals && !neutral_normals_unit_)
     {
-        normals->colwise().normalize();
+        normalize_columns(*normals, 0, normals->cols());
+    }
+    else if (blend_normals)
+    {
+        for (const Run& range : moved_ranges_)
+        {
+            normalize_columns(*normals, range.first / 3, range.count / 3);
+        }
     }
     rigid(pose.left_eye_rotation, model_.left_eye.centre, &model_.left_eye.vertices, positions,
           rotated_normals);
     rigid(pose.right_eye_rotation, model_.right_eye.centre, &model_.right_eye.vertices, positions,
           rotated_normals);
-    rigid(pose.head_rotation, model_.head_pivot, nullptr, positions, rotated_normals);
+}
+
+std::vector<int> FapBlender::missing_faps() const
+{
+    std::vector<int> faps;
+    for (int f = 1; f <= mpeg4::fap_count; ++f)
+    {
+        if (missing_.test(static_cast<std::size_t>(f)))
+        {
+            faps.push_back(f);
+        }
+    }
+    return faps;
+}
+
+Eigen::Affine3f FapBlender::head_transform(const FramePose& pose) const
+{
+    const Eigen::Vector3f& pivot = model_.head_pivot;
+    return Eigen::Translation3f(pivot) * pose.head_rotation * Eigen::Translation3f(-pivot);
+}
+
+void FapBlender::apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen::Matrix3Xf* normals) const
+{
+    apply_local(pose, positions, normals);
+    rigid(pose.head_rotation, model_.head_pivot, nullptr, positions,
+          normals != nullptr && model_.neutral.normals.cols() != 0 ? normals : nullptr);
 }
 
 void blend_all_targets(const FaceModel& model, const FramePose& pose, Eigen::Matrix3Xf& positions)

@@ -12,8 +12,8 @@
 #include "mpeg4/fap_frame.hpp"
 
 #include <Eigen/Geometry>
+#include <bitset>
 #include <cstdint>
-#include <set>
 #include <vector>
 
 namespace facedrive::afm
@@ -44,17 +44,24 @@ public:
     explicit FapBlender(const FaceModel& model, BlendOptions options = {});
 
     // The pose for a frame. FAPs with a nonzero value that the model cannot show (no target, no rig) are
-    // collected in missing_faps(). Reuses `pose`'s storage.
+    // collected in missing_faps(). Reuses `pose`'s storage: after the first frame nothing is allocated.
     void pose(const mpeg4::FapFrame& frame, FramePose& pose);
     [[nodiscard]] FramePose pose(const mpeg4::FapFrame& frame);
 
     // Geometry for a pose: only targets with a nonzero weight are visited. `positions` (and `normals`, if
     // given and the model has normals) are resized only when their size is wrong, so reusing them does not
-    // allocate. Normals are renormalised.
+    // allocate. Normals are renormalised where a target moves them (the rest keep the neutral's unit
+    // normals). Thread-safe (const, no scratch).
     void apply(const FramePose& pose, Eigen::Matrix3Xf& positions, Eigen::Matrix3Xf* normals = nullptr) const;
+    // apply() without the head rotation, which head_transform() gives instead as a rigid transform (for a
+    // renderer that applies it as a model matrix rather than turning every vertex on the processor):
+    // head_transform(pose) * apply_local(pose) == apply(pose).
+    void apply_local(const FramePose& pose, Eigen::Matrix3Xf& positions,
+                     Eigen::Matrix3Xf* normals = nullptr) const;
+    [[nodiscard]] Eigen::Affine3f head_transform(const FramePose& pose) const;
 
     // FAP numbers seen with a nonzero value that this model has no target or rig for, sorted.
-    [[nodiscard]] std::vector<int> missing_faps() const { return {missing_.begin(), missing_.end()}; }
+    [[nodiscard]] std::vector<int> missing_faps() const;
 
     [[nodiscard]] const FaceModel& model() const noexcept { return model_; }
 
@@ -83,8 +90,12 @@ private:
     std::vector<PackedTarget> packed_;
     std::vector<float> position_pool_;
     std::vector<float> normal_pool_; // same runs; empty when the model has no normal deltas
-    std::set<int> missing_;
-    std::vector<double> values_; // scratch: effective FAP values, index = FAP number
+    // The union of all runs as merged float ranges [first, first + count): the only normals a pose can
+    // change, so the only ones renormalised (all of them when the neutral normals are not unit length).
+    std::vector<Run> moved_ranges_;
+    bool neutral_normals_unit_ = true;
+    std::bitset<mpeg4::fap_count + 1> missing_; // by FAP number (a set bit allocates nothing per frame)
+    std::vector<double> values_;                // scratch: effective FAP values, index = FAP number
 };
 
 // The head rotation of FAPs 48-50 (values in AU, 1e-5 rad) in the face frame, composed in the order of
