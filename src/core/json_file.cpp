@@ -34,7 +34,7 @@ std::string line_and_column(std::string_view text, std::size_t offset, std::size
 
 // nlohmann's message without its "[json.exception.parse_error.101] parse error at line 1, column 2: "
 // prefix (the position is given in our own FILE:LINE:COLUMN form).
-std::string parser_reason(const nlohmann::json::parse_error& e)
+std::string parser_reason(const nlohmann::json::exception& e)
 {
     const std::string_view message = e.what();
     if (const auto column = message.find("column "); column != std::string_view::npos)
@@ -80,6 +80,20 @@ nlohmann::json parse_json(std::string_view text, const std::filesystem::path& so
         const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
         throw Error(source.string() + ":" + line_and_column(text, offset, first_line) +
                     ": not valid JSON: " + parser_reason(e));
+    }
+    catch (const nlohmann::json::out_of_range& e)
+    {
+        // A number beyond double's range (406: "number overflow parsing '1e999'") comes without a byte
+        // offset; the number's first occurrence in the text locates it.
+        const std::string reason = parser_reason(e);
+        std::size_t offset = 0;
+        if (const auto open = reason.find('\''), close = reason.rfind('\'');
+            open != std::string::npos && close > open + 1)
+        {
+            offset = std::min(text.find(reason.substr(open + 1, close - open - 1)), text.size());
+        }
+        throw Error(source.string() + ":" + line_and_column(text, offset, first_line) +
+                    ": not valid JSON: " + reason);
     }
     catch (const TooDeep&)
     {

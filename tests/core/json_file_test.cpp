@@ -48,6 +48,17 @@ TEST(JsonFile, SyntaxErrorNamesFileLineAndColumn)
     EXPECT_EQ(message.find("json.exception"), std::string::npos) << message;
 }
 
+// The json fuzz target's finding (tests/data/fuzz/json/number_beyond_double.json): a number too large for
+// a double escaped as nlohmann's out_of_range instead of an Error naming the file.
+TEST(JsonFile, NumberBeyondDoubleNamesFileLineAndColumn)
+{
+    const auto message =
+        error_of([] { (void)parse_json("{\n  \"gain\": 0.281e3088717955155}", "rules.json"); });
+    EXPECT_EQ(message, "rules.json:2:11: not valid JSON: number overflow parsing '0.281e3088717955155'");
+    EXPECT_NE(error_of([] { (void)parse_json("[-1e309]", "a.json"); }).find("a.json:1:2: not valid JSON"),
+              std::string::npos);
+}
+
 TEST(JsonFile, FirstLineOffsetsJsonLinesRecords)
 {
     const auto message = error_of([] { (void)parse_json("{\"frame\": }", "points.jsonl", 17); });
