@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -315,15 +316,18 @@ LiveLinkTake parse_live_link_csv(std::string_view text, const std::string& sourc
         for (std::size_t i = 0; i < columns.size(); ++i)
         {
             const auto value = parse_number(fields[i + 2]);
-            if (!value)
+            // Values are kept as float, where a finite double beyond its range would become infinite.
+            const bool beyond_float = value && std::abs(*value) > std::numeric_limits<float>::max();
+            if (!value || beyond_float)
             {
                 const Column& c = columns[i];
                 const std::string name = c.shape >= 0
                                              ? live_link_name(arkit_shape_names()[c.shape])
                                              : std::string(pose_channel_names()[static_cast<int>(*c.angle)]);
-                throw Error(at_file_line(source_name, line_number,
-                                         "column '" + name + "': '" + std::string(trim(fields[i + 2])) +
-                                             "' is not a finite number"));
+                throw Error(at_file_line(
+                    source_name, line_number,
+                    "column '" + name + "': '" + std::string(trim(fields[i + 2])) +
+                        (beyond_float ? "' is beyond single precision" : "' is not a finite number")));
             }
             if (columns[i].shape >= 0)
             {

@@ -128,6 +128,12 @@ TEST(LiveLinkCsv, BadInputNamesFileAndLine)
     EXPECT_NE(error_of(nan).find("take.csv:4: column 'EyeBlinkLeft': 'zero' is not a finite number"),
               std::string::npos)
         << error_of(nan);
+    // A number a float cannot hold (it would be read as infinite and written back as "inf").
+    std::string huge = good;
+    huge.replace(huge.find(",0.750000"), 9, ",1e39");
+    EXPECT_NE(error_of(huge).find("take.csv:4: column 'EyeBlinkLeft': '1e39' is beyond single precision"),
+              std::string::npos)
+        << error_of(huge);
     // A truncated last row.
     const std::string truncated = good.substr(0, good.size() - 40);
     EXPECT_NE(error_of(truncated).find("take.csv:4: truncated row"), std::string::npos)
