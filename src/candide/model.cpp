@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -142,9 +143,11 @@ public:
         double value = 0;
         const auto t = tokens_.at(i);
         const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
-        if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(value))
+        // Finite as a float too (a double beyond its range would become infinite).
+        if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(value) ||
+            std::abs(value) > std::numeric_limits<float>::max())
         {
-            fail("expected " + what + " (a finite number), got '" + std::string(t) + "'");
+            fail("expected " + what + " (a finite single-precision number), got '" + std::string(t) + "'");
         }
         return static_cast<float>(value);
     }

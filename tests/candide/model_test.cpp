@@ -122,6 +122,13 @@ TEST(CandideModel, ErrorsNameFileAndLine)
     std::string huge = tiny_model;
     huge.replace(huge.find("\n3\n"), 3, "\n99999999999\n");
     EXPECT_NE(error_of(huge).find("out of range"), std::string::npos);
+
+    // A coordinate a float cannot hold would become infinite.
+    std::string beyond_float = tiny_model;
+    beyond_float.replace(beyond_float.find("1 0 0"), 5, "1e39 0 0");
+    EXPECT_NE(error_of(beyond_float).find("tiny.wfm:5: expected"), std::string::npos)
+        << error_of(beyond_float);
+    EXPECT_NE(error_of(beyond_float).find("got '1e39'"), std::string::npos) << error_of(beyond_float);
 }
 
 TEST(CandideModelIntegration, RealFile)
