@@ -16,10 +16,15 @@
 
 set_property(GLOBAL PROPERTY FACEDRIVE_FUZZ_LINES "# name|binary|dictionary|seed globs (,-separated)\n")
 
+# facedrive_fuzzers builds every target (and, in the fuzzing tree, the seed writer): scripts/fuzz.sh and
+# scripts/sanitize.sh build it instead of the whole tree.
+add_custom_target(facedrive_fuzzers)
+
 function(facedrive_fuzzer name)
     cmake_parse_arguments(ARG "" "MODULE;DICT" "SEEDS" ${ARGN})
     set(target facedrive_fuzz_${name})
     add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzzer.cpp)
+    add_dependencies(facedrive_fuzzers ${target})
     target_compile_options(${target} PRIVATE ${FACEDRIVE_WARNINGS})
     target_link_libraries(${target} PRIVATE facedrive_${ARG_MODULE})
     if(FACEDRIVE_BUILD_FUZZERS)
@@ -68,3 +73,4 @@ add_executable(facedrive_fuzz_seeds ${CMAKE_CURRENT_SOURCE_DIR}/seed_writer.cpp)
 target_compile_options(facedrive_fuzz_seeds PRIVATE ${FACEDRIVE_WARNINGS})
 target_include_directories(facedrive_fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(facedrive_fuzz_seeds PRIVATE facedrive_aam facedrive_afm facedrive_serve)
+add_dependencies(facedrive_fuzzers facedrive_fuzz_seeds)

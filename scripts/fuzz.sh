@@ -30,7 +30,7 @@ done
 
 build_dir="$(facedrive_sanitize_build_dir)"
 if ((build)); then
-    facedrive_sanitize_build
+    facedrive_sanitize_build --target facedrive_fuzzers
 fi
 list="$build_dir/fuzz/targets.txt"
 [[ -f "$list" ]] || { echo "facedrive: $list is missing (is $build_dir a FACEDRIVE_BUILD_FUZZERS tree?)" >&2; exit 1; }
@@ -91,6 +91,9 @@ run_target()
     echo "$status" > "$work/logs/$name.status"
 }
 
+# This run's list (its own file, so that two runs with different --only can share the build folder).
+run_list="$(mktemp "$work/run.XXXXXX")"
+trap 'rm -f "$run_list"' EXIT
 names=()
 while IFS='|' read -r name binary dict globs; do
     [[ -z "$name" || "$name" == \#* ]] && continue
@@ -98,7 +101,7 @@ while IFS='|' read -r name binary dict globs; do
     seeds "$name" "$globs"
     names+=("$name")
     printf '%s|%s|%s\n' "$name" "$binary" "$dict"
-done < "$list" > "$work/run.txt"
+done < "$list" > "$run_list"
 
 echo "facedrive: fuzzing ${#names[@]} target(s) for $seconds s each, $jobs at a time" >&2
 pids=()
@@ -109,7 +112,7 @@ while IFS='|' read -r name binary dict; do
         wait "${pids[0]}" || true
         pids=("${pids[@]:1}")
     fi
-done < "$work/run.txt"
+done < "$run_list"
 for pid in "${pids[@]}"; do
     wait "$pid" || true
 done

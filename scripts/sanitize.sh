@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# The hardening run of ./test.sh (and CI): an AddressSanitizer + UndefinedBehaviorSanitizer build of the
-# library, the CLI, the unit tests and the libFuzzer targets (clang, -O1, any finding aborts), then
-#   1. the unit tests under the sanitizers (integration tests, which read the large shared assets, left out),
+# The hardening run of ./test.sh (and so of CI): an AddressSanitizer + UndefinedBehaviorSanitizer build
+# (clang, -O1, any finding aborts) of what it needs only: the libFuzzer targets and the unit tests of the
+# modules below (not the CLI, benchmarks or renderer), then
+#   1. those unit tests under the sanitizers (ctest -LE integration: the tests that read the large shared
+#      assets are left out, as are the few too slow under ASan, listed below),
 #   2. a short bounded run of every fuzz target (scripts/fuzz.sh --seconds N).
 # Exits non-zero on any failure or finding. Times each part on stderr.
 #   scripts/sanitize.sh [--fuzz-seconds N] [--no-fuzz] [--no-tests]
-# Environment: FACEDRIVE_SANITIZE_BUILD_DIR (default build-sanitize), FACEDRIVE_FUZZ_SECONDS (default 20).
+# Environment: FACEDRIVE_SANITIZE_BUILD_DIR (default build-sanitize), FACEDRIVE_FUZZ_SECONDS (default 20),
+# FACEDRIVE_FUZZ_NICE (niceness of the fuzzers and the sanitized tests, default 0).
 set -euo pipefail
 FACEDRIVE_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$FACEDRIVE_ROOT/scripts/bootstrap.sh"
@@ -25,17 +28,31 @@ done
 build_dir="$(facedrive_sanitize_build_dir)"
 stopwatch() { date +%s; }
 
+# Every module that reads files, streams or messages, and those it stands on: core (.pts, JSON), mpeg4
+# (.fap), candide (.wfm), detect, aam (.aam), track (videos, image folders), head (OBJ/MTL, glTF, head
+# JSON), afm (.afm.glb), anatomy (anatomy JSON), interop (Live Link CSV, VMC), serve (stream messages,
+# HTTP). Left out: render and pipeline (no reader of their own; they combine the modules above) and app
+# (its tests drive the CLI, whose readers are the modules above).
+sanitized_modules=(core mpeg4 candide detect aam track head afm anatomy interop serve)
+# Tests left out under the sanitizers, too slow there (docs/fuzzing.md): the anatomy solver runs a full
+# synthesis of a 7,000-vertex head per test, minutes each at -O1 with ASan; the anatomy readers keep
+# their tests (AnatomyConfig, TargetRealism) and the anatomy fuzz target.
+too_slow_under_asan='^(AnatomySynthesis|AnatomyDecoupling|AnatomyFaceModel|AnatomyRefinement)\.'
+
+targets=(facedrive_fuzzers)
+for module in "${sanitized_modules[@]}"; do
+    targets+=("facedrive_${module}_tests")
+done
+labels="^($(IFS='|'; echo "${sanitized_modules[*]}")|fuzz)\$"
+
 start=$(stopwatch)
-facedrive_sanitize_build
+facedrive_sanitize_build --target "${targets[@]}"
 echo "facedrive: sanitizer build took $(($(stopwatch) - start)) s" >&2
 
 if ((run_tests)); then
     start=$(stopwatch)
-    # The modules whose unit tests have run clean under the sanitizers so far. Left out until they do: track
-    # and render (third-party leaks still to be classified: OpenCV's video back ends, Mesa), anatomy (its
-    # solver tests take tens of minutes at -O1 with ASan) and app (it runs those through the CLI).
-    (cd "$build_dir" && facedrive_sanitizer_env ctest --output-on-failure --timeout 900 -LE integration \
-        -L '^(core|mpeg4|candide|head|aam|afm|interop|serve|detect|fuzz)$' --parallel "$(nproc)")
+    (cd "$build_dir" && facedrive_sanitizer_env nice -n "${FACEDRIVE_FUZZ_NICE:-0}" ctest --output-on-failure \
+        --timeout 900 -L "$labels" -LE integration -E "$too_slow_under_asan" --parallel "$(nproc)")
     echo "facedrive: unit tests under ASan+UBSan took $(($(stopwatch) - start)) s" >&2
 fi
 
