@@ -4,6 +4,7 @@
 #include "core/error.hpp"
 
 #include <charconv>
+#include <cstring>
 #include <fcntl.h>
 #include <lo/lo.h>
 #include <netdb.h>
@@ -17,6 +18,21 @@ namespace
 void ignore_lo_error(int, const char*, const char*)
 {
     // A sender has nothing to report from liblo's server side (it never receives).
+}
+
+// Where a float argument lives in a message's data. OSC aligns arguments to 4 bytes only, while lo_arg is
+// a union with 8-byte members, so writing through the lo_arg* liblo hands out is a misaligned access
+// (undefined behaviour, caught by UBSan); the bytes are written with memcpy instead.
+using FloatSlot = unsigned char*;
+
+FloatSlot float_slot(lo_arg* argument)
+{
+    return reinterpret_cast<FloatSlot>(argument);
+}
+
+void set_float(FloatSlot slot, float value)
+{
+    std::memcpy(slot, &value, sizeof value);
 }
 
 // "HOST:PORT" -> a numeric IPv4 address and the port, resolved once here so that no send ever waits for a
@@ -65,11 +81,11 @@ struct VmcSender::Impl
     lo_bundle bundle = nullptr;
     std::size_t messages = 0;
     // Float arguments rewritten per frame (pointers into the bundle's messages).
-    lo_arg* time = nullptr;
-    std::array<lo_arg*, 4> head_quaternion{};
-    std::vector<lo_arg*> preset_values; // index-aligned with retarget.vrm_presets()
-    std::vector<lo_arg*> shape_values;  // 52 when arkit_names
-    std::vector<float> presets;         // scratch
+    FloatSlot time = nullptr;
+    std::array<FloatSlot, 4> head_quaternion{};
+    std::vector<FloatSlot> preset_values; // index-aligned with retarget.vrm_presets()
+    std::vector<FloatSlot> shape_values;  // 52 when arkit_names
+    std::vector<float> presets;           // scratch
 
     Impl(const ArkitRetarget& r, VmcOptions o) : retarget(r), options(o) {}
 
@@ -105,7 +121,7 @@ struct VmcSender::Impl
         add("/VMC/Ext/OK", ok);
         lo_message t = lo_message_new();
         lo_message_add_float(t, 0.0f);
-        time = add("/VMC/Ext/T", t)[0];
+        time = float_slot(add("/VMC/Ext/T", t)[0]);
         lo_message root = lo_message_new();
         lo_message_add_string(root, "root");
         for (const float v : {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f})
@@ -122,14 +138,14 @@ struct VmcSender::Impl
         lo_arg** head_args = add("/VMC/Ext/Bone/Pos", head);
         for (std::size_t i = 0; i < 4; ++i)
         {
-            head_quaternion[i] = head_args[4 + i];
+            head_quaternion[i] = float_slot(head_args[4 + i]);
         }
         auto add_value = [&](const std::string& name)
         {
             lo_message m = lo_message_new();
             lo_message_add_string(m, name.c_str());
             lo_message_add_float(m, 0.0f);
-            return add("/VMC/Ext/Blend/Val", m)[1];
+            return float_slot(add("/VMC/Ext/Blend/Val", m)[1]);
         };
         for (const VrmPreset& p : retarget.vrm_presets())
         {
@@ -176,21 +192,21 @@ std::size_t VmcSender::messages_per_frame() const noexcept
 bool VmcSender::send(const ArkitFrame& frame, const Eigen::Quaternionf& head, double time_s)
 {
     Impl& m = *impl_;
-    m.time->f = static_cast<float>(time_s);
+    set_float(m.time, static_cast<float>(time_s));
     const Eigen::Quaternionf q = head.normalized();
     const std::array<float, 4> unity = {q.x(), -q.y(), -q.z(), q.w()}; // mirror X: right- to left-handed
     for (std::size_t i = 0; i < 4; ++i)
     {
-        m.head_quaternion[i]->f = unity[i];
+        set_float(m.head_quaternion[i], unity[i]);
     }
     vrm_preset_values(m.retarget, frame, m.presets);
     for (std::size_t p = 0; p < m.preset_values.size(); ++p)
     {
-        m.preset_values[p]->f = m.presets[p];
+        set_float(m.preset_values[p], m.presets[p]);
     }
     for (std::size_t k = 0; k < m.shape_values.size(); ++k)
     {
-        m.shape_values[k]->f = frame.weights[k];
+        set_float(m.shape_values[k], frame.weights[k]);
     }
     const bool ok = lo_send_bundle_from(m.address, m.server, m.bundle) >= 0;
     ++(ok ? sent_ : dropped_);
