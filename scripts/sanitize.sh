@@ -2,8 +2,8 @@
 # The hardening run of ./test.sh (and so of CI): an AddressSanitizer + UndefinedBehaviorSanitizer build
 # (clang, -O1, any finding aborts) of what it needs only: the libFuzzer targets and the unit tests of the
 # modules below (not the CLI, benchmarks or renderer), then
-#   1. those unit tests under the sanitizers (ctest -LE integration: the tests that read the large shared
-#      assets are left out, as are the few too slow under ASan, listed below),
+#   1. those unit tests under the sanitizers (the tests named *Integration*, which read the large shared
+#      assets, are left out, as are the few too slow under ASan, listed below),
 #   2. a short bounded run of every fuzz target (scripts/fuzz.sh --seconds N).
 # Exits non-zero on any failure or finding. Times each part on stderr.
 #   scripts/sanitize.sh [--fuzz-seconds N] [--no-fuzz] [--no-tests]
@@ -38,6 +38,7 @@ sanitized_modules=(core mpeg4 candide detect aam track head afm anatomy interop 
 # synthesis of a 7,000-vertex head per test, minutes each at -O1 with ASan; the anatomy readers keep
 # their tests (AnatomyConfig, TargetRealism) and the anatomy fuzz target.
 too_slow_under_asan='^(AnatomySynthesis|AnatomyDecoupling|AnatomyFaceModel|AnatomyRefinement)\.'
+left_out="Integration|$too_slow_under_asan"
 
 targets=(facedrive_fuzzers)
 for module in "${sanitized_modules[@]}"; do
@@ -52,7 +53,7 @@ echo "facedrive: sanitizer build took $(($(stopwatch) - start)) s" >&2
 if ((run_tests)); then
     start=$(stopwatch)
     (cd "$build_dir" && facedrive_sanitizer_env nice -n "${FACEDRIVE_FUZZ_NICE:-0}" ctest --output-on-failure \
-        --timeout 900 -L "$labels" -LE integration -E "$too_slow_under_asan" --parallel "$(nproc)")
+        --timeout 900 -L "$labels" -E "$left_out" --parallel "$(nproc)")
     echo "facedrive: unit tests under ASan+UBSan took $(($(stopwatch) - start)) s" >&2
 fi
 

@@ -2,8 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest binary per module: tests/<module>/*_test.cpp -> facedrive_<module>_tests.
-# Tests that read the real shared assets are named *Integration* and labelled `integration` (ctest -L
-# integration selects them, -LE integration leaves them out).
+# Tests that read the real shared assets are named *Integration* (ctest -R Integration selects them,
+# -E Integration leaves them out; the web tests carry the label integration).
 get_property(all_modules GLOBAL PROPERTY FACEDRIVE_MODULES)
 
 # Helpers shared by the test binaries (tests/support). A static library: a binary takes the allocation
@@ -32,11 +32,7 @@ foreach(module ${all_modules} app)
     target_compile_definitions(${target} PRIVATE
         FACEDRIVE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
         FACEDRIVE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-    # Two discoveries, so that the tests named *Integration* also carry the label `integration`.
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Integration*"
-                         TEST_LIST ${target}_unit PROPERTIES LABELS ${module})
-    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "*Integration*"
-                         TEST_LIST ${target}_integration PROPERTIES LABELS "${module};integration")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endforeach()
 
 # The web player in a real browser (tests/web).
