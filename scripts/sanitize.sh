@@ -34,9 +34,9 @@ stopwatch() { date +%s; }
 # HTTP). Left out: render and pipeline (no reader of their own; they combine the modules above) and app
 # (its tests drive the CLI, whose readers are the modules above).
 sanitized_modules=(core mpeg4 candide detect aam track head afm anatomy interop serve)
-# Tests left out under the sanitizers, too slow there (docs/fuzzing.md): the anatomy solver runs a full
-# synthesis of a 7,000-vertex head per test, minutes each at -O1 with ASan; the anatomy readers keep
-# their tests (AnatomyConfig, TargetRealism) and the anatomy fuzz target.
+# Tests left out under the sanitizers, too slow there (docs/fuzzing.md): the anatomy solver synthesises
+# the targets of a head of ~7,500 skin vertices per test, minutes each at -O1 with ASan; the anatomy
+# readers keep their tests (AnatomyConfig, TargetRealism) and the anatomy fuzz target.
 too_slow_under_asan='^(AnatomySynthesis|AnatomyDecoupling|AnatomyFaceModel|AnatomyRefinement)\.'
 left_out="Integration|$too_slow_under_asan"
 
