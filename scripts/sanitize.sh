@@ -36,8 +36,9 @@ stopwatch() { date +%s; }
 sanitized_modules=(core mpeg4 candide detect aam track head afm anatomy interop serve)
 # Tests left out under the sanitizers, too slow there (docs/fuzzing.md): the anatomy solver synthesises
 # the targets of a head of ~7,500 skin vertices per test, minutes each at -O1 with ASan; the anatomy
-# readers keep their tests (AnatomyConfig, TargetRealism) and the anatomy fuzz target.
-too_slow_under_asan='^(AnatomySynthesis|AnatomyDecoupling|AnatomyFaceModel|AnatomyRefinement)\.'
+# readers keep their tests (AnatomyConfig, TargetRealism) and the anatomy fuzz target. AnatomySharedHeads
+# (the shared heads, 534 s for one of its tests under ASan) reads the shared assets like an integration test.
+too_slow_under_asan='^(AnatomySynthesis|AnatomyDecoupling|AnatomyFaceModel|AnatomyRefinement|AnatomySharedHeads)\.'
 left_out="Integration|$too_slow_under_asan"
 
 targets=(facedrive_fuzzers)
