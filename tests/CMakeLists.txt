@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One GoogleTest binary per module: tests/<module>/*_test.cpp -> facedrive_<module>_tests.
-# Tests that read the real shared assets are named *Integration* (ctest -L integration selects them).
+# Tests that read the real shared assets are named *Integration* (ctest -R Integration selects them,
+# -E Integration leaves them out; the web tests carry the label integration).
 get_property(all_modules GLOBAL PROPERTY FACEDRIVE_MODULES)
 
 # Helpers shared by the test binaries (tests/support). A static library: a binary takes the allocation
