@@ -278,7 +278,7 @@ AamModel train_from_video_auto(const std::filesystem::path& video, const Pipelin
     {
         throw Error("video " + video.string() + " does not exist");
     }
-    cv::VideoCapture capture(video.string());
+    cv::VideoCapture capture(video.string(), cv::CAP_FFMPEG);
     if (!capture.isOpened())
     {
         throw Error("cannot open video " + video.string() + " (unsupported format?)");

@@ -65,7 +65,7 @@ TrackedVideoPanel::TrackedVideoPanel(const std::filesystem::path& video,
     : impl_(std::make_unique<Impl>())
 {
     impl_->triangles = std::move(triangles);
-    if (!impl_->capture.open(video.string()))
+    if (!impl_->capture.open(video.string(), cv::CAP_FFMPEG))
     {
         throw Error(video.string() + ": cannot open the video");
     }

@@ -96,9 +96,11 @@ FrameSource::FrameSource(const std::string& spec) : spec_(spec)
         return;
     }
     kind_ = SourceKind::Video;
-    if (!capture_.open(spec))
+    // FFmpeg only: with CAP_ANY a file FFmpeg refuses goes on to the other back ends, and gPhoto2's
+    // camera autodetection scans the USB bus (slow, and it leaks in plugins it unloads).
+    if (!capture_.open(spec, cv::CAP_FFMPEG))
     {
-        throw Error("input " + spec + ": OpenCV cannot open it as a video");
+        throw Error("input " + spec + ": FFmpeg (through OpenCV) cannot open it as a video");
     }
     const double fps = capture_.get(cv::CAP_PROP_FPS);
     frame_rate_ = std::isfinite(fps) && fps > 0 && fps < 1000 ? fps : 25.0;

@@ -102,7 +102,7 @@ void OverlayVideoWriter::commit()
     writer_.release();
     // OpenCV's writer does not report failed writes (a full disk, a file-size limit): a video whose
     // container cannot be read back is refused rather than renamed into place.
-    cv::VideoCapture check(output_.temp_path().string());
+    cv::VideoCapture check(output_.temp_path().string(), cv::CAP_FFMPEG);
     if (!check.isOpened() || check.get(cv::CAP_PROP_FRAME_COUNT) < 1)
     {
         throw Error("could not finish writing " + output_.target_path().string() +
