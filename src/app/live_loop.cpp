@@ -312,53 +312,35 @@ void run_pipelined(TrackStage& tracking, AnimateStage& animation, const LiveOpti
                    LiveReport& report, std::size_t total)
 {
     PacketPipe pipe;
-    std::exception_ptr failure;
-    std::thread producer(
+    run_beside(
+        pipe,
         [&]
         {
-            try
+            while (!stop_requested(options))
             {
-                while (!stop_requested(options))
+                TrackedPacket* packet = pipe.take_free();
+                if (packet == nullptr || !tracking.next(*packet))
                 {
-                    TrackedPacket* packet = pipe.take_free();
-                    if (packet == nullptr || !tracking.next(*packet))
-                    {
-                        break;
-                    }
-                    pipe.push_ready(packet);
+                    break;
                 }
-            }
-            catch (...)
-            {
-                failure = std::current_exception();
+                pipe.push_ready(packet);
             }
             pipe.end();
-        });
-    try
-    {
-        while (TrackedPacket* packet = pipe.take_ready())
+        },
+        [&]
         {
-            const bool go_on = animation.consume(*packet, report);
-            pipe.give_back(packet);
-            report_progress(options.progress, "live", report.frames, std::max(total, report.frames));
-            if (!go_on)
+            while (TrackedPacket* packet = pipe.take_ready())
             {
-                break;
+                const bool go_on = animation.consume(*packet, report);
+                pipe.give_back(packet);
+                report_progress(options.progress, "live", report.frames, std::max(total, report.frames));
+                if (!go_on)
+                {
+                    break;
+                }
             }
-        }
-    }
-    catch (...)
-    {
-        pipe.close();
-        producer.join();
-        throw;
-    }
-    pipe.close();
-    producer.join();
-    if (failure)
-    {
-        std::rethrow_exception(failure);
-    }
+            pipe.close();
+        });
 }
 
 } // namespace

@@ -7,7 +7,9 @@
 #include <array>
 #include <condition_variable>
 #include <cstddef>
+#include <exception>
 #include <mutex>
+#include <thread>
 
 namespace facedrive
 {
@@ -94,5 +96,42 @@ private:
     std::mutex mutex_;
     std::condition_variable changed_;
 };
+
+// Runs `beside` on a second thread while `here` runs on this one, the two joined by `pipe`. An exception
+// on either side closes the pipe (the other side's waits then return nullptr); both threads are joined
+// before anything propagates, this thread's exception first, else the other thread's.
+template <class Pipe, class Beside, class Here>
+void run_beside(Pipe& pipe, Beside&& beside, Here&& here)
+{
+    std::exception_ptr failure;
+    std::thread other(
+        [&]
+        {
+            try
+            {
+                beside();
+            }
+            catch (...)
+            {
+                failure = std::current_exception();
+                pipe.close();
+            }
+        });
+    try
+    {
+        here();
+    }
+    catch (...)
+    {
+        pipe.close();
+        other.join();
+        throw;
+    }
+    other.join();
+    if (failure)
+    {
+        std::rethrow_exception(failure);
+    }
+}
 
 } // namespace facedrive

@@ -255,50 +255,31 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     {
         // The renderer (its GL context) stays on this thread; composing and encoding run beside it.
         SlotPipe<RenderedFrame> pipe;
-        std::exception_ptr failure;
-        std::thread writer(
+        run_beside(
+            pipe,
             [&]
             {
-                try
+                while (RenderedFrame* frame = pipe.take_ready())
                 {
-                    while (RenderedFrame* frame = pipe.take_ready())
-                    {
-                        write_frame(frame->index, frame->head);
-                        pipe.give_back(frame);
-                    }
+                    write_frame(frame->index, frame->head);
+                    pipe.give_back(frame);
                 }
-                catch (...)
-                {
-                    failure = std::current_exception();
-                    pipe.close();
-                }
-            });
-        try
-        {
-            for (std::size_t k = 0; k < n; ++k)
+            },
+            [&]
             {
-                RenderedFrame* frame = pipe.take_free();
-                if (frame == nullptr)
+                for (std::size_t k = 0; k < n; ++k)
                 {
-                    break; // the writer failed
+                    RenderedFrame* frame = pipe.take_free();
+                    if (frame == nullptr)
+                    {
+                        break; // the writer failed
+                    }
+                    frame->index = k;
+                    render_frame(k, frame->head);
+                    pipe.push_ready(frame);
                 }
-                frame->index = k;
-                render_frame(k, frame->head);
-                pipe.push_ready(frame);
-            }
-        }
-        catch (...)
-        {
-            pipe.close();
-            writer.join();
-            throw;
-        }
-        pipe.end();
-        writer.join();
-        if (failure)
-        {
-            std::rethrow_exception(failure);
-        }
+                pipe.end();
+            });
     }
     else
     {
