@@ -1,15 +1,18 @@
 // Landmark accuracy side by side (issue 15): leave-k-out over Cootes' 19 annotated stills. Each fold trains
 // on the other stills and fits the held-out ones from their Viola-Jones box:
-//   - facedrive: `train --images --scheme cootes58` (corrected training shapes), then the tracker's fit from
-//     a detection (track::AamShapeFitter::fit_from_box); the 58 points read off the mesh through
-//     data/landmarks/cootes58_to_candide.json;
+//   - facedrive: `train --images --scheme cootes58` (training shapes on the AAM mesh refined for the
+//     scheme, corrected onto their points), then the tracker's fit from a detection
+//     (track::AamShapeFitter::fit_from_box); the 58 points read off the fitted refined mesh through
+//     data/landmarks/cootes58_to_candide.json as refined (candide/refined_mesh.hpp);
 //   - facedrive with the least-squares Candide shapes as they were before the correction;
 //   - OpenCV's cv::face::FacemarkAAM (Fast-SIC) trained on the same stills' 58 points, started from the
 //     same box through the same box-to-shape relation;
 //   - dlib's generic 68-point predictor on the same box, carried to the 58 points through a Candide fit
 //     (ibug68 scheme, corrected) and the cootes58 map.
 // Error: mean point distance / outer-eye-corner distance of the markup, per point group and overall. Also
-// prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points).
+// prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points) and,
+// with --diagnose, the held-out still's corrected shape projected onto the fold's shape model and POIC
+// started from it.
 // Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change
 // them.
 //   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
@@ -17,6 +20,7 @@
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
 #include "candide/overlay.hpp"
+#include "candide/refined_mesh.hpp"
 #include "candide/visibility.hpp"
 #include "core/assets.hpp"
 #include "core/pts_file.hpp"
@@ -334,6 +338,13 @@ int main(int argc, char** argv)
     {
         frontal.push_back(candide_model.triangles[static_cast<std::size_t>(t)]);
     }
+    // The AAM mesh `train` builds for the scheme, and Candide-3 with its vertices for the overlays.
+    const candide::RefinedMesh refined =
+        candide::refine_for_scheme(candide_model.vertex_count(), candide_model.triangles, frontal, cootes);
+    candide::Model refined_model = candide::extend_model(candide_model, refined.added);
+    refined_model.triangles = refined.triangles;
+    std::fprintf(stderr, "AAM mesh: %d vertices (%zu added on edges), %zu frontal triangles\n",
+                 refined.vertex_count(), refined.added.size(), refined.checked.size());
     const int folds =
         static_cast<int>((stills.size() + static_cast<std::size_t>(k) - 1) / static_cast<std::size_t>(k));
     std::fprintf(stderr, "%zu stills, leave-%d-out: %d folds\n", stills.size(), k, folds);
@@ -347,17 +358,44 @@ int main(int argc, char** argv)
         for (const Still& s : stills)
         {
             const candide::FitResult fit = fitter.fit(s.points);
+            const Eigen::Matrix2Xf extended = refined.extend(fit.shape_2d);
             const candide::LandmarkCorrection c = candide::correct_to_landmarks(
-                fit.shape_2d, candide_model.triangles, frontal, cootes, s.points);
+                extended, refined.triangles, refined.checked, refined.scheme, s.points);
             floor_lsq.errors.add(
                 track::landmark_error(candide::landmarks_on(fit.shape_2d, cootes), s.points, cootes));
             floor_corrected.errors.add(
-                track::landmark_error(candide::landmarks_on(c.shape, cootes), s.points, cootes));
+                track::landmark_error(candide::landmarks_on(c.shape, refined.scheme), s.points, cootes));
             if (!overlay_dir.empty())
             {
-                write_before_after(overlay_dir, s, candide_model, cootes, fit.shape_2d, c.shape);
+                write_before_after(overlay_dir, s, refined_model, refined.scheme, extended, c.shape);
             }
-            rms_lsq += c.rms_before_px * c.rms_before_px;
+            if (diagnose)
+            {
+                const Eigen::Matrix2Xf on = candide::landmarks_on(c.shape, refined.scheme);
+                Eigen::Index worst = 0;
+                ((on - s.points).colwise().norm()).maxCoeff(&worst);
+                std::fprintf(stderr,
+                             "  %s: corrected %.3f px RMS, %d stiffening rounds, %d folded, worst landmark %d %.2f px\n",
+                             s.image.filename().c_str(), c.rms_after_px, c.fold_rounds,
+                             static_cast<int>(worst), (on.col(worst) - s.points.col(worst)).norm());
+            }
+            if (diagnose)
+            {
+                for (const auto& t : refined.checked)
+                {
+                    const auto area = [&](const Eigen::Matrix2Xf& m)
+                    {
+                        const Eigen::Vector2f u = m.col(t[1]) - m.col(t[0]), w = m.col(t[2]) - m.col(t[0]);
+                        return u.x() * w.y() - u.y() * w.x();
+                    };
+                    if (area(extended) * area(c.shape) <= 0 && std::abs(area(extended)) > 1e-6f)
+                    {
+                        std::fprintf(stderr, "    folded %d %d %d\n", t[0], t[1], t[2]);
+                    }
+                }
+            }
+            const double lsq_rms = candide::landmark_rms_px(fit.shape_2d, cootes, s.points);
+            rms_lsq += lsq_rms * lsq_rms;
             rms_corrected += c.rms_after_px * c.rms_after_px;
             folded += c.folded_triangles;
         }
@@ -426,9 +464,10 @@ int main(int argc, char** argv)
             {
                 run(
                     v.name,
-                    [&] {
-                        return candide::landmarks_on(v.fitter->fit_from_box(s->gray_f32, s->box).shape,
-                                                     cootes);
+                    [&]
+                    {
+                        (void)v.fitter->fit_from_box(s->gray_f32, s->box);
+                        return candide::landmarks_on(v.fitter->full_shape(), refined.scheme);
                     },
                     v.colour);
             }
@@ -438,18 +477,22 @@ int main(int argc, char** argv)
                 // sees it (projection onto s0 + S p), and POIC started there instead of at the detection.
                 const candide::FitResult own = diagnose_fitter.fit(s->points);
                 const Eigen::Matrix2Xf truth =
-                    candide::correct_to_landmarks(own.shape_2d, candide_model.triangles, frontal, cootes,
-                                                  s->points)
+                    candide::correct_to_landmarks(refined.extend(own.shape_2d), refined.triangles,
+                                                  refined.checked, refined.scheme, s->points)
                         .shape;
-                track::AamShapeFitter& f = *variants.front().fitter;
+                track::AamShapeFitter& poic = *variants.front().fitter;
                 run("diagnosis: shape model projection",
                     [&] {
-                        return candide::landmarks_on(f.fitter().shape_for(f.fitter().params_for(truth)),
-                                                     cootes);
+                        return candide::landmarks_on(poic.fitter().shape_for(poic.fitter().params_for(truth)),
+                                                     refined.scheme);
                     },
                     {255, 255, 255});
                 run("diagnosis: POIC from the true shape",
-                    [&] { return candide::landmarks_on(f.fit_from_shape(s->gray_f32, truth).shape, cootes); },
+                    [&]
+                    {
+                        (void)poic.fit_from_shape(s->gray_f32, truth);
+                        return candide::landmarks_on(poic.full_shape(), refined.scheme);
+                    },
                     {255, 255, 0});
             }
             if (peers)

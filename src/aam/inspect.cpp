@@ -136,7 +136,8 @@ std::string describe_model(const AamModel& model)
     std::ostringstream out;
     const TrainingSettings& s = model.settings;
     out << "source: " << s.source << "\nscheme: " << s.scheme << "\nsamples: " << s.sample_count
-        << "\nvertices: " << model.vertex_count()
+        << "\nvertices: " << model.vertex_count() << " (" << model.source_vertex_count << " Candide-3, "
+        << model.added_vertices.size() << " added on its edges)"
         << ", triangles: " << (model.levels.empty() ? 0 : model.levels.front().shape.triangles.size())
         << "\nthresholds: shape " << s.shape_variance << " (max " << s.max_shape_modes
         << " modes), appearance " << s.appearance_variance << " (max " << s.max_appearance_modes

@@ -8,6 +8,7 @@
 #include "aam/poic_precompute.hpp"
 #include "aam/shape_model.hpp"
 #include "aam/warp_table.hpp"
+#include "candide/refined_mesh.hpp"
 
 #include <opencv2/core.hpp>
 #include <string>
@@ -56,7 +57,11 @@ struct AamModel
     TrainingSettings settings;
     std::vector<AamLevel> levels;
     BoxToShape box_to_shape;
-    int source_vertex_count = 0; // vertices of the full mesh the shapes came from (Candide-3: 113)
+    // The first source_vertex_count vertices are the source mesh's (Candide-3: 113); the rest were added on
+    // its edges where the landmark scheme has points (candide/refined_mesh.hpp), vertex
+    // source_vertex_count + i at added_vertices[i].
+    int source_vertex_count = 0;
+    std::vector<candide::EdgeVertex> added_vertices;
 
     [[nodiscard]] int vertex_count() const
     {

@@ -272,6 +272,13 @@ std::string serialise_model(const AamModel& model)
     w.put(b.offset_y);
     w.put<std::int32_t>(b.samples);
     w.put<std::int32_t>(model.source_vertex_count);
+    w.put_count(static_cast<Eigen::Index>(model.added_vertices.size()));
+    for (const candide::EdgeVertex& v : model.added_vertices)
+    {
+        w.put<std::int32_t>(v.a);
+        w.put<std::int32_t>(v.b);
+        w.put(v.t);
+    }
     w.put_count(static_cast<Eigen::Index>(model.levels.size()));
     for (const AamLevel& level : model.levels)
     {
@@ -341,6 +348,21 @@ AamModel deserialise_model(const std::string& bytes, const std::string& name)
     b.offset_y = r.get<float>("box offset");
     b.samples = r.get<std::int32_t>("box samples");
     model.source_vertex_count = r.get<std::int32_t>("source vertex count");
+    const int added = r.get_count("added vertex count", 0, 65535);
+    for (int i = 0; i < added; ++i)
+    {
+        candide::EdgeVertex v;
+        v.a = r.get<std::int32_t>("added vertex");
+        v.b = r.get<std::int32_t>("added vertex");
+        v.t = r.get<float>("added vertex fraction");
+        if (v.a < 0 || v.a >= model.source_vertex_count || v.b < 0 || v.b >= model.source_vertex_count ||
+            v.a == v.b || !(v.t > 0.0f && v.t < 1.0f))
+        {
+            r.fail("added vertex " + std::to_string(i) + " is not a point inside an edge of the " +
+                   std::to_string(model.source_vertex_count) + " source vertices");
+        }
+        model.added_vertices.push_back(v);
+    }
     const int levels = r.get_count("pyramid level count", 1, 8);
     for (int l = 0; l < levels; ++l)
     {
@@ -349,6 +371,11 @@ AamModel deserialise_model(const std::string& bytes, const std::string& name)
         {
             r.fail("pyramid levels disagree on the vertex count");
         }
+    }
+    if (model.vertex_count() != model.source_vertex_count + added)
+    {
+        r.fail("the levels have " + std::to_string(model.vertex_count()) + " vertices, expected " +
+               std::to_string(model.source_vertex_count) + " source + " + std::to_string(added) + " added");
     }
     if (!r.at_end())
     {

@@ -11,7 +11,7 @@
 namespace facedrive::aam
 {
 
-inline constexpr std::uint32_t aam_format_version = 1;
+inline constexpr std::uint32_t aam_format_version = 2;
 
 void save_model(const AamModel& model, const std::filesystem::path& file);
 [[nodiscard]] AamModel load_model(const std::filesystem::path& file);

@@ -140,11 +140,11 @@ int count_flipped_triangles(const Eigen::Matrix2Xf& reference, const Eigen::Matr
     return flipped;
 }
 
-LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
-                                        std::span<const std::array<int, 3>> mesh,
-                                        std::span<const std::array<int, 3>> checked,
-                                        const LandmarkScheme& scheme, const Eigen::Matrix2Xf& landmarks,
-                                        const LandmarkCorrectionOptions& options)
+namespace
+{
+
+void check_inputs(const Eigen::Matrix2Xf& shape, std::span<const std::array<int, 3>> mesh,
+                  const LandmarkScheme& scheme, const Eigen::Matrix2Xf& landmarks)
 {
     if (landmarks.cols() != scheme.landmark_count)
     {
@@ -152,7 +152,7 @@ LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
                     " landmarks given, scheme '" + scheme.name + "' has " +
                     std::to_string(scheme.landmark_count));
     }
-    const int n = static_cast<int>(shape.cols());
+    const auto n = static_cast<int>(shape.cols());
     for (const auto& t : mesh)
     {
         for (int v : t)
@@ -164,60 +164,91 @@ LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
             }
         }
     }
+    for (int l = 0; l < scheme.landmark_count; ++l)
+    {
+        const auto& point = scheme.points[static_cast<std::size_t>(l)];
+        for (int k = 0; point && k < point->count; ++k)
+        {
+            if (point->vertices[static_cast<std::size_t>(k)] >= n)
+            {
+                throw Error("landmark correction: scheme '" + scheme.name + "' landmark " +
+                            std::to_string(l) + " uses a vertex the shape does not have");
+            }
+        }
+    }
+}
 
-    // Landmark rows A (surface weights) and residuals r.
-    std::vector<int> used_landmarks;
+std::array<Edge, 3> triangle_edges(const std::array<int, 3>& t)
+{
+    std::array<Edge, 3> out;
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+        out[k] = {std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])};
+    }
+    return out;
+}
+
+} // namespace
+
+LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
+                                        std::span<const std::array<int, 3>> mesh,
+                                        std::span<const std::array<int, 3>> checked,
+                                        const LandmarkScheme& scheme, const Eigen::Matrix2Xf& landmarks,
+                                        const LandmarkCorrectionOptions& options)
+{
+    check_inputs(shape, mesh, scheme, landmarks);
+    const auto n = static_cast<int>(shape.cols());
+    std::vector<int> used;
+    std::vector<int> on_vertex(static_cast<std::size_t>(n), 0);
     for (int l = 0; l < scheme.landmark_count; ++l)
     {
         const auto& point = scheme.points[static_cast<std::size_t>(l)];
         if (point && landmarks.col(l).allFinite())
         {
+            used.push_back(l);
             for (int k = 0; k < point->count; ++k)
             {
-                if (point->vertices[static_cast<std::size_t>(k)] >= n)
-                {
-                    throw Error("landmark correction: scheme '" + scheme.name + "' landmark " +
-                                std::to_string(l) + " uses a vertex the shape does not have");
-                }
+                ++on_vertex[static_cast<std::size_t>(point->vertices[static_cast<std::size_t>(k)])];
             }
-            used_landmarks.push_back(l);
         }
     }
-    const auto m = static_cast<Eigen::Index>(used_landmarks.size());
-    if (m < 3)
+    if (used.size() < 3)
     {
-        throw Error("landmark correction: only " + std::to_string(m) +
+        throw Error("landmark correction: only " + std::to_string(used.size()) +
                     " usable landmarks, at least 3 needed");
     }
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(m, n);
-    Eigen::MatrixXd r(m, 2);
-    for (Eigen::Index i = 0; i < m; ++i)
+    // A landmark alone on a vertex (no other landmark uses it) fixes that vertex (hard) until a folded
+    // triangle releases it; on Candide-3's own chains, where edge landmarks share the vertices, all stay
+    // penalties so that they are met in the least-squares sense together.
+    std::vector<bool> fixed(static_cast<std::size_t>(n), false);
+    Eigen::MatrixXd fixed_displacement = Eigen::MatrixXd::Zero(n, 2);
+    for (int l : used)
     {
-        const int l = used_landmarks[static_cast<std::size_t>(i)];
         const SurfacePoint& point = *scheme.points[static_cast<std::size_t>(l)];
-        for (int k = 0; k < point.count; ++k)
+        if (point.count == 1 && on_vertex[static_cast<std::size_t>(point.vertices[0])] == 1)
         {
-            a(i, point.vertices[static_cast<std::size_t>(k)]) += point.weights[static_cast<std::size_t>(k)];
+            fixed[static_cast<std::size_t>(point.vertices[0])] = true;
+            fixed_displacement.row(point.vertices[0]) =
+                (landmarks.col(l) - point.on(shape)).cast<double>().transpose();
         }
-        r.row(i) = (landmarks.col(l) - point.on(shape)).cast<double>().transpose();
     }
 
     const std::vector<Edge> edges = connect_isolated(unique_edges(mesh), shape);
     const Eigen::MatrixXd laplacian = random_walk_laplacian(edges, n);
-    const Eigen::MatrixXd fixed = laplacian.transpose() * laplacian +
-                                  options.landmark_weight * a.transpose() * a +
-                                  1e-9 * Eigen::MatrixXd::Identity(n, n);
-    const Eigen::MatrixXd rhs = options.landmark_weight * a.transpose() * r;
+    const Eigen::MatrixXd bending =
+        laplacian.transpose() * laplacian + 1e-9 * Eigen::MatrixXd::Identity(n, n);
     std::vector<double> edge_weight(edges.size(), options.membrane_weight);
 
     LandmarkCorrection out;
-    out.landmarks_used = static_cast<int>(m);
+    out.landmarks_used = static_cast<int>(used.size());
     out.rms_before_px = landmark_rms_px(shape, scheme, landmarks);
     Eigen::MatrixXd system(n, n);
-    Eigen::LDLT<Eigen::MatrixXd> solver(n);
+    Eigen::MatrixXd rhs(n, 2);
     for (int round = 0;; ++round)
     {
-        system = fixed;
+        // Bending + membrane + the penalties of the landmarks that fix no vertex.
+        system = bending;
+        rhs.setZero();
         for (std::size_t e = 0; e < edges.size(); ++e)
         {
             const auto [i, j] = edges[e];
@@ -226,8 +257,58 @@ LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
             system(i, j) -= edge_weight[e];
             system(j, i) -= edge_weight[e];
         }
-        solver.compute(system);
-        const Eigen::MatrixXd d = solver.solve(rhs); // n x 2
+        for (int l : used)
+        {
+            const SurfacePoint& point = *scheme.points[static_cast<std::size_t>(l)];
+            if (point.count == 1 && fixed[static_cast<std::size_t>(point.vertices[0])])
+            {
+                continue;
+            }
+            const Eigen::RowVector2d residual =
+                (landmarks.col(l) - point.on(shape)).cast<double>().transpose();
+            for (int p = 0; p < point.count; ++p)
+            {
+                const int vp = point.vertices[static_cast<std::size_t>(p)];
+                const double wp = options.landmark_weight * point.weights[static_cast<std::size_t>(p)];
+                rhs.row(vp) += wp * residual;
+                for (int q = 0; q < point.count; ++q)
+                {
+                    system(vp, point.vertices[static_cast<std::size_t>(q)]) +=
+                        wp * point.weights[static_cast<std::size_t>(q)];
+                }
+            }
+        }
+        // Solve for the free vertices, the fixed ones' displacements moved to the right-hand side.
+        std::vector<int> free_vertices;
+        for (int v = 0; v < n; ++v)
+        {
+            if (!fixed[static_cast<std::size_t>(v)])
+            {
+                free_vertices.push_back(v);
+            }
+        }
+        const Eigen::MatrixXd moved = rhs - system * fixed_displacement;
+        const auto f = static_cast<Eigen::Index>(free_vertices.size());
+        Eigen::MatrixXd reduced(f, f);
+        Eigen::MatrixXd reduced_rhs(f, 2);
+        for (Eigen::Index i = 0; i < f; ++i)
+        {
+            const int vi = free_vertices[static_cast<std::size_t>(i)];
+            reduced_rhs.row(i) = moved.row(vi);
+            for (Eigen::Index j = 0; j < f; ++j)
+            {
+                reduced(i, j) = system(vi, free_vertices[static_cast<std::size_t>(j)]);
+            }
+        }
+        Eigen::MatrixXd d = fixed_displacement;
+        if (f > 0)
+        {
+            const Eigen::MatrixXd d_free = reduced.ldlt().solve(reduced_rhs);
+            for (Eigen::Index i = 0; i < f; ++i)
+            {
+                d.row(free_vertices[static_cast<std::size_t>(i)]) = d_free.row(i);
+            }
+        }
         out.shape = shape + d.transpose().cast<float>();
         out.fold_rounds = round;
         out.folded_triangles = count_flipped_triangles(shape, out.shape, checked);
@@ -235,7 +316,8 @@ LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
         {
             break;
         }
-        // Stiffen the edges of every folded triangle against stretching, then solve again.
+        // Each folded triangle: stiffen its edges against stretching; once they are stiff and it still
+        // folds, release its fixed vertices (their landmarks become stiff penalties), then solve again.
         for (const auto& t : checked)
         {
             const double before = signed_area(shape, t);
@@ -243,16 +325,23 @@ LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
             {
                 continue;
             }
-            for (int k = 0; k < 3; ++k)
+            bool stiff = true;
+            for (const Edge& edge : triangle_edges(t))
             {
-                const Edge edge{
-                    std::min(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]),
-                    std::max(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])};
                 const auto it = std::lower_bound(edges.begin(), edges.end(), edge);
                 if (it != edges.end() && *it == edge)
                 {
                     double& w = edge_weight[static_cast<std::size_t>(it - edges.begin())];
+                    stiff = stiff && w >= options.release_stiffness;
                     w = std::max(10.0 * w, 1.0);
+                }
+            }
+            for (int v : t)
+            {
+                if (stiff)
+                {
+                    fixed[static_cast<std::size_t>(v)] = false;
+                    fixed_displacement.row(v).setZero();
                 }
             }
         }

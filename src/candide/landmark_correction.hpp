@@ -2,18 +2,19 @@
 // The least-squares Candide fit (fit.hpp) keeps topology, FDP meaning and depth but leaves several pixels
 // between the mesh and the hand-placed points; a person-specific AAM trained on such shapes learns the
 // misfit. Here the landmark residuals are spread over the mesh by a smooth 2D displacement field d that
-// minimises the discrete thin-plate (bi-Laplacian) energy of the mesh graph plus a small membrane term,
-// with every landmark as a stiff penalty (a near-hard constraint; several landmarks on one mesh edge can
-// only be met in the least-squares sense):
-//   min_d  |L d|^2 + m d^T G d + w sum_l |A_l d - r_l|^2,
-// L the random-walk Laplacian and G the graph Laplacian of the mesh's edges, A_l the landmark's surface
-// weights, r_l its residual (Sorkine et al. 2004, "Laplacian surface editing", in 2D on the fitted
-// mesh). Unconstrained vertices follow smoothly.
-// What a mesh of Candide-3's resolution cannot do: where more landmarks lie on one vertex chain than it has
-// vertices (a 58-point markup's 13 jaw points on Candide's 7 jaw vertices, 5 brow points on 3), they are
-// met in the least-squares sense only; eye, mouth and most nose points are met exactly. Where the field would
-// fold a triangle (its orientation flipping) the membrane term of that triangle's edges is raised and the
-// solve repeated, so the result keeps every checked triangle's orientation.
+// minimises the discrete thin-plate (bi-Laplacian) energy of the mesh graph plus a small membrane term:
+//   min_d  |L d|^2 + m d^T G d + w sum_l |A_l d - r_l|^2,  d_v = r_l fixed for a landmark alone on vertex v
+//   (no other landmark uses v),
+// L the random-walk Laplacian and G the graph Laplacian of the mesh's edges, A_l the surface weights of a
+// landmark that fixes no vertex (a stiff penalty), r_l its residual (Sorkine et al.
+// 2004, "Laplacian surface editing", in 2D on the fitted mesh). Unconstrained vertices follow smoothly.
+// On the AAM mesh refined for the scheme (refined_mesh.hpp) every landmark has its own vertex and is met
+// exactly; on Candide-3 itself several landmarks share one vertex chain (a 58-point markup's 13 jaw points
+// on 7 jaw vertices, 5 brow points on 3) and are met in the least-squares sense only.
+// Where the field would fold a triangle (its orientation flipping) the membrane term of that triangle's
+// edges is raised and the solve repeated; a triangle that still folds with stiff edges releases the vertices
+// it fixes (their landmarks become stiff penalties), so the result keeps every checked triangle's
+// orientation and misses only the landmarks near a fold.
 #pragma once
 
 #include "candide/landmark_scheme.hpp"
@@ -30,6 +31,8 @@ struct LandmarkCorrectionOptions
     double membrane_weight = 0.02;  // m: against stretching, relative to the bending term
     double landmark_weight = 1.0e4; // w: stiffness of each landmark's constraint
     int max_fold_rounds = 30;       // stiffening rounds for folded triangles
+    // A folded triangle whose edges are this stiff releases the vertices its landmarks fix.
+    double release_stiffness = 10.0;
 };
 
 struct LandmarkCorrection

@@ -5,6 +5,7 @@
 #include "candide/landmark_correction.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
+#include "candide/refined_mesh.hpp"
 #include "candide/visibility.hpp"
 #include "core/error.hpp"
 #include "detect/face_detector.hpp"
@@ -27,21 +28,40 @@ using aam::Triangle;
 namespace
 {
 
+// Candide-3 and the AAM mesh refined for the landmark scheme (candide/refined_mesh.hpp): Candide's
+// vertices first, then one on an edge wherever the scheme has a landmark part-way along it.
 struct Mesh
 {
     candide::Model model;
-    std::vector<Triangle> triangles; // the frontal ones
+    candide::RefinedMesh refined;
+    std::vector<Triangle> triangles; // the refined mesh's frontal ones: the AAM's triangles
 };
 
-Mesh frontal_mesh()
+Mesh frontal_mesh(const candide::LandmarkScheme& scheme)
 {
-    Mesh mesh{candide::load_default_model(), {}};
+    Mesh mesh{candide::load_default_model(), {}, {}};
+    std::vector<std::array<int, 3>> frontal;
     for (int t : candide::frontal_triangles(mesh.model))
     {
-        const auto& tri = mesh.model.triangles[static_cast<std::size_t>(t)];
+        frontal.push_back(mesh.model.triangles[static_cast<std::size_t>(t)]);
+    }
+    mesh.refined =
+        candide::refine_for_scheme(mesh.model.vertex_count(), mesh.model.triangles, frontal, scheme);
+    for (const auto& tri : mesh.refined.checked)
+    {
         mesh.triangles.push_back({tri[0], tri[1], tri[2]});
     }
     return mesh;
+}
+
+// The AAM on the refined mesh: it records which vertices are Candide's and how the others are placed.
+AamModel train_on_mesh(const std::vector<TrainingSample>& samples, const Mesh& mesh,
+                       const aam::TrainingOptions& training)
+{
+    AamModel model = aam::train_model(samples, mesh.triangles, training);
+    model.source_vertex_count = mesh.refined.base_vertex_count;
+    model.added_vertices = mesh.refined.added;
+    return model;
 }
 
 cv::Mat read_gray(const std::filesystem::path& file)
@@ -69,15 +89,17 @@ std::optional<cv::Rect> face_box_for(const detect::FaceDetector& detector, const
     return std::nullopt;
 }
 
-// The training shape for `points`: the Candide fit, corrected onto the points unless switched off.
-Eigen::Matrix2Xf training_shape(const Mesh& mesh, const candide::LandmarkScheme& scheme,
-                                const candide::FitResult& fit, const Eigen::Matrix2Xf& points,
-                                const PipelineOptions& options)
+// The training shape for `points` on the refined mesh: the Candide fit, extended, then corrected onto
+// the points unless switched off.
+Eigen::Matrix2Xf training_shape(const Mesh& mesh, const candide::FitResult& fit,
+                                const Eigen::Matrix2Xf& points, const PipelineOptions& options)
 {
-    return options.correct_shapes ? candide::correct_to_landmarks(fit.shape_2d, mesh.model.triangles,
-                                                                  mesh.triangles, scheme, points)
-                                        .shape
-                                  : fit.shape_2d;
+    const Eigen::Matrix2Xf extended = mesh.refined.extend(fit.shape_2d);
+    return options.correct_shapes
+               ? candide::correct_to_landmarks(extended, mesh.refined.triangles, mesh.refined.checked,
+                                               mesh.refined.scheme, points)
+                     .shape
+               : extended;
 }
 
 // A frame annotated automatically.
@@ -86,7 +108,7 @@ struct Candidate
     cv::Mat gray;
     cv::Rect box;
     Eigen::Matrix2Xf landmarks; // dlib, 2 x 68
-    Eigen::Matrix2Xf shape;     // Candide 2D, 2 x 113
+    Eigen::Matrix2Xf shape;     // refined mesh 2D: 2 x (113 + added)
     candide::FitResult fit;     // the Candide fit (3D shape and pose) it came from
     double fit_rms_rel = 0;     // Candide fit residual relative to the box width
 };
@@ -131,8 +153,7 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
     {
         report_progress(options.training.progress, "Candide fit", i, candidates.size());
         candidates[i].fit = fitter.fit(candidates[i].landmarks);
-        candidates[i].shape =
-            training_shape(mesh, scheme, candidates[i].fit, candidates[i].landmarks, options);
+        candidates[i].shape = training_shape(mesh, candidates[i].fit, candidates[i].landmarks, options);
         candidates[i].fit_rms_rel = candidates[i].fit.rms_px / std::max(1, candidates[i].box.width);
     }
     report_progress(options.training.progress, "Candide fit", candidates.size(), candidates.size());
@@ -168,10 +189,12 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
     aam::TrainingOptions training = options.training;
     if (options.pose_augmentation)
     {
-        const std::vector<Eigen::Matrix2Xf> turned = turned_shapes(fits, *options.pose_augmentation);
-        training.shape_only_samples.insert(training.shape_only_samples.end(), turned.begin(), turned.end());
+        for (const Eigen::Matrix2Xf& turned : turned_shapes(fits, *options.pose_augmentation))
+        {
+            training.shape_only_samples.push_back(mesh.refined.extend(turned));
+        }
     }
-    AamModel model = aam::train_model(samples, mesh.triangles, training);
+    AamModel model = train_on_mesh(samples, mesh, training);
     model.settings.source = source;
     model.settings.scheme = "auto (Viola-Jones + dlib ibug68)";
     return model;
@@ -232,8 +255,8 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
         throw Error(dir.string() + ": only " + std::to_string(images.size()) + " images have a " +
                     landmark_file_for("NAME.png", scheme_name).string() + " landmark file; need at least 2");
     }
-    const Mesh mesh = frontal_mesh();
     const candide::LandmarkScheme scheme = candide::load_scheme(scheme_name);
+    const Mesh mesh = frontal_mesh(scheme);
     candide::LandmarkFitter fitter(mesh.model, scheme);
     const detect::FaceDetector detector = make_detector(options);
     std::vector<TrainingSample> samples;
@@ -243,12 +266,12 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
         const Eigen::Matrix2Xf points = facedrive::read_pts(landmark_file_for(images[i], scheme_name));
         TrainingSample sample;
         sample.image = read_gray(images[i]);
-        sample.shape = training_shape(mesh, scheme, fitter.fit(points), points, options);
+        sample.shape = training_shape(mesh, fitter.fit(points), points, options);
         sample.face_box = face_box_for(detector, sample.image, points);
         samples.push_back(std::move(sample));
     }
     report_progress(options.training.progress, "annotated images", images.size(), images.size());
-    AamModel model = aam::train_model(samples, mesh.triangles, options.training);
+    AamModel model = train_on_mesh(samples, mesh, options.training);
     model.settings.source = dir.string();
     model.settings.scheme = scheme_name;
     return model;
@@ -269,7 +292,8 @@ AamModel train_from_images_auto(const std::filesystem::path& dir, const Pipeline
         }
     }
     report_progress(options.training.progress, "detect + landmarks", images.size(), images.size());
-    return train_from_candidates(std::move(candidates), frontal_mesh(), options, dir.string());
+    return train_from_candidates(std::move(candidates), frontal_mesh(candide::load_scheme("ibug68")), options,
+                                 dir.string());
 }
 
 AamModel train_from_video_auto(const std::filesystem::path& video, const PipelineOptions& options)
@@ -310,7 +334,8 @@ AamModel train_from_video_auto(const std::filesystem::path& video, const Pipelin
         }
     }
     report_progress(options.training.progress, "detect + landmarks", 1, 1);
-    return train_from_candidates(std::move(candidates), frontal_mesh(), options, video.string());
+    return train_from_candidates(std::move(candidates), frontal_mesh(candide::load_scheme("ibug68")), options,
+                                 video.string());
 }
 
 } // namespace facedrive::pipeline

@@ -1,11 +1,16 @@
 // The tracker's fitter: the AAM Project-Out Inverse Compositional fitter (aam/poic_fitter.hpp) behind the
 // small interface the tracking state machine drives (ShapeFitter in tracker.hpp), with more iterations
-// when starting from a detection box than when starting from the previous frame.
+// when starting from a detection box than when starting from the previous frame. A model on a refined mesh
+// (Candide-3 plus vertices added on its edges, aam/model.hpp) is fitted on all its vertices, but the
+// outcomes carry Candide-3's vertices only, as every consumer of a tracked shape expects; a start given
+// with those alone is completed through the shape model (aam/shape_completion.hpp).
 #pragma once
 
 #include "aam/poic_fitter.hpp"
+#include "aam/shape_completion.hpp"
 #include "aam/shape_constraint_3d.hpp"
 #include "candide/model.hpp"
+#include "candide/refined_mesh.hpp"
 #include "track/tracker.hpp"
 
 #include <memory>
@@ -43,21 +48,36 @@ class AamShapeFitter
 public:
     // Keeps a reference: `model` must outlive the fitter. One per thread.
     explicit AamShapeFitter(const aam::AamModel& model, AamFitterOptions options = {})
-        : fitter_(model), options_(std::move(options))
+        : fitter_(model), options_(std::move(options)),
+          completion_(model.levels.front().shape,
+                      model.source_vertex_count > 0
+                          ? std::min(model.source_vertex_count, model.vertex_count())
+                          : model.vertex_count()),
+          outcome_vertices_(completion_.given())
     {
         if (options_.constraint_3d)
         {
-            candide_ = std::make_unique<candide::Model>(candide::load_default_model());
+            candide_ = std::make_unique<candide::Model>(
+                candide::extend_model(candide::load_default_model(), model.added_vertices));
             constraint_ = std::make_unique<aam::Shape3dConstraint>(*candide_, model.vertex_count(),
                                                                    *options_.constraint_3d);
             fitter_.set_shape_constraint(constraint_.get());
         }
     }
 
-    // Into `out`, reusing its shape buffer: tracking from a shape allocates nothing once sized.
+    // Into `out`, reusing its shape buffer: tracking from a shape allocates nothing once sized. `start` has
+    // all the model's vertices or only Candide-3's.
     void fit_from_shape(const cv::Mat& gray_f32, const Eigen::Matrix2Xf& start, FitOutcome& out)
     {
-        fitter_.fit(gray_f32, start, options_.from_shape, result_);
+        if (start.cols() == completion_.given() && start.cols() != fitter_.model().vertex_count())
+        {
+            completion_.complete(start, full_start_);
+            fitter_.fit(gray_f32, full_start_, options_.from_shape, result_);
+        }
+        else
+        {
+            fitter_.fit(gray_f32, start, options_.from_shape, result_);
+        }
         outcome(result_, out);
     }
     void fit_from_box(const cv::Mat& gray_f32, const cv::Rect& box, FitOutcome& out);
@@ -76,6 +96,8 @@ public:
     }
 
     [[nodiscard]] aam::PoicFitter& fitter() noexcept { return fitter_; }
+    // The last fit on all the model's vertices (the outcome's shape is its first Candide-3 columns).
+    [[nodiscard]] const Eigen::Matrix2Xf& full_shape() const noexcept { return result_.shape; }
     // The quality details of the last fit (residual, shape parameter bound).
     [[nodiscard]] const aam::FitQuality& last_quality() const noexcept { return last_quality_; }
 
@@ -85,7 +107,7 @@ private:
         last_quality_ = r.quality;
         out.converged = r.status != aam::FitStatus::Diverged;
         out.quality = r.quality.score;
-        out.shape = r.shape;
+        out.shape = r.shape.leftCols(outcome_vertices_);
         out.iterations = r.iterations;
     }
 
@@ -95,6 +117,9 @@ private:
     AamFitterOptions options_;
     aam::FitQuality last_quality_;
     aam::FitResult result_, attempt_; // reused: the fit's output, and a detection start's candidate
+    aam::ShapeCompletion completion_;
+    int outcome_vertices_ = 0;    // Candide-3's: the leading vertices an outcome carries
+    Eigen::Matrix2Xf full_start_; // a Candide-3 start completed to all vertices
 };
 
 static_assert(ShapeFitter<AamShapeFitter>);

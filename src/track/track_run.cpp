@@ -20,9 +20,10 @@ TrackingModels load_tracking_models(const std::filesystem::path& aam_model)
 {
     TrackingModels models{aam::load_model(aam_model), candide::load_default_model(),
                           candide::load_default_fdp_map()};
-    if (models.aam.vertex_count() != models.candide.vertex_count())
+    if (models.aam.source_vertex_count != models.candide.vertex_count())
     {
-        throw Error(aam_model.string() + ": the model has " + std::to_string(models.aam.vertex_count()) +
+        throw Error(aam_model.string() + ": the model is on a mesh of " +
+                    std::to_string(models.aam.source_vertex_count) +
                     " vertices; tracking needs a Candide-3 model (" +
                     std::to_string(models.candide.vertex_count()) + ")");
     }

@@ -6,6 +6,7 @@
 #include "candide/landmark_correction.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
+#include "candide/refined_mesh.hpp"
 #include "candide/visibility.hpp"
 #include "core/assets.hpp"
 #include "core/error.hpp"
@@ -132,13 +133,24 @@ TEST(LandmarkCorrection, WrongLandmarkCountThrows)
 // 4.99, eyes 0.22, nose 0.99, mouth 0.00, jaw 3.17 (brows and jaw carry more points than Candide has
 // vertices there, so they are only brought closer). ibug68 (3 stills): 10.44 -> 4.52; jaw 7.19, brows 4.26,
 // nose 3.53, eyes 1.17, mouth 3.17 (8 inner-lip points on Candide's few inner-lip vertices).
+// On the AAM mesh refined for the scheme (`refined`), as `train` corrects its shapes, every landmark has
+// its own vertex and is met exactly unless a fold releases it. Measured: cootes58 6.06 px -> 0.58 px (the
+// least-squares figure is on the refined scheme, whose snapped landmarks sit on a vertex); brows 0.34,
+// eyes 0.20, nose 1.14, mouth 0.66, jaw 0.00, 12 of the 19 stills below 0.06 px, the others where the markup
+// would fold an eye or nostril triangle. ibug68 10.89 -> 3.23 px; jaw 2.18, brows 3.24, nose 5.50, eyes 2.48,
+// mouth 2.96 (the faces/others stills fold more).
 void check_stills(const std::string& scheme_name, const std::filesystem::path& dir, const std::string& suffix,
                   std::size_t expected_count, const std::map<std::string, double>& group_bound_px,
-                  double overall_bound_px)
+                  double overall_bound_px, bool refined = false)
 {
     const NeutralMesh s;
-    const LandmarkScheme scheme = load_scheme(scheme_name);
-    LandmarkFitter fitter(s.model, scheme);
+    const LandmarkScheme original = load_scheme(scheme_name);
+    LandmarkFitter fitter(s.model, original);
+    const RefinedMesh mesh =
+        refine_for_scheme(s.model.vertex_count(), s.model.triangles, s.frontal, original);
+    const LandmarkScheme& scheme = refined ? mesh.scheme : original;
+    const std::vector<std::array<int, 3>>& triangles = refined ? mesh.triangles : s.model.triangles;
+    const std::vector<std::array<int, 3>>& checked = refined ? mesh.checked : s.frontal;
     std::size_t count = 0;
     std::vector<double> group_sum(scheme.groups.size(), 0.0);
     std::vector<int> group_n(scheme.groups.size(), 0);
@@ -153,10 +165,10 @@ void check_stills(const std::string& scheme_name, const std::filesystem::path& d
         }
         const Eigen::Matrix2Xf points = read_pts(entry.path());
         const FitResult fit = fitter.fit(points);
-        const LandmarkCorrection c =
-            correct_to_landmarks(fit.shape_2d, s.model.triangles, s.frontal, scheme, points);
+        const Eigen::Matrix2Xf start = refined ? mesh.extend(fit.shape_2d) : fit.shape_2d;
+        const LandmarkCorrection c = correct_to_landmarks(start, triangles, checked, scheme, points);
         EXPECT_EQ(c.folded_triangles, 0) << name;
-        EXPECT_EQ(count_flipped_triangles(fit.shape_2d, c.shape, s.frontal), 0) << name;
+        EXPECT_EQ(count_flipped_triangles(start, c.shape, checked), 0) << name;
         EXPECT_LT(c.rms_after_px, 0.65 * c.rms_before_px) << name;
         const Eigen::Matrix2Xf on_mesh = landmarks_on(c.shape, scheme);
         for (std::size_t g = 0; g < scheme.groups.size(); ++g)
@@ -174,8 +186,8 @@ void check_stills(const std::string& scheme_name, const std::filesystem::path& d
     ASSERT_EQ(count, expected_count);
     const double before = std::sqrt(before_sum / static_cast<double>(count));
     const double after = std::sqrt(after_sum / static_cast<double>(count));
-    std::printf("%s: %zu stills, landmark RMS %.2f px -> %.2f px;", scheme_name.c_str(), count, before,
-                after);
+    std::printf("%s%s: %zu stills, landmark RMS %.2f px -> %.2f px;", scheme_name.c_str(),
+                refined ? " (refined mesh)" : "", count, before, after);
     for (std::size_t g = 0; g < scheme.groups.size(); ++g)
     {
         const double rms = std::sqrt(group_sum[g] / group_n[g]);
@@ -190,6 +202,18 @@ TEST(LandmarkCorrectionIntegration, CootesStillsMeetTheirPointsWithoutFolds)
 {
     check_stills("cootes58", asset_path("faces/cootes"), ".58.pts", 19,
                  {{"brows", 5.5}, {"eyes", 0.5}, {"nose", 1.5}, {"mouth", 0.5}, {"jaw", 4.0}}, 3.0);
+}
+
+TEST(LandmarkCorrectionIntegration, CootesStillsOnTheRefinedMeshMeetTheirPoints)
+{
+    check_stills("cootes58", asset_path("faces/cootes"), ".58.pts", 19,
+                 {{"brows", 0.5}, {"eyes", 0.5}, {"nose", 1.5}, {"mouth", 1.0}, {"jaw", 0.5}}, 0.7, true);
+}
+
+TEST(LandmarkCorrectionIntegration, Ibug68StillsOnTheRefinedMeshMeetTheirPoints)
+{
+    check_stills("ibug68", asset_path("faces/others"), ".pts", 3,
+                 {{"jaw", 3.0}, {"brows", 4.0}, {"nose", 6.5}, {"eyes", 3.0}, {"mouth", 3.5}}, 4.0, true);
 }
 
 TEST(LandmarkCorrectionIntegration, Ibug68StillsMeetTheirPointsWithoutFolds)
