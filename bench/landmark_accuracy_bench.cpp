@@ -375,8 +375,9 @@ int main(int argc, char** argv)
                 Eigen::Index worst = 0;
                 ((on - s.points).colwise().norm()).maxCoeff(&worst);
                 std::fprintf(stderr,
-                             "  %s: corrected %.3f px RMS, %d stiffening rounds, %d folded, worst landmark %d %.2f px\n",
-                             s.image.filename().c_str(), c.rms_after_px, c.fold_rounds,
+                             "  %s: corrected %.3f px RMS, %d stiffening rounds, %d folded, worst landmark "
+                             "%d %.2f px\n",
+                             s.image.filename().c_str(), c.rms_after_px, c.fold_rounds, c.folded_triangles,
                              static_cast<int>(worst), (on.col(worst) - s.points.col(worst)).norm());
             }
             if (diagnose)

@@ -3,6 +3,7 @@
 #include "candide/landmark_correction.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
+#include "candide/refined_mesh.hpp"
 #include "candide/visibility.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
@@ -20,14 +21,17 @@ namespace
 
 // The reference training command on the real Cootes images, then every training image fitted from its
 // Viola-Jones box alone (box-to-shape start, coarse-to-fine POIC): the fit must land on its training shape
-// (the Candide shape fitted to the hand-placed landmarks and corrected onto them).
+// (the Candide shape fitted to the hand-placed landmarks, on the mesh refined for the scheme, corrected onto
+// them).
 TEST(AamIntegration, CootesTrainAndFitFromDetection)
 {
     const auto dir = asset_path("faces/cootes");
     const AamModel model =
         pipeline::train_from_annotated_images(dir, "cootes58", pipeline::PipelineOptions{});
     ASSERT_EQ(model.levels.size(), 2u);
-    EXPECT_EQ(model.vertex_count(), 113);
+    EXPECT_EQ(model.source_vertex_count, 113);
+    EXPECT_EQ(model.vertex_count(), 113 + static_cast<int>(model.added_vertices.size()));
+    EXPECT_GT(model.added_vertices.size(), 10u);
     EXPECT_GE(model.levels[0].shape.mode_count(), 3);
     EXPECT_GE(model.levels[0].appearance.mode_count(), 3);
     EXPECT_GT(model.box_to_shape.samples, 10);
@@ -40,6 +44,9 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
     {
         frontal.push_back(candide_model.triangles[static_cast<std::size_t>(t)]);
     }
+    const candide::RefinedMesh mesh =
+        candide::refine_for_scheme(candide_model.vertex_count(), candide_model.triangles, frontal, scheme);
+    ASSERT_EQ(mesh.vertex_count(), model.vertex_count());
     const detect::FaceDetector faces;
     PoicFitter fitter(model);
     FitOptions options;
@@ -60,13 +67,14 @@ TEST(AamIntegration, CootesTrainAndFitFromDetection)
         }
         const Eigen::Matrix2Xf points = facedrive::read_pts(pts);
         const Eigen::Matrix2Xf truth =
-            candide::correct_to_landmarks(landmark_fit.fit(points).shape_2d, candide_model.triangles, frontal,
-                                          scheme, points)
+            candide::correct_to_landmarks(mesh.extend(landmark_fit.fit(points).shape_2d), mesh.triangles,
+                                          mesh.checked, mesh.scheme, points)
                 .shape;
         const FitResult result = fitter.fit(gray, fitter.start_from_box(boxes.front()), options);
         const Eigen::Matrix2Xf start = fitter.shape_for(fitter.start_from_box(boxes.front()));
-        const float start_px = std::sqrt((start - truth).squaredNorm() / 113.0f);
-        const float error_px = std::sqrt((result.shape - truth).squaredNorm() / 113.0f);
+        const auto n = static_cast<float>(truth.cols());
+        const float start_px = std::sqrt((start - truth).squaredNorm() / n);
+        const float error_px = std::sqrt((result.shape - truth).squaredNorm() / n);
         std::cout << image_path.filename().string() << ": start " << start_px << " px -> " << error_px
                   << " px RMS, residual " << result.quality.residual << ", score " << result.quality.score
                   << "\n";
