@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -190,13 +191,16 @@ std::array<Edge, 3> triangle_edges(const std::array<int, 3>& t)
 
 } // namespace
 
-LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
-                                        std::span<const std::array<int, 3>> mesh,
-                                        std::span<const std::array<int, 3>> checked,
-                                        const LandmarkScheme& scheme, const Eigen::Matrix2Xf& landmarks,
-                                        const LandmarkCorrectionOptions& options)
+namespace
 {
-    check_inputs(shape, mesh, scheme, landmarks);
+
+// The mesh-graph field described in the header.
+LandmarkCorrection mesh_field_correction(const Eigen::Matrix2Xf& shape,
+                                         std::span<const std::array<int, 3>> mesh,
+                                         std::span<const std::array<int, 3>> checked,
+                                         const LandmarkScheme& scheme, const Eigen::Matrix2Xf& landmarks,
+                                         const LandmarkCorrectionOptions& options)
+{
     const auto n = static_cast<int>(shape.cols());
     std::vector<int> used;
     std::vector<int> on_vertex(static_cast<std::size_t>(n), 0);
@@ -348,6 +352,97 @@ LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
     }
     out.rms_after_px = landmark_rms_px(out.shape, scheme, landmarks);
     return out;
+}
+
+// The thin-plate spline of the landmark residuals in the image plane (Bookstein 1989), evaluated at every
+// vertex: d(x) = c + A x + sum_i w_i U(|x - p_i|), U(r) = r^2 log r, through every landmark's residual
+// (a landmark on one vertex is met exactly). Smooth across the mesh whatever its local density, so a large
+// residual at a vertex among small triangles (a nostril, a mouth corner) moves its neighbours with it.
+LandmarkCorrection plane_spline_correction(const Eigen::Matrix2Xf& shape,
+                                           std::span<const std::array<int, 3>> checked,
+                                           const LandmarkScheme& scheme, const Eigen::Matrix2Xf& landmarks)
+{
+    std::vector<Eigen::Vector2d> at;
+    std::vector<Eigen::Vector2d> residual;
+    for (int l = 0; l < scheme.landmark_count; ++l)
+    {
+        const auto& point = scheme.points[static_cast<std::size_t>(l)];
+        if (point && landmarks.col(l).allFinite())
+        {
+            at.push_back(point->on(shape).cast<double>());
+            residual.push_back((landmarks.col(l) - point->on(shape)).cast<double>());
+        }
+    }
+    const auto m = static_cast<Eigen::Index>(at.size());
+    const auto kernel = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b)
+    {
+        const double r2 = (a - b).squaredNorm();
+        return r2 > 0 ? 0.5 * r2 * std::log(r2) : 0.0;
+    };
+    // [K + lambda I, P; P^T, 0] [w; a] = [r; 0], with a tiny lambda against coincident landmarks.
+    Eigen::MatrixXd system = Eigen::MatrixXd::Zero(m + 3, m + 3);
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m + 3, 2);
+    for (Eigen::Index i = 0; i < m; ++i)
+    {
+        for (Eigen::Index j = 0; j < m; ++j)
+        {
+            system(i, j) = kernel(at[static_cast<std::size_t>(i)], at[static_cast<std::size_t>(j)]);
+        }
+        system(i, i) += 1e-6;
+        system(i, m) = system(m, i) = 1;
+        system(i, m + 1) = system(m + 1, i) = at[static_cast<std::size_t>(i)].x();
+        system(i, m + 2) = system(m + 2, i) = at[static_cast<std::size_t>(i)].y();
+        rhs.row(i) = residual[static_cast<std::size_t>(i)].transpose();
+    }
+    const Eigen::MatrixXd coefficients = system.colPivHouseholderQr().solve(rhs);
+    LandmarkCorrection out;
+    out.landmarks_used = static_cast<int>(m);
+    out.rms_before_px = landmark_rms_px(shape, scheme, landmarks);
+    out.shape = shape;
+    for (Eigen::Index v = 0; v < shape.cols(); ++v)
+    {
+        const Eigen::Vector2d x = shape.col(v).cast<double>();
+        Eigen::RowVector2d d =
+            coefficients.row(m) + x.x() * coefficients.row(m + 1) + x.y() * coefficients.row(m + 2);
+        for (Eigen::Index i = 0; i < m; ++i)
+        {
+            d += kernel(x, at[static_cast<std::size_t>(i)]) * coefficients.row(i);
+        }
+        out.shape.col(v) += d.transpose().cast<float>();
+    }
+    out.folded_triangles = count_flipped_triangles(shape, out.shape, checked);
+    out.rms_after_px = landmark_rms_px(out.shape, scheme, landmarks);
+    return out;
+}
+
+} // namespace
+
+LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
+                                        std::span<const std::array<int, 3>> mesh,
+                                        std::span<const std::array<int, 3>> checked,
+                                        const LandmarkScheme& scheme, const Eigen::Matrix2Xf& landmarks,
+                                        const LandmarkCorrectionOptions& options)
+{
+    check_inputs(shape, mesh, scheme, landmarks);
+    LandmarkCorrection field = mesh_field_correction(shape, mesh, checked, scheme, landmarks, options);
+    if (field.rms_after_px <= options.exact_px)
+    {
+        return field;
+    }
+    // Landmarks the mesh field had to give up to keep a triangle: the plane spline, if it keeps them all
+    // and folds nothing.
+    // and folds nothing, then the mesh field from there for what the spline's straight edges leave.
+    LandmarkCorrection spline = plane_spline_correction(shape, checked, scheme, landmarks);
+    if (spline.folded_triangles != 0)
+    {
+        return field;
+    }
+    LandmarkCorrection both = mesh_field_correction(spline.shape, mesh, checked, scheme, landmarks, options);
+    both.rms_before_px = field.rms_before_px;
+    both.fold_rounds += field.fold_rounds;
+    LandmarkCorrection& best =
+        both.folded_triangles == 0 && both.rms_after_px < spline.rms_after_px ? both : spline;
+    return best.rms_after_px < field.rms_after_px ? best : field;
 }
 
 } // namespace facedrive::candide

@@ -14,7 +14,9 @@
 // Where the field would fold a triangle (its orientation flipping) the membrane term of that triangle's
 // edges is raised and the solve repeated; a triangle that still folds with stiff edges releases the vertices
 // it fixes (their landmarks become stiff penalties), so the result keeps every checked triangle's
-// orientation and misses only the landmarks near a fold.
+// orientation and misses only the landmarks near a fold. Where it misses some, the thin-plate spline of the
+// residuals in the image plane (Bookstein 1989) is tried instead and kept when it folds nothing and comes
+// closer: it moves a dense patch of small triangles (nostrils, mouth corners) along with its landmark.
 #pragma once
 
 #include "candide/landmark_scheme.hpp"
@@ -33,6 +35,9 @@ struct LandmarkCorrectionOptions
     int max_fold_rounds = 30;       // stiffening rounds for folded triangles
     // A folded triangle whose edges are this stiff releases the vertices its landmarks fix.
     double release_stiffness = 10.0;
+    // A mesh-field result further than this (landmark RMS, px) from the points is compared with the plane
+    // spline's.
+    double exact_px = 0.01;
 };
 
 struct LandmarkCorrection

@@ -129,16 +129,16 @@ TEST(LandmarkCorrection, WrongLandmarkCountThrows)
 }
 
 // Every annotated still of a scheme: fit, correct, check the triangles and the residual: per point group,
-// RMS over the stills, against a bound. Measured (cootes58, 19 stills): 5.29 px -> 2.60 px overall; brows
-// 4.99, eyes 0.22, nose 0.99, mouth 0.00, jaw 3.17 (brows and jaw carry more points than Candide has
+// RMS over the stills, against a bound. Measured (cootes58, 19 stills): 5.29 px -> 2.59 px overall; brows
+// 4.99, eyes 0.20, nose 0.96, mouth 0.00, jaw 3.17 (brows and jaw carry more points than Candide has
 // vertices there, so they are only brought closer). ibug68 (3 stills): 10.44 -> 4.52; jaw 7.19, brows 4.26,
 // nose 3.53, eyes 1.17, mouth 3.17 (8 inner-lip points on Candide's few inner-lip vertices).
 // On the AAM mesh refined for the scheme (`refined`), as `train` corrects its shapes, every landmark has
-// its own vertex and is met exactly unless a fold releases it. Measured: cootes58 6.06 px -> 0.58 px (the
+// its own vertex and is met exactly unless a fold releases it. Measured: cootes58 6.06 px -> 0.47 px (the
 // least-squares figure is on the refined scheme, whose snapped landmarks sit on a vertex); brows 0.34,
-// eyes 0.20, nose 1.14, mouth 0.66, jaw 0.00, 12 of the 19 stills below 0.06 px, the others where the markup
-// would fold an eye or nostril triangle. ibug68 10.89 -> 3.23 px; jaw 2.18, brows 3.24, nose 5.50, eyes 2.48,
-// mouth 2.96 (the faces/others stills fold more).
+// eyes 0.19, nose 1.00, mouth 0.15, jaw 0.00; most stills to 0.00 px, a few missing a nostril or eye point
+// where the markup would fold a triangle. ibug68 10.89 -> 3.23 px; jaw 2.18, brows 3.24, nose 5.50, eyes
+// 2.48, mouth 2.96 (dlib-style points on the faces/others stills fold more).
 void check_stills(const std::string& scheme_name, const std::filesystem::path& dir, const std::string& suffix,
                   std::size_t expected_count, const std::map<std::string, double>& group_bound_px,
                   double overall_bound_px, bool refined = false)
@@ -207,7 +207,7 @@ TEST(LandmarkCorrectionIntegration, CootesStillsMeetTheirPointsWithoutFolds)
 TEST(LandmarkCorrectionIntegration, CootesStillsOnTheRefinedMeshMeetTheirPoints)
 {
     check_stills("cootes58", asset_path("faces/cootes"), ".58.pts", 19,
-                 {{"brows", 0.5}, {"eyes", 0.5}, {"nose", 1.5}, {"mouth", 1.0}, {"jaw", 0.5}}, 0.7, true);
+                 {{"brows", 0.5}, {"eyes", 0.5}, {"nose", 1.2}, {"mouth", 0.5}, {"jaw", 0.5}}, 0.5, true);
 }
 
 TEST(LandmarkCorrectionIntegration, Ibug68StillsOnTheRefinedMeshMeetTheirPoints)
