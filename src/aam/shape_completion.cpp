@@ -8,6 +8,12 @@
 
 namespace facedrive::aam
 {
+namespace
+{
+
+constexpr int completion_rounds = 4;
+
+} // namespace
 
 ShapeCompletion::ShapeCompletion(const ShapeModel& shape, int given) : shape_(&shape)
 {
@@ -17,9 +23,9 @@ ShapeCompletion::ShapeCompletion(const ShapeModel& shape, int given) : shape_(&s
                     std::to_string(shape.vertex_count()));
     }
     mean_given_ = shape.mean.leftCols(given);
-    const Eigen::MatrixXf rows = shape.modes.topRows(2 * static_cast<Eigen::Index>(given));
+    rows_ = shape.modes.topRows(2 * static_cast<Eigen::Index>(given));
     // The modes are orthonormal over all vertices, not over the given ones: solve least squares.
-    solve_ = rows.completeOrthogonalDecomposition().pseudoInverse();
+    solve_ = rows_.completeOrthogonalDecomposition().pseudoInverse();
     local_.resize(2, given);
     params_.resize(shape.mode_count());
     flat_.resize(shape.mean.size());
@@ -32,16 +38,25 @@ void ShapeCompletion::complete(const Eigen::Matrix2Xf& partial, Eigen::Matrix2Xf
         throw Error("shape completion: a shape of " + std::to_string(partial.cols()) + " points, expected " +
                     std::to_string(mean_given_.cols()));
     }
-    const Similarity pose = align_similarity(mean_given_, partial);
-    const Similarity back = pose.inverse();
-    const float c = 1 + back.a;
-    for (Eigen::Index i = 0; i < partial.cols(); ++i)
+    // Alternate the similarity (aligning the current model shape to the given vertices) and the shape
+    // parameters (least squares in the model frame): the modes need not be orthogonal to the similarities
+    // over the given vertices alone.
+    Similarity pose = align_similarity(mean_given_, partial);
+    for (int round = 0; round < completion_rounds; ++round)
     {
-        const float x = partial(0, i), y = partial(1, i);
-        local_(0, i) = c * x - back.b * y + back.tx - mean_given_(0, i);
-        local_(1, i) = back.b * x + c * y + back.ty - mean_given_(1, i);
+        const Similarity back = pose.inverse();
+        const float c = 1 + back.a;
+        for (Eigen::Index i = 0; i < partial.cols(); ++i)
+        {
+            const float x = partial(0, i), y = partial(1, i);
+            local_(0, i) = c * x - back.b * y + back.tx - mean_given_(0, i);
+            local_(1, i) = back.b * x + c * y + back.ty - mean_given_(1, i);
+        }
+        params_.noalias() = solve_ * Eigen::Map<const Eigen::VectorXf>(local_.data(), local_.size());
+        Eigen::Map<Eigen::VectorXf>(local_.data(), local_.size()).noalias() = rows_ * params_;
+        local_ += mean_given_;
+        pose = align_similarity(local_, partial);
     }
-    params_.noalias() = solve_ * Eigen::Map<const Eigen::VectorXf>(local_.data(), local_.size());
     flat_.noalias() = shape_->modes * params_;
     full.resize(2, shape_->vertex_count());
     const float pc = 1 + pose.a;

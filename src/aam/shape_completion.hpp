@@ -2,7 +2,8 @@
 // model's vertices (aam/model.hpp: the vertices added on Candide's edges come after). The tracker and its
 // outputs speak Candide-3; a model on a refined mesh takes the next frame's start from those vertices and
 // places the added ones as its shape model does: the similarity and shape parameters that fit the given
-// vertices best (least squares), then s0 + S p under that similarity for all of them.
+// vertices best (least squares, alternating the two a few rounds), then s0 + S p under that similarity for
+// all of them.
 #pragma once
 
 #include "aam/shape_model.hpp"
@@ -27,6 +28,7 @@ public:
 private:
     const ShapeModel* shape_;
     Eigen::Matrix2Xf mean_given_; // s0's given vertices
+    Eigen::MatrixXf rows_;        // 2 given x k: the modes' rows of the given vertices
     Eigen::MatrixXf solve_;       // k x 2 given: least-squares parameters from the given vertices' offsets
     Eigen::Matrix2Xf local_;      // workspace: the partial shape in the model frame, minus s0
     Eigen::VectorXf params_;
