@@ -270,8 +270,9 @@ std::string framed_payload(const std::string& payload)
 
 TEST(ModelFile, ClaimedSizesAreCheckedAgainstTheFileBeforeAllocating)
 {
-    // Reproducer (tests/data/fuzz/aam/): a 240-byte payload (format 2) whose level claims a 16384 x 16384 frame with
-    // every pixel in the mask; the reader allocated about 4.5 GB for the pixel table before noticing.
+    // Reproducer (tests/data/fuzz/aam/): a 240-byte payload (format 2) whose level claims a 16384 x 16384
+    // frame with every pixel in the mask; the reader allocated about 4.5 GB for the pixel table before
+    // noticing.
     std::ifstream in(FACEDRIVE_TEST_DATA_DIR "/fuzz/aam/claims_268m_pixels.bin", std::ios::binary);
     const std::string input{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     ASSERT_EQ(input.size(), 241u);
