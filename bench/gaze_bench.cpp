@@ -11,6 +11,7 @@
 // /tmp/facedrive_gaze_bench): truth.fap, frames.mp4, model.aam, track.jsonl, track.fap, overlay.mp4.
 // Then the Google Benchmark case: IrisLocator::locate on one eye of a rendered frame.
 #include "aam/model_file.hpp"
+#include "afm/blend.hpp"
 #include "afm/gltf_io.hpp"
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/face_model_builder.hpp"
@@ -22,6 +23,8 @@
 #include "render/player.hpp"
 #include "render/procedural_eyes.hpp"
 #include "track/eye_tracker.hpp"
+#include "track/fap_stream.hpp"
+#include "track/track_outputs.hpp"
 #include "track/track_run.hpp"
 
 #include <Eigen/Geometry>
@@ -31,6 +34,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -156,11 +160,10 @@ struct Estimate
     double yaw_deg[2] = {0, 0}, pitch_deg[2] = {0, 0};
 };
 
-std::vector<Estimate> read_estimates(const fs::path& fap, std::size_t frames)
+std::vector<Estimate> estimates_of(const mpeg4::FapSequence& sequence, std::size_t frames)
 {
-    const auto file = mpeg4::read_fap_file(fap);
     std::vector<Estimate> out(frames);
-    for (const auto& f : file.sequence.frames)
+    for (const auto& f : sequence.frames)
     {
         if (f.frame_number < 0 || static_cast<std::size_t>(f.frame_number) >= frames ||
             !f.has(mpeg4::FapId{23}))
@@ -176,6 +179,11 @@ std::vector<Estimate> read_estimates(const fs::path& fap, std::size_t frames)
         }
     }
     return out;
+}
+
+std::vector<Estimate> read_estimates(const fs::path& fap, std::size_t frames)
+{
+    return estimates_of(mpeg4::read_fap_file(fap).sequence, frames);
 }
 
 double angle_between_deg(double yaw1, double pitch1, double yaw2, double pitch2)
@@ -278,6 +286,195 @@ void report(const std::vector<Truth>& truth, const std::vector<Estimate>& estima
     std::printf("%d blinks, largest gaze change during a blink %.2f degrees\n\n", blinks, worst);
 }
 
+constexpr int frame_px = 480; // rendered frame width and height
+
+// Where each eye's iris centre (the centre of the limbus circle: the iris plane's centre on the eye's axis)
+// truly is in every rendered frame, in image pixels: the eye rig's front pole turned by the frame's eye
+// rotation about the rig centre, pulled in to the limbus plane (render/procedural_eyes.hpp's limbus
+// angle), moved by the head transform and projected by the player's camera.
+std::vector<std::array<Eigen::Vector2f, 2>> true_iris_px(const afm::FaceModel& model,
+                                                         const mpeg4::FapSequence& sequence)
+{
+    const render::Camera camera = render::player_camera(model, frame_px, frame_px);
+    const double limbus_cos = std::cos(render::ProceduralEyeOptions{}.iris_angle_deg * degree);
+    const afm::EyeRig* rigs[2] = {&model.left_eye, &model.right_eye};
+    std::array<Eigen::Vector3f, 2> axis{}; // limbus-plane centre - rig centre, neutral
+    for (int e = 0; e < 2; ++e)
+    {
+        float front = -std::numeric_limits<float>::max();
+        for (const std::uint32_t v : rigs[e]->vertices)
+        {
+            const Eigen::Vector3f p = model.neutral.positions.col(static_cast<Eigen::Index>(v));
+            if (p.z() > front)
+            {
+                front = p.z();
+                axis[static_cast<std::size_t>(e)] =
+                    static_cast<float>(limbus_cos) * (p - rigs[e]->centre).norm() * Eigen::Vector3f::UnitZ();
+            }
+        }
+    }
+    afm::FapBlender blender(model);
+    afm::FramePose pose;
+    std::vector<std::array<Eigen::Vector2f, 2>> out;
+    for (const auto& frame : sequence.frames)
+    {
+        blender.pose(frame, pose);
+        const Eigen::Affine3f head = blender.head_transform(pose);
+        std::array<Eigen::Vector2f, 2> px{};
+        for (int e = 0; e < 2; ++e)
+        {
+            const Eigen::Quaternionf& q = e == 0 ? pose.left_eye_rotation : pose.right_eye_rotation;
+            const Eigen::Vector3f world = head * (rigs[e]->centre + q * axis[static_cast<std::size_t>(e)]);
+            px[static_cast<std::size_t>(e)] = camera.project(world, frame_px, frame_px).head<2>();
+        }
+        out.push_back(px);
+    }
+    return out;
+}
+
+// The tracked frames back from the points JSONL (shape and irises), as the FAP stream encoder takes them.
+std::vector<track::RecordedFrame> read_points(const fs::path& jsonl)
+{
+    std::ifstream in(jsonl);
+    std::vector<track::RecordedFrame> frames;
+    std::string line;
+    while (std::getline(in, line))
+    {
+        const auto j = nlohmann::json::parse(line);
+        track::RecordedFrame f;
+        f.index = j["frame"].get<int>();
+        if (!j["vertices"].is_null())
+        {
+            f.status = track::FrameStatus::Tracked;
+            f.shape.resize(2, static_cast<Eigen::Index>(j["vertices"].size()));
+            for (std::size_t i = 0; i < j["vertices"].size(); ++i)
+            {
+                f.shape.col(static_cast<Eigen::Index>(i)) =
+                    Eigen::Vector2f(j["vertices"][i][0].get<float>(), j["vertices"][i][1].get<float>());
+            }
+        }
+        if (j.contains("iris") && !j["iris"].is_null())
+        {
+            f.has_irises = true;
+            for (int e = 0; e < 2; ++e)
+            {
+                const auto& o = j["iris"][e == 0 ? "left" : "right"];
+                track::IrisObservation& iris = f.irises[static_cast<std::size_t>(e)];
+                if (o.is_null())
+                {
+                    continue;
+                }
+                iris.found = true;
+                iris.centre_px = Eigen::Vector2f(o["centre"][0].get<float>(), o["centre"][1].get<float>());
+                iris.circle_fit = !o["radius"].is_null();
+                iris.radius_px = iris.circle_fit ? o["radius"].get<float>() : 0.0f;
+                iris.openness = o["openness"].get<float>();
+                iris.contrast = o["contrast"].get<float>();
+                iris.open = o["open"].get<bool>();
+            }
+        }
+        frames.push_back(std::move(f));
+    }
+    return frames;
+}
+
+// Where the error comes from, per bin: (1) the iris centre in the image against the truth (pixels, along
+// and across the corner line; signed medians show a bias), (2) the gaze the stream encoder gives when fed
+// the TRUE iris centres (eye model and head-pose removal alone), (3) the head pose the FAP encoder
+// reports (FAPs 48-50) against the rendered head rotation.
+void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_sequence,
+              const std::vector<std::array<Eigen::Vector2f, 2>>& iris_truth, const fs::path& out)
+{
+    const track::TrackingModels models = track::load_tracking_models(out / "model.aam");
+    const auto landmarks = track::EyeLandmarks::from_fdp_map(models.fdp_map);
+    std::vector<track::RecordedFrame> frames = read_points(out / "track.jsonl");
+    const auto tracked_fap = mpeg4::read_fap_file(out / "track.fap").sequence;
+    const double edges[] = {0, 5, 10, 15, 20, 25.01};
+    std::printf("\ndiagnosis: iris centre error against the rendered truth (pixels; along = the corner line, "
+                "across = image-down perpendicular; signed medians)\n");
+    std::printf("%-8s %-8s %6s %8s %8s %8s %8s %9s %9s %9s\n", "head", "bin", "n", "|err|", "along", "across",
+                "eye_w", "pose_yaw", "pose_pit", "pose_rol");
+    for (int moving = 0; moving < 2; ++moving)
+    {
+        for (int b = 0; b < 5; ++b)
+        {
+            std::vector<double> err, along, across, width, pose_err[3];
+            for (std::size_t k = 0; k < truth.size() && k < frames.size(); ++k)
+            {
+                const Truth& t = truth[k];
+                const double ecc = std::max(std::abs(t.yaw_deg), std::abs(t.pitch_deg));
+                if (t.blink || t.head_moving != (moving == 1) || ecc < edges[b] || ecc >= edges[b + 1] ||
+                    frames[k].shape.cols() == 0)
+                {
+                    continue;
+                }
+                for (int e = 0; e < 2; ++e)
+                {
+                    const auto& iris = frames[k].irises[static_cast<std::size_t>(e)];
+                    if (!iris.found)
+                    {
+                        continue;
+                    }
+                    const track::EyeOutline eye = landmarks.outline(e, frames[k].shape);
+                    Eigen::Vector2f u = (eye.inner_corner - eye.outer_corner).normalized();
+                    if (u.x() < 0)
+                    {
+                        u = -u;
+                    }
+                    const Eigen::Vector2f v(-u.y(), u.x());
+                    const Eigen::Vector2f d = iris.centre_px - iris_truth[k][static_cast<std::size_t>(e)];
+                    err.push_back(d.norm());
+                    along.push_back(d.dot(u));
+                    across.push_back(d.dot(v));
+                    width.push_back((eye.inner_corner - eye.outer_corner).norm());
+                }
+                if (k < tracked_fap.frames.size())
+                {
+                    for (int a = 0; a < 3; ++a)
+                    {
+                        const mpeg4::FapId id{48 + a};
+                        pose_err[a].push_back(
+                            (tracked_fap.frames[k].value(id) - truth_sequence.frames[k].value(id)) * au /
+                            degree);
+                    }
+                }
+            }
+            char bin[16];
+            std::snprintf(bin, sizeof bin, "%g-%g", edges[b], edges[b + 1] > 25 ? 25.0 : edges[b + 1]);
+            std::printf("%-8s %-8s %6zu %8.2f %8.2f %8.2f %8.1f %9.2f %9.2f %9.2f\n",
+                        moving ? "turning" : "still", bin, err.size(), median(err), median(along),
+                        median(across), median(width), median(pose_err[0]), median(pose_err[1]),
+                        median(pose_err[2]));
+        }
+    }
+    const std::vector<track::RecordedFrame> as_tracked = frames;
+    // The gaze from the true iris centres, through the same stream encoder (calibration, eye model, pose).
+    for (std::size_t k = 0; k < frames.size() && k < iris_truth.size(); ++k)
+    {
+        for (int e = 0; e < 2; ++e)
+        {
+            frames[k].irises[static_cast<std::size_t>(e)].centre_px =
+                iris_truth[k][static_cast<std::size_t>(e)];
+        }
+    }
+    track::FapStreamOptions options;
+    const auto oracle = track::encode_fap_stream(frames, models.candide, models.fdp_map, options);
+    if (std::getenv("GAZE_DEBUG") != nullptr)
+    {
+        const auto tracked = estimates_of(track::encode_fap_stream(as_tracked, models.candide, models.fdp_map, options), truth.size());
+        const auto o = estimates_of(oracle, truth.size());
+        for (std::size_t k = 0; k < truth.size(); ++k)
+        {
+            std::fprintf(stderr, "L %.1f %.1f (%.1f %.1f) R %.1f %.1f (%.1f %.1f) ", iris_truth[k][0].x(), iris_truth[k][0].y(), as_tracked[k].irises[0].centre_px.x(), as_tracked[k].irises[0].centre_px.y(), iris_truth[k][1].x(), iris_truth[k][1].y(), as_tracked[k].irises[1].centre_px.x(), as_tracked[k].irises[1].centre_px.y());
+            std::fprintf(stderr, "%zu truth %.1f %.1f tracked %.1f %.1f oracle %.1f %.1f open %d %d\n", k,
+                         truth[k].yaw_deg, truth[k].pitch_deg, tracked[k].yaw_deg[0], tracked[k].pitch_deg[0],
+                         o[k].yaw_deg[0], o[k].pitch_deg[0], int(frames[k].irises[0].open), int(frames[k].irises[1].open));
+        }
+    }
+    std::printf("\ndiagnosis: gaze from the TRUE iris centres (eye model and head-pose removal alone)\n");
+    report(truth, estimates_of(oracle, truth.size()));
+}
+
 fs::path out_dir()
 {
     const char* env = std::getenv("FACEDRIVE_GAZE_BENCH_OUT");
@@ -294,12 +491,12 @@ void run_ground_truth()
     make_truth(sequence, truth);
     mpeg4::write_fap_file(out / "truth.fap", sequence);
     const fs::path frames = out / "frames.mp4";
+    afm::FaceModel model = load_or_build_head();
+    render::add_procedural_eyes(model);
     if (!fs::exists(frames))
     {
-        afm::FaceModel model = load_or_build_head();
-        render::add_procedural_eyes(model);
         render::PlayOptions play;
-        play.width = play.height = 480;
+        play.width = play.height = frame_px;
         std::fprintf(stderr, "bench_gaze: rendering %zu frames\n", truth.size());
         (void)render::play_fap_sequence(model, sequence, frames, play);
     }
@@ -320,6 +517,7 @@ void run_ground_truth()
     const auto summary = track::run_track(run);
     std::printf("tracked %zu frames (%zu lost)\n", summary.frames, summary.lost);
     report(truth, read_estimates(out / "track.fap", truth.size()));
+    diagnose(truth, sequence, true_iris_px(model, sequence), out);
 }
 
 // One eye of the first rendered frame, located repeatedly.
