@@ -70,11 +70,8 @@ void add_gaze(mpeg4::FapSequence& sequence, const std::vector<RecordedFrame>& fr
     std::vector<std::array<bool, 2>> closed(frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k)
     {
-        for (int e = 0; e < 2; ++e)
-        {
-            closed[k][static_cast<std::size_t>(e)] =
-                !gaze.gaze(e, observed(k)[static_cast<std::size_t>(e)], poses[k]).has_value();
-        }
+        const auto seen = gaze.gazes(observed(k), poses[k]);
+        closed[k] = {!seen[0].has_value(), !seen[1].has_value()};
     }
     std::size_t held_eye_frames = 0;
     for (std::size_t k = 0; k < frames.size(); ++k)

@@ -71,6 +71,8 @@ GazeOptions load_gaze_options(const std::filesystem::path& path)
     read("eyeball_radius_per_eye_width", options.eyeball_radius_per_eye_width, 0.1f, 2.0f);
     read("closing_openness_ratio", options.closing_openness_ratio, 0.0f, 1.0f);
     read("max_angle_rad", options.max_angle_rad, 0.05f, 1.5f);
+    read("closing_contrast_ratio", options.closing_contrast_ratio, 0.0f, 1.0f);
+    read("max_vergence_rad", options.max_vergence_rad, 0.01f, 1.5f);
     if (doc.contains("conjugate"))
     {
         if (!doc["conjugate"].is_boolean())
@@ -103,51 +105,79 @@ void GazeEncoder::calibrate(std::span<const IrisPair> irises, std::span<const ca
     for (int e = 0; e < 2; ++e)
     {
         const auto ei = static_cast<std::size_t>(e);
-        std::vector<float> openness;
+        std::vector<float> openness, contrast;
         for (std::size_t f = 0; f < n; ++f)
         {
             if (irises[f][ei].open)
             {
                 openness.push_back(irises[f][ei].openness);
+                contrast.push_back(irises[f][ei].contrast);
             }
         }
         median_openness_[ei] = openness.empty() ? 0.0f : median(openness);
-        // The centre a straight gaze implies: [R (c + r z)]_xy = q, solved for c_x, c_y at the model's c_z.
-        std::vector<double> xs, ys;
-        const double r = radius_[ei];
-        for (std::size_t f = 0; f < n; ++f)
-        {
-            const IrisObservation& iris = irises[f][ei];
-            if (!iris.open || iris.openness < options_.closing_openness_ratio * median_openness_[ei])
-            {
-                continue;
-            }
-            const Eigen::Matrix3d rotation = candide::rotation_matrix(poses[f].rotation_rad);
-            const Eigen::Vector2d q = to_view(iris.centre_px, poses[f]);
-            const Eigen::Vector2d rhs = q - rotation.block<2, 1>(0, 2) * (centre_[ei].z() + r);
-            const Eigen::Matrix2d a = rotation.block<2, 2>(0, 0);
-            if (std::abs(a.determinant()) < 1e-6)
-            {
-                continue;
-            }
-            const Eigen::Vector2d c = a.inverse() * rhs;
-            xs.push_back(c.x());
-            ys.push_back(c.y());
-        }
-        if (!xs.empty())
-        {
-            centre_[ei].x() = median(xs);
-            centre_[ei].y() = median(ys);
-        }
+        median_contrast_[ei] = contrast.empty() ? 0.0f : median(contrast);
         held_[ei] = {};
     }
+    // Straight ahead from all open frames, then again from the frames whose two eyes agree under it.
+    std::vector<bool> agree(n, true);
+    for (int pass = 0; pass < 3; ++pass)
+    {
+        for (int e = 0; e < 2; ++e)
+        {
+            const auto ei = static_cast<std::size_t>(e);
+            // The centre a straight gaze implies: [R (c + r z)]_xy = q, solved for c_x, c_y at the model's
+            // c_z.
+            std::vector<double> xs, ys;
+            const double r = radius_[ei];
+            for (std::size_t f = 0; f < n; ++f)
+            {
+                if (!agree[f] || !usable(e, irises[f][ei]) || !(poses[f].scale_px > 0))
+                {
+                    continue;
+                }
+                const Eigen::Matrix3d rotation = candide::rotation_matrix(poses[f].rotation_rad);
+                const Eigen::Vector2d q = to_view(irises[f][ei].centre_px, poses[f]);
+                const Eigen::Vector2d rhs = q - rotation.block<2, 1>(0, 2) * (centre_[ei].z() + r);
+                const Eigen::Matrix2d a = rotation.block<2, 2>(0, 0);
+                if (std::abs(a.determinant()) < 1e-6)
+                {
+                    continue;
+                }
+                const Eigen::Vector2d c = a.inverse() * rhs;
+                xs.push_back(c.x());
+                ys.push_back(c.y());
+            }
+            if (!xs.empty())
+            {
+                centre_[ei].x() = median(xs);
+                centre_[ei].y() = median(ys);
+            }
+        }
+        for (std::size_t f = 0; f < n; ++f)
+        {
+            const auto left = gaze(0, irises[f][0], poses[f]), right = gaze(1, irises[f][1], poses[f]);
+            agree[f] = !left || !right || vergence_ok(*left, *right);
+        }
+    }
+}
+
+bool GazeEncoder::usable(int e, const IrisObservation& iris) const
+{
+    const auto ei = static_cast<std::size_t>(e);
+    return iris.open && iris.openness >= options_.closing_openness_ratio * median_openness_[ei] &&
+           iris.contrast >= options_.closing_contrast_ratio * median_contrast_[ei];
+}
+
+bool GazeEncoder::vergence_ok(const EyeGaze& left, const EyeGaze& right) const
+{
+    return std::hypot(left.yaw_rad - right.yaw_rad, left.pitch_rad - right.pitch_rad) <=
+           options_.max_vergence_rad;
 }
 
 std::optional<EyeGaze> GazeEncoder::gaze(int e, const IrisObservation& iris, const candide::Pose& pose) const
 {
     const auto ei = static_cast<std::size_t>(e);
-    if (!iris.open || iris.openness < options_.closing_openness_ratio * median_openness_[ei] ||
-        !(pose.scale_px > 0))
+    if (!usable(e, iris) || !(pose.scale_px > 0))
     {
         return std::nullopt;
     }
@@ -167,15 +197,26 @@ std::optional<EyeGaze> GazeEncoder::gaze(int e, const IrisObservation& iris, con
                    std::clamp(std::asin(std::clamp(-g.y(), -1.0, 1.0)), -limit, limit)};
 }
 
+std::array<std::optional<EyeGaze>, 2> GazeEncoder::gazes(const IrisPair& irises,
+                                                         const candide::Pose& pose) const
+{
+    std::array<std::optional<EyeGaze>, 2> seen{gaze(0, irises[0], pose), gaze(1, irises[1], pose)};
+    if (seen[0] && seen[1] && !vergence_ok(*seen[0], *seen[1]))
+    {
+        seen = {};
+    }
+    return seen;
+}
+
 int GazeEncoder::encode(const IrisPair& irises, const candide::Pose& pose, mpeg4::FapFrame& frame,
                         std::array<bool, 2> hold)
 {
-    std::array<std::optional<EyeGaze>, 2> seen;
-    for (int e = 0; e < 2; ++e)
+    std::array<std::optional<EyeGaze>, 2> seen = gazes(irises, pose);
+    for (std::size_t e = 0; e < 2; ++e)
     {
-        if (!hold[static_cast<std::size_t>(e)])
+        if (hold[e])
         {
-            seen[static_cast<std::size_t>(e)] = gaze(e, irises[static_cast<std::size_t>(e)], pose);
+            seen[e].reset();
         }
     }
     if (options_.conjugate && seen[0] && seen[1])

@@ -9,7 +9,10 @@
 // rotation R_yaw R_pitch applied to +Z). Straight ahead is calibrated on the sequence: the eyeball centre's
 // x, y are the median of those that a straight gaze would imply over the open-eyed frames (people look at
 // the camera most of the time). Blinks: an eye the locator reports closed, or whose lid gap falls below a
-// fraction of its median, keeps the last gaze and is counted as held.
+// fraction of its median, or whose iris contrast (sclera beside the iris against the iris) falls below a
+// fraction of its median (a lid the tracked shape did not follow), keeps the last gaze and is counted as
+// held; so do both eyes when their gazes disagree by more than the eyes' vergence allows (one iris was
+// mistaken for a lash line or shadow), and such frames are left out of the straight-ahead calibration.
 #pragma once
 
 #include "candide/fdp_map.hpp"
@@ -33,6 +36,9 @@ struct GazeOptions
     float closing_openness_ratio = 0.75f;       // lid gap below this x its median: blinking, hold the gaze
     float max_angle_rad = 0.8f;                 // angles are clamped to this
     bool conjugate = true; // both eyes open: both get the mean of their gazes (eyes move together)
+    float closing_contrast_ratio = 0.5f; // iris contrast below this x its median: lid over it, hold
+    float max_vergence_rad = 0.14f;      // the two eyes' gazes differ more than this: one iris estimate is
+                                         // wrong (the eyes turn together), both hold
 };
 
 // Reads data/track/gaze.json (or `path`); throws Error naming the file for a bad entry.
@@ -61,6 +67,10 @@ public:
     // The gaze of eye e (0: the face's left) from one observation, or nullopt when it is closed/blinking.
     [[nodiscard]] std::optional<EyeGaze> gaze(int e, const IrisObservation& iris,
                                               const candide::Pose& pose) const;
+    // Both eyes' gazes, each as gaze(); when both are seen but disagree by more than max_vergence_rad
+    // (binocular coordination: the eyes turn together, so one estimate is wrong), neither.
+    [[nodiscard]] std::array<std::optional<EyeGaze>, 2> gazes(const IrisPair& irises,
+                                                              const candide::Pose& pose) const;
 
     // Sets FAPs 23-26 (rounded AU) on `frame`; a closed eye, or one whose `hold` is set (e.g. next to a
     // blink), holds its last gaze (0 before the first open frame). Returns how many eyes held.
@@ -75,10 +85,14 @@ public:
     [[nodiscard]] double eyeball_radius(int e) const noexcept { return radius_[static_cast<std::size_t>(e)]; }
 
 private:
+    [[nodiscard]] bool usable(int e, const IrisObservation& iris) const;
+    [[nodiscard]] bool vergence_ok(const EyeGaze& left, const EyeGaze& right) const;
+
     GazeOptions options_;
     std::array<Eigen::Vector3d, 2> centre_{};
     std::array<double, 2> radius_{};
     std::array<float, 2> median_openness_{0, 0};
+    std::array<float, 2> median_contrast_{0, 0};
     std::array<EyeGaze, 2> held_{};
 };
 

@@ -132,8 +132,26 @@ IrisLocator::IrisLocator(const IrisLocatorOptions& options)
     {
         v->resize(n);
     }
-    edge_x_.reserve(static_cast<std::size_t>(std::max(options.rays, 1)));
-    edge_y_.reserve(static_cast<std::size_t>(std::max(options.rays, 1)));
+    // Directions within arc_half_angle of the corner line on both sides, evenly spread.
+    const auto lateral =
+        [&](int per_side, float half_angle_deg, std::vector<float>& dx, std::vector<float>& dy)
+    {
+        const double half = half_angle_deg * std::numbers::pi / 180.0;
+        for (int side = 0; side < 2; ++side)
+        {
+            for (int k = 0; k < per_side; ++k)
+            {
+                const double t = per_side > 1 ? -half + 2 * half * k / (per_side - 1) : 0.0;
+                const double angle = (side == 0 ? std::numbers::pi : 0.0) + t;
+                dx.push_back(static_cast<float>(std::cos(angle)));
+                dy.push_back(static_cast<float>(std::sin(angle)));
+            }
+        }
+    };
+    lateral(std::max(options.arc_samples, 1), options.arc_half_angle_deg, arc_dx_, arc_dy_);
+    lateral(std::max(options.rays, 1), options.ray_half_angle_deg, ray_dx_, ray_dy_);
+    edge_x_.reserve(ray_dx_.size());
+    edge_y_.reserve(ray_dx_.size());
     lid_top_.assign(static_cast<std::size_t>(w_), 0.0f);
     lid_bottom_.assign(static_cast<std::size_t>(w_), 0.0f);
 }
@@ -297,20 +315,88 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         const float darkness = (hi - smooth_[static_cast<std::size_t>(cy * w_ + cx)]) / range;
         return darkness * acc / static_cast<float>(gradient_index_.size());
     };
+    // Daugman's integro-differential idea on the lateral arcs only (the lids cover the top and bottom of
+    // the limbus, and their edges are the strongest gradients near it): how much brighter the sclera
+    // just outside a circle (x, y, r) is than the iris just inside, averaged per side over the arc samples
+    // the lids leave visible; the weaker side counts (an iris has sclera on both sides; a dark lash line
+    // or lid shadow, long and thin, has dark on both sides along it). An arc beyond a corner (the eye
+    // turned fully toward it) leaves one side: that side counts, halved.
+    const auto limbus_contrast = [&](float x, float y, float r)
+    {
+        std::array<float, 2> side_sum{0, 0};
+        std::array<int, 2> n{0, 0};
+        const float r_in = (1 - options_.limbus_band) * r, r_out = (1 + options_.limbus_band) * r;
+        for (std::size_t k = 0; k < arc_dx_.size(); ++k)
+        {
+            const std::size_t side = arc_dx_[k] < 0 ? 0 : 1;
+            const float xo = x + r_out * arc_dx_[k], yo = y + r_out * arc_dy_[k];
+            const float xi = x + r_in * arc_dx_[k], yi = y + r_in * arc_dy_[k];
+            if (!in_opening(xo, yo, 0.5f) || !in_opening(xi, yi, 0.5f))
+            {
+                continue;
+            }
+            side_sum[side] += sample(smooth_.data(), w_, h_, xo, yo) - sample(smooth_.data(), w_, h_, xi, yi);
+            ++n[side];
+        }
+        constexpr int min_samples = 2;
+        const bool left = n[0] >= min_samples, right = n[1] >= min_samples;
+        // A side's arc reaches into the corner, where the lids meet (the eye turned toward it).
+        const float corner_reach = (1 + options_.limbus_band) * r + 0.5f * r;
+        const bool left_corner = x - pa.x() < corner_reach, right_corner = pb.x() - x < corner_reach;
+        if (left && right)
+        {
+            return std::min(side_sum[0] / static_cast<float>(n[0]), side_sum[1] / static_cast<float>(n[1]));
+        }
+        // One side only where the other reaches into its corner.
+        if (left && right_corner)
+        {
+            return 0.5f * side_sum[0] / static_cast<float>(n[0]);
+        }
+        if (right && left_corner)
+        {
+            return 0.5f * side_sum[1] / static_cast<float>(n[1]);
+        }
+        return 0.0f;
+    };
+    const float r_prior = options_.iris_radius * eye_width; // patch pixels
+    const std::array<float, 3> radii = {(1 - options_.radius_tolerance) * r_prior, r_prior,
+                                        (1 + options_.radius_tolerance) * r_prior};
+    // The candidate's score: Timm & Barth's objective times the lateral limbus contrast of its best radius.
+    const auto score = [&](int x, int y, float* radius)
+    {
+        float best_contrast = 0, best_r = r_prior;
+        for (const float r : radii)
+        {
+            const float c = limbus_contrast(static_cast<float>(x), static_cast<float>(y), r);
+            if (c > best_contrast)
+            {
+                best_contrast = c;
+                best_r = r;
+            }
+        }
+        if (radius != nullptr)
+        {
+            *radius = best_r;
+        }
+        return best_contrast > 0 ? objective(x, y) * best_contrast : 0.0f;
+    };
     int best_x = -1, best_y = -1;
-    float best = -1;
+    float best = 0, best_r = r_prior;
     const auto consider = [&](int x, int y)
     {
-        if (x < 1 || y < 1 || x >= w_ - 1 || y >= h_ - 1 || mask_[static_cast<std::size_t>(y * w_ + x)] == 0)
+        if (x < 1 || y < 1 || x >= w_ - 1 || y >= h_ - 1 ||
+            !in_opening(static_cast<float>(x), static_cast<float>(y), -options_.centre_under_lid * r_prior))
         {
             return;
         }
-        const float value = objective(x, y);
+        float r = r_prior;
+        const float value = score(x, y, &r);
         if (value > best)
         {
             best = value;
             best_x = x;
             best_y = y;
+            best_r = r;
         }
     };
     for (int y = 1; y < h_ - 1; y += 2)
@@ -322,7 +408,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     }
     if (best_x < 0)
     {
-        return out;
+        return out; // no dark disc with sclera beside it anywhere in the opening
     }
     const int coarse_x = best_x, coarse_y = best_y;
     for (int dy = -1; dy <= 1; ++dy)
@@ -336,30 +422,24 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         }
     }
     float cx = static_cast<float>(best_x), cy = static_cast<float>(best_y);
-    if (best_x > 1 && best_x < w_ - 2)
-    {
-        cx += parabola_peak(objective(best_x - 1, best_y), best, objective(best_x + 1, best_y));
-    }
-    if (best_y > 1 && best_y < h_ - 2)
-    {
-        cy += parabola_peak(objective(best_x, best_y - 1), best, objective(best_x, best_y + 1));
-    }
     out.found = true;
 
-    // The limbus: the strongest dark-to-bright step along each ray, where the lids leave it visible.
-    const float r_min = options_.min_radius * eye_width, r_max = options_.max_radius * eye_width;
+    // The limbus (after Starburst, Li, Winfield & Parkhurst 2005, restricted to the lateral sectors): along
+    // rays from the centre, the strongest dark-to-bright step between 0.6 and 1.4 radii, where the lids
+    // leave it visible and the image gradient there points along the ray (a lid edge's gradient is
+    // across the lid, not radial); then a geometric circle fit with the radius held near the search's.
+    const float r_lo = 0.6f * best_r, r_hi = 1.4f * best_r;
     edge_x_.clear();
     edge_y_.clear();
     constexpr float step = 0.5f;
     constexpr int max_steps = 256;
     std::array<float, max_steps> profile{}; // intensity step at each radius along one ray
     int left_points = 0, right_points = 0;
-    for (int k = 0; k < options_.rays; ++k)
+    for (std::size_t k = 0; k < ray_dx_.size(); ++k)
     {
-        const double angle = 2 * std::numbers::pi * k / options_.rays;
-        const auto dx = static_cast<float>(std::cos(angle)), dy = static_cast<float>(std::sin(angle));
+        const float dx = ray_dx_[k], dy = ray_dy_[k];
         int steps = 0;
-        for (float r = r_min; r <= r_max && steps < max_steps; r += step)
+        for (float r = r_lo; r <= r_hi && steps < max_steps; r += step)
         {
             const float x = cx + r * dx, y = cy + r * dy;
             if (!in_opening(x, y, 1.0f))
@@ -371,7 +451,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
                 sample(smooth_.data(), w_, h_, x - 0.5f * step * dx, y - 0.5f * step * dy);
         }
         int peak = -1;
-        float peak_value = 0.1f * range;
+        float peak_value = 0.05f * range;
         for (int i = 0; i < steps; ++i)
         {
             if (profile[static_cast<std::size_t>(i)] > peak_value)
@@ -384,38 +464,54 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         {
             continue;
         }
-        float r = r_min + step * static_cast<float>(peak);
+        float r = r_lo + step * static_cast<float>(peak);
         if (peak > 0 && peak + 1 < steps)
         {
             r += step * parabola_peak(profile[static_cast<std::size_t>(peak - 1)], peak_value,
                                       profile[static_cast<std::size_t>(peak + 1)]);
         }
-        edge_x_.push_back(cx + r * dx);
-        edge_y_.push_back(cy + r * dy);
-        left_points += dx < -0.3f ? 1 : 0;
-        right_points += dx > 0.3f ? 1 : 0;
+        const float ex = cx + r * dx, ey = cy + r * dy;
+        const float gx =
+            sample(smooth_.data(), w_, h_, ex + 1, ey) - sample(smooth_.data(), w_, h_, ex - 1, ey);
+        const float gy =
+            sample(smooth_.data(), w_, h_, ex, ey + 1) - sample(smooth_.data(), w_, h_, ex, ey - 1);
+        const float g = std::hypot(gx, gy);
+        if (!(g > 0) || (gx * dx + gy * dy) < options_.min_edge_alignment * g)
+        {
+            continue;
+        }
+        edge_x_.push_back(ex);
+        edge_y_.push_back(ey);
+        left_points += dx < 0 ? 1 : 0;
+        right_points += dx > 0 ? 1 : 0;
     }
 
-    // Algebraic circle fit (x^2 + y^2 + D x + E y + F = 0), once more without the outliers.
-    float fx = cx, fy = cy, fr = 0;
+    // Geometric circle fit (Gauss-Newton on |p - c| - r, with a prior pulling r toward the search radius:
+    // arcs of +-50 degrees pin the centre well but the radius less so), then once more without outliers.
+    float fx = cx, fy = cy, fr = best_r;
     bool fitted = false;
-    if (edge_x_.size() >= 6 && left_points >= 2 && right_points >= 2)
+    if (static_cast<int>(edge_x_.size()) >= 5 && left_points >= 2 && right_points >= 2)
     {
-        for (int pass = 0; pass < 2; ++pass)
+        fitted = true;
+        for (int iteration = 0; iteration < 6 && fitted; ++iteration)
         {
-            Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-            Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+            const float reject =
+                iteration >= 3 ? std::max(1.0f, 0.15f * fr) : std::numeric_limits<float>::max();
+            Eigen::Matrix3f jtj = Eigen::Matrix3f::Zero();
+            Eigen::Vector3f jtr = Eigen::Vector3f::Zero();
             int used = 0;
             for (std::size_t i = 0; i < edge_x_.size(); ++i)
             {
-                const double x = edge_x_[i], y = edge_y_[i];
-                if (pass == 1 && std::abs(std::hypot(x - fx, y - fy) - fr) > std::max(1.0f, 0.15f * fr))
+                const float ddx = edge_x_[i] - fx, ddy = edge_y_[i] - fy;
+                const float d = std::hypot(ddx, ddy);
+                const float residual = d - fr;
+                if (!(d > 1e-3f) || std::abs(residual) > reject)
                 {
                     continue;
                 }
-                const Eigen::Vector3d row(x, y, 1.0);
-                ata += row * row.transpose();
-                atb -= row * (x * x + y * y);
+                const Eigen::Vector3f j(-ddx / d, -ddy / d, -1.0f);
+                jtj += j * j.transpose();
+                jtr += j * residual;
                 ++used;
             }
             if (used < 5)
@@ -423,57 +519,37 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
                 fitted = false;
                 break;
             }
-            const Eigen::Vector3d s = ata.ldlt().solve(atb);
-            const double ccx = -0.5 * s(0), ccy = -0.5 * s(1);
-            const double rr = ccx * ccx + ccy * ccy - s(2);
-            if (!(rr > 0) || !s.allFinite())
+            const float prior = options_.radius_prior_weight * static_cast<float>(used);
+            jtj(2, 2) += prior;
+            jtr(2) += prior * (fr - r_prior);
+            const Eigen::Vector3f delta = jtj.ldlt().solve(-jtr);
+            if (!delta.allFinite())
             {
                 fitted = false;
                 break;
             }
-            fx = static_cast<float>(ccx);
-            fy = static_cast<float>(ccy);
-            fr = static_cast<float>(std::sqrt(rr));
-            fitted = true;
+            fx += delta.x();
+            fy += delta.y();
+            fr += delta.z();
         }
     }
-    if (fitted && fr >= 0.8f * r_min && fr <= 1.1f * r_max &&
-        std::hypot(fx - cx, fy - cy) <= options_.max_circle_shift * eye_width)
+    if (fitted && fr >= 0.7f * r_prior && fr <= 1.3f * r_prior &&
+        std::hypot(fx - cx, fy - cy) <= options_.max_circle_shift * eye_width &&
+        in_opening(fx, fy, -options_.centre_under_lid * r_prior))
     {
         cx = fx;
         cy = fy;
         out.circle_fit = true;
         out.radius_px = fr / f.scale;
     }
-
-    // How much darker the iris disc is than the rest of the opening.
-    const float disc = out.circle_fit ? 0.8f * fr : 0.15f * eye_width;
-    double inside = 0, outside = 0;
-    int n_in = 0, n_out = 0;
-    for (int y = 0; y < h_; ++y)
+    else
     {
-        for (int x = 0; x < w_; ++x)
-        {
-            const auto i = static_cast<std::size_t>(y * w_ + x);
-            if (mask_[i] == 0)
-            {
-                continue;
-            }
-            const float d = std::hypot(static_cast<float>(x) - cx, static_cast<float>(y) - cy);
-            if (d <= disc)
-            {
-                inside += smooth_[i];
-                ++n_in;
-            }
-            else if (d > 1.3f * disc)
-            {
-                outside += smooth_[i];
-                ++n_out;
-            }
-        }
+        fr = best_r;
     }
-    out.contrast =
-        n_in > 0 && n_out > 0 ? static_cast<float>((outside / n_out - inside / n_in) / range) : 0.0f;
+
+    // How much brighter the sclera beside the iris is than the iris, at the limbus (0..1 of the opening's
+    // range): no dark disc with sclera beside it is no visible iris.
+    out.contrast = std::max(0.0f, limbus_contrast(cx, cy, fr)) / range;
     out.centre_px = f.to_image(cx, cy);
     out.open = out.openness >= options_.min_openness && out.contrast >= options_.min_contrast;
     return out;

@@ -29,17 +29,25 @@ struct EyeOutline
 
 struct IrisLocatorOptions
 {
-    int patch_width_px = 64;       // the eye patch (corner to corner plus margins) is resampled to this
-    int patch_height_px = 32;      // ... and this (rows across the corner line)
-    float margin = 0.12f;          // patch extends this fraction of the eye width beyond each corner
-    float gradient_sigma = 0.3f;   // gradients weaker than mean + this * std are ignored (Timm & Barth)
-    float min_radius = 0.12f;      // iris radius search range, fraction of the eye width
-    float max_radius = 0.30f;      //
-    int rays = 36;                 // limbus search rays around the centre
-    float min_openness = 0.12f;    // lid gap / eye width below this: closed
-    float min_contrast = 0.08f;    // (surround - iris) / patch range below this: closed (no dark iris)
-    float max_circle_shift = 0.2f; // circle centre farther than this x eye width from the gradient centre:
-                                   // the fit is rejected and the gradient centre kept
+    int patch_width_px = 64;          // the eye patch (corner to corner plus margins) is resampled to this
+    int patch_height_px = 32;         // ... and this (rows across the corner line)
+    float margin = 0.12f;             // patch extends this fraction of the eye width beyond each corner
+    float gradient_sigma = 0.3f;      // gradients weaker than mean + this * std are ignored (Timm & Barth)
+    float iris_radius = 0.2f;         // expected iris (limbus) radius, fraction of the eye width
+    float radius_tolerance = 0.15f;   // the centre search tries the radius x (1 -+ this) too
+    float limbus_band = 0.3f;         // limbus contrast: samples at (1 -+ this) x the radius
+    float arc_half_angle_deg = 20;    // limbus contrast: samples within this of the corner line, each side
+    int arc_samples = 5;              // ... per side
+    float ray_half_angle_deg = 50;    // limbus edge search rays: within this of the corner line, each side
+    int rays = 12;                    // ... per side
+    float centre_under_lid = 0.35f;   // the centre may lie this x the iris radius under a lid (the
+                                      // limbus arcs beside it still show)
+    float min_edge_alignment = 0.7f;  // a limbus edge's image gradient has at least this cosine to its ray
+    float radius_prior_weight = 0.1f; // circle fit: weight of (r - search radius)^2 per edge point
+    float min_openness = 0.12f;       // lid gap / eye width below this: closed
+    float min_contrast = 0.08f;       // limbus contrast / opening's range below this: closed (no iris)
+    float max_circle_shift = 0.1f;    // circle centre farther than this x eye width from the search
+                                      // centre: the fit is rejected and the search centre kept
 };
 
 // Where one eye's iris is in one frame.
@@ -50,7 +58,7 @@ struct IrisObservation
     Eigen::Vector2f centre_px = Eigen::Vector2f::Zero(); // image pixels
     float radius_px = 0;                                 // iris radius (0 when the circle fit was rejected)
     float openness = 0;                                  // lid gap (upper to lower lid centre) / eye width
-    float contrast = 0;      // how much darker the iris disc is than the rest of the opening (0..1)
+    float contrast = 0;      // how much brighter the sclera beside the iris is than the iris (0..1)
     bool circle_fit = false; // the limbus circle refined the centre
 };
 
@@ -80,6 +88,8 @@ private:
     // The strong gradients packed for the objective's inner loop: position and unit direction.
     std::vector<float> strong_x_, strong_y_, strong_gx_, strong_gy_, strong_term_;
     std::vector<float> edge_x_, edge_y_;
+    std::vector<float> arc_dx_, arc_dy_;      // limbus contrast sample directions (lateral sectors)
+    std::vector<float> ray_dx_, ray_dy_;      // limbus edge search rays (lateral sectors)
     std::vector<float> lid_top_, lid_bottom_; // per patch column, the lid opening
 };
 

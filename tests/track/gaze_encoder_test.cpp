@@ -107,6 +107,7 @@ TEST(GazeEncoder, ValuesAreInAngleUnitsAndConjugateEyesAverage)
 {
     GazeOptions independent;
     independent.conjugate = false;
+    independent.max_vergence_rad = 1.0f; // these two gazes are far apart
     GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape(), independent);
     const candide::Pose frontal = pose(0, 0, 0);
     mpeg4::FapFrame frame;
@@ -117,11 +118,32 @@ TEST(GazeEncoder, ValuesAreInAngleUnitsAndConjugateEyesAverage)
     EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 30000, 2);
 
     GazeEncoder together(fixture().fdp, fixture().encoder.neutral_shape());
-    together.encode({seen(together, 0, 0.2, -0.1, frontal), seen(together, 1, -0.05, 0.3, frontal)}, frontal,
+    together.encode({seen(together, 0, 0.2, -0.1, frontal), seen(together, 1, 0.15, -0.02, frontal)}, frontal,
                     frame);
-    EXPECT_NEAR(frame.value(mpeg4::FapId{23}), 7500, 2);
-    EXPECT_NEAR(frame.value(mpeg4::FapId{24}), 7500, 2);
-    EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 10000, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{23}), 17500, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{24}), 17500, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{26}), -6000, 2);
+}
+
+// The eyes turn together: two gazes farther apart than vergence allows mean one iris estimate is wrong
+// (a lash line taken for an iris), so both eyes hold their last gaze instead of reporting a jump.
+TEST(GazeEncoder, EyesThatDisagreeHoldTheLastGaze)
+{
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    const candide::Pose frontal = pose(0, 0, 0);
+    mpeg4::FapFrame frame;
+    EXPECT_EQ(
+        gaze.encode({seen(gaze, 0, 0.1, 0.05, frontal), seen(gaze, 1, 0.1, 0.05, frontal)}, frontal, frame),
+        0);
+    EXPECT_EQ(
+        gaze.encode({seen(gaze, 0, 0.1, 0.05, frontal), seen(gaze, 1, -0.2, 0.35, frontal)}, frontal, frame),
+        2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{23}), 10000, 2);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{26}), 5000, 2);
+    const auto both =
+        gaze.gazes({seen(gaze, 0, 0.1, 0.05, frontal), seen(gaze, 1, -0.2, 0.35, frontal)}, frontal);
+    EXPECT_FALSE(both[0].has_value());
+    EXPECT_FALSE(both[1].has_value());
 }
 
 TEST(GazeEncoder, ClosedEyesHoldTheLastGaze)
