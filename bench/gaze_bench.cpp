@@ -333,7 +333,7 @@ std::vector<std::array<Eigen::Vector2f, 2>> true_iris_px(const afm::FaceModel& m
 }
 
 // The tracked frames back from the points JSONL (shape and irises), as the FAP stream encoder takes them.
-std::vector<track::RecordedFrame> read_points(const fs::path& jsonl)
+std::vector<track::RecordedFrame> read_points(const fs::path& jsonl, const track::EyeLandmarks& landmarks)
 {
     std::ifstream in(jsonl);
     std::vector<track::RecordedFrame> frames;
@@ -371,6 +371,8 @@ std::vector<track::RecordedFrame> read_points(const fs::path& jsonl)
                 iris.openness = o["openness"].get<float>();
                 iris.contrast = o["contrast"].get<float>();
                 iris.open = o["open"].get<bool>();
+                const track::EyeOutline eye = landmarks.outline(e, f.shape);
+                iris.corners_mid_px = 0.5f * (eye.outer_corner + eye.inner_corner);
             }
         }
         frames.push_back(std::move(f));
@@ -387,7 +389,7 @@ void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_s
 {
     const track::TrackingModels models = track::load_tracking_models(out / "model.aam");
     const auto landmarks = track::EyeLandmarks::from_fdp_map(models.fdp_map);
-    std::vector<track::RecordedFrame> frames = read_points(out / "track.jsonl");
+    std::vector<track::RecordedFrame> frames = read_points(out / "track.jsonl", landmarks);
     const auto tracked_fap = mpeg4::read_fap_file(out / "track.fap").sequence;
     const double edges[] = {0, 5, 10, 15, 20, 25.01};
     std::printf("\ndiagnosis: iris centre error against the rendered truth (pixels; along = the corner line, "
@@ -461,16 +463,24 @@ void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_s
     const auto oracle = track::encode_fap_stream(frames, models.candide, models.fdp_map, options);
     if (std::getenv("GAZE_DEBUG") != nullptr)
     {
-        const auto tracked = estimates_of(track::encode_fap_stream(as_tracked, models.candide, models.fdp_map, options), truth.size());
+        const auto tracked = estimates_of(
+            track::encode_fap_stream(as_tracked, models.candide, models.fdp_map, options), truth.size());
         const auto o = estimates_of(oracle, truth.size());
         for (std::size_t k = 0; k < truth.size(); ++k)
         {
-            std::fprintf(stderr, "L %.1f %.1f (%.1f %.1f) R %.1f %.1f (%.1f %.1f) ", iris_truth[k][0].x(), iris_truth[k][0].y(), as_tracked[k].irises[0].centre_px.x(), as_tracked[k].irises[0].centre_px.y(), iris_truth[k][1].x(), iris_truth[k][1].y(), as_tracked[k].irises[1].centre_px.x(), as_tracked[k].irises[1].centre_px.y());
+            std::fprintf(stderr, "L %.1f %.1f (%.1f %.1f) R %.1f %.1f (%.1f %.1f) ", iris_truth[k][0].x(),
+                         iris_truth[k][0].y(), as_tracked[k].irises[0].centre_px.x(),
+                         as_tracked[k].irises[0].centre_px.y(), iris_truth[k][1].x(), iris_truth[k][1].y(),
+                         as_tracked[k].irises[1].centre_px.x(), as_tracked[k].irises[1].centre_px.y());
             std::fprintf(stderr, "%zu truth %.1f %.1f tracked %.1f %.1f oracle %.1f %.1f open %d %d\n", k,
                          truth[k].yaw_deg, truth[k].pitch_deg, tracked[k].yaw_deg[0], tracked[k].pitch_deg[0],
-                         o[k].yaw_deg[0], o[k].pitch_deg[0], int(frames[k].irises[0].open), int(frames[k].irises[1].open));
+                         o[k].yaw_deg[0], o[k].pitch_deg[0], int(frames[k].irises[0].open),
+                         int(frames[k].irises[1].open));
         }
     }
+    std::printf("\ngaze re-encoded from the points file\n");
+    report(truth, estimates_of(track::encode_fap_stream(as_tracked, models.candide, models.fdp_map, options),
+                               truth.size()));
     std::printf("\ndiagnosis: gaze from the TRUE iris centres (eye model and head-pose removal alone)\n");
     report(truth, estimates_of(oracle, truth.size()));
 }
@@ -514,9 +524,12 @@ void run_ground_truth()
     run.points = out / "track.jsonl";
     run.fap = out / "track.fap";
     run.overlay = out / "overlay.mp4";
-    const auto summary = track::run_track(run);
-    std::printf("tracked %zu frames (%zu lost)\n", summary.frames, summary.lost);
-    report(truth, read_estimates(out / "track.fap", truth.size()));
+    if (std::getenv("GAZE_BENCH_REUSE_TRACK") == nullptr || !fs::exists(*run.points))
+    {
+        const auto summary = track::run_track(run);
+        std::printf("tracked %zu frames (%zu lost)\n", summary.frames, summary.lost);
+        report(truth, read_estimates(out / "track.fap", truth.size()));
+    }
     diagnose(truth, sequence, true_iris_px(model, sequence), out);
 }
 

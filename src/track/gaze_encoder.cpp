@@ -93,9 +93,12 @@ GazeEncoder::GazeEncoder(const candide::FdpMap& fdp_map, const Eigen::Matrix3Xf&
         const Eigen::Vector3d outer = point(fdp_map, neutral_model, corner_names[e][0]);
         const Eigen::Vector3d inner = point(fdp_map, neutral_model, corner_names[e][1]);
         const Eigen::Vector3d iris = point(fdp_map, neutral_model, iris_names[e]);
-        const double r = options_.eyeball_radius_per_eye_width * (outer - inner).norm();
+        // The eye width as seen from the front (the palpebral fissure is measured so; the outer corner lies
+        // deeper than the inner, so the 3D distance is longer).
+        const double r = options_.eyeball_radius_per_eye_width * (outer - inner).head<2>().norm();
         radius_[static_cast<std::size_t>(e)] = r;
         centre_[static_cast<std::size_t>(e)] = Eigen::Vector3d(iris.x(), iris.y(), iris.z() - r);
+        corners_mid_[static_cast<std::size_t>(e)] = 0.5 * (outer + inner);
     }
 }
 
@@ -136,7 +139,7 @@ void GazeEncoder::calibrate(std::span<const IrisPair> irises, std::span<const ca
                     continue;
                 }
                 const Eigen::Matrix3d rotation = candide::rotation_matrix(poses[f].rotation_rad);
-                const Eigen::Vector2d q = to_view(irises[f][ei].centre_px, poses[f]);
+                const Eigen::Vector2d q = anchored_view(e, irises[f][ei], poses[f], rotation);
                 const Eigen::Vector2d rhs = q - rotation.block<2, 1>(0, 2) * (centre_[ei].z() + r);
                 const Eigen::Matrix2d a = rotation.block<2, 2>(0, 0);
                 if (std::abs(a.determinant()) < 1e-6)
@@ -161,6 +164,17 @@ void GazeEncoder::calibrate(std::span<const IrisPair> irises, std::span<const ca
     }
 }
 
+Eigen::Vector2d GazeEncoder::anchored_view(int e, const IrisObservation& iris, const candide::Pose& pose,
+                                           const Eigen::Matrix3d& rotation) const
+{
+    // The eye's own corners place it: the iris relative to their midpoint, put back where the rotated
+    // model puts that midpoint. The pose's rotation then only turns the short corner-to-eyeball-centre
+    // offset, so a degree of head-pose error costs about a degree of gaze, not several (the whole face's
+    // translation fit would move the deep eyeball centre by its depth times the error).
+    const Eigen::Vector3d mid = rotation * corners_mid_[static_cast<std::size_t>(e)];
+    return to_view(iris.centre_px, pose) - to_view(iris.corners_mid_px, pose) + mid.head<2>();
+}
+
 bool GazeEncoder::usable(int e, const IrisObservation& iris) const
 {
     const auto ei = static_cast<std::size_t>(e);
@@ -182,7 +196,7 @@ std::optional<EyeGaze> GazeEncoder::gaze(int e, const IrisObservation& iris, con
         return std::nullopt;
     }
     const Eigen::Matrix3d rotation = candide::rotation_matrix(pose.rotation_rad);
-    const Eigen::Vector2d q = to_view(iris.centre_px, pose);
+    const Eigen::Vector2d q = anchored_view(e, iris, pose, rotation);
     const Eigen::Vector3d c = rotation * centre_[ei];
     Eigen::Vector2d w_xy = (q - c.head<2>()) / radius_[ei];
     const double len = w_xy.norm();

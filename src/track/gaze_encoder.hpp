@@ -86,10 +86,13 @@ public:
 
 private:
     [[nodiscard]] bool usable(int e, const IrisObservation& iris) const;
+    [[nodiscard]] Eigen::Vector2d anchored_view(int e, const IrisObservation& iris, const candide::Pose& pose,
+                                                const Eigen::Matrix3d& rotation) const;
     [[nodiscard]] bool vergence_ok(const EyeGaze& left, const EyeGaze& right) const;
 
     GazeOptions options_;
     std::array<Eigen::Vector3d, 2> centre_{};
+    std::array<Eigen::Vector3d, 2> corners_mid_{}; // neutral midpoint of the eye corners (model frame)
     std::array<double, 2> radius_{};
     std::array<float, 2> median_openness_{0, 0};
     std::array<float, 2> median_contrast_{0, 0};

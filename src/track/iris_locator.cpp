@@ -166,6 +166,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         return out;
     }
     out.openness = (eye.lower_lid[0] - eye.upper_lid[0]).norm() / eye_width_img;
+    out.corners_mid_px = 0.5f * (eye.outer_corner + eye.inner_corner);
 
     // The patch: corner line along x, image left to right.
     Frame2 f;
@@ -321,7 +322,10 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     // the lids leave visible; the weaker side counts (an iris has sclera on both sides; a dark lash line
     // or lid shadow, long and thin, has dark on both sides along it). An arc beyond a corner (the eye
     // turned fully toward it) leaves one side: that side counts, halved.
-    const auto limbus_contrast = [&](float x, float y, float r)
+    // The tracked lids are a few pixels off on a real face (and the lid margin is not a sharp line): the
+    // limbus may be looked for this far beyond them; the image decides what is sclera.
+    const float slack = options_.lid_slack * eye_width;
+    const auto limbus_contrast = [&](float x, float y, float r, bool both_sides)
     {
         std::array<float, 2> side_sum{0, 0};
         std::array<int, 2> n{0, 0};
@@ -331,7 +335,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
             const std::size_t side = arc_dx_[k] < 0 ? 0 : 1;
             const float xo = x + r_out * arc_dx_[k], yo = y + r_out * arc_dy_[k];
             const float xi = x + r_in * arc_dx_[k], yi = y + r_in * arc_dy_[k];
-            if (!in_opening(xo, yo, 0.5f) || !in_opening(xi, yi, 0.5f))
+            if (!in_opening(xo, yo, -slack) || !in_opening(xi, yi, -slack))
             {
                 continue;
             }
@@ -339,6 +343,11 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
             ++n[side];
         }
         constexpr int min_samples = 2;
+        if (!both_sides)
+        {
+            return n[0] + n[1] >= min_samples ? (side_sum[0] + side_sum[1]) / static_cast<float>(n[0] + n[1])
+                                              : 0.0f;
+        }
         const bool left = n[0] >= min_samples, right = n[1] >= min_samples;
         // A side's arc reaches into the corner, where the lids meet (the eye turned toward it).
         const float corner_reach = (1 + options_.limbus_band) * r + 0.5f * r;
@@ -367,7 +376,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         float best_contrast = 0, best_r = r_prior;
         for (const float r : radii)
         {
-            const float c = limbus_contrast(static_cast<float>(x), static_cast<float>(y), r);
+            const float c = limbus_contrast(static_cast<float>(x), static_cast<float>(y), r, true);
             if (c > best_contrast)
             {
                 best_contrast = c;
@@ -385,7 +394,8 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     const auto consider = [&](int x, int y)
     {
         if (x < 1 || y < 1 || x >= w_ - 1 || y >= h_ - 1 ||
-            !in_opening(static_cast<float>(x), static_cast<float>(y), -options_.centre_under_lid * r_prior))
+            !in_opening(static_cast<float>(x), static_cast<float>(y),
+                        -slack - options_.centre_under_lid * r_prior))
         {
             return;
         }
@@ -442,7 +452,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         for (float r = r_lo; r <= r_hi && steps < max_steps; r += step)
         {
             const float x = cx + r * dx, y = cy + r * dy;
-            if (!in_opening(x, y, 1.0f))
+            if (!in_opening(x, y, -slack))
             {
                 break; // under a lid: what follows is skin, not sclera
             }
@@ -535,7 +545,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     }
     if (fitted && fr >= 0.7f * r_prior && fr <= 1.3f * r_prior &&
         std::hypot(fx - cx, fy - cy) <= options_.max_circle_shift * eye_width &&
-        in_opening(fx, fy, -options_.centre_under_lid * r_prior))
+        in_opening(fx, fy, -slack - options_.centre_under_lid * r_prior))
     {
         cx = fx;
         cy = fy;
@@ -547,9 +557,9 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         fr = best_r;
     }
 
-    // How much brighter the sclera beside the iris is than the iris, at the limbus (0..1 of the opening's
-    // range): no dark disc with sclera beside it is no visible iris.
-    out.contrast = std::max(0.0f, limbus_contrast(cx, cy, fr)) / range;
+    // How much brighter the sclera beside the iris is than the iris, at the limbus, over both sides (0..1
+    // of the opening's range): no dark disc with sclera beside it is no visible iris.
+    out.contrast = std::max(0.0f, limbus_contrast(cx, cy, fr, false)) / range;
     out.centre_px = f.to_image(cx, cy);
     out.open = out.openness >= options_.min_openness && out.contrast >= options_.min_contrast;
     return out;

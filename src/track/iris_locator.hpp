@@ -40,10 +40,11 @@ struct IrisLocatorOptions
     int arc_samples = 5;              // ... per side
     float ray_half_angle_deg = 50;    // limbus edge search rays: within this of the corner line, each side
     int rays = 12;                    // ... per side
+    float lid_slack = 0.04f;          // limbus samples may lie this x eye width beyond the tracked lids
     float centre_under_lid = 0.35f;   // the centre may lie this x the iris radius under a lid (the
                                       // limbus arcs beside it still show)
     float min_edge_alignment = 0.7f;  // a limbus edge's image gradient has at least this cosine to its ray
-    float radius_prior_weight = 0.1f; // circle fit: weight of (r - search radius)^2 per edge point
+    float radius_prior_weight = 1.0f; // circle fit: weight of (r - search radius)^2 per edge point
     float min_openness = 0.12f;       // lid gap / eye width below this: closed
     float min_contrast = 0.08f;       // limbus contrast / opening's range below this: closed (no iris)
     float max_circle_shift = 0.1f;    // circle centre farther than this x eye width from the search
@@ -55,9 +56,10 @@ struct IrisObservation
 {
     bool found = false; // a centre was located (false: degenerate outline or patch)
     bool open = false;  // found, lids open and a dark iris: the gaze stage may use it
-    Eigen::Vector2f centre_px = Eigen::Vector2f::Zero(); // image pixels
-    float radius_px = 0;                                 // iris radius (0 when the circle fit was rejected)
-    float openness = 0;                                  // lid gap (upper to lower lid centre) / eye width
+    Eigen::Vector2f centre_px = Eigen::Vector2f::Zero();      // image pixels
+    Eigen::Vector2f corners_mid_px = Eigen::Vector2f::Zero(); // midpoint of the eye's two corners (pixels)
+    float radius_px = 0;     // iris radius (0 when the circle fit was rejected)
+    float openness = 0;      // lid gap (upper to lower lid centre) / eye width
     float contrast = 0;      // how much brighter the sclera beside the iris is than the iris (0..1)
     bool circle_fit = false; // the limbus circle refined the centre
 };

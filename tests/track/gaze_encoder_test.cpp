@@ -41,6 +41,12 @@ IrisObservation seen(const GazeEncoder& gaze, int e, double yaw, double pitch, c
     o.openness = openness;
     o.contrast = 0.5f;
     o.centre_px = candide::project(pose, iris).cast<float>();
+    // The eye's corners where the same head puts them (FDPs 3.7 / 3.11, 3.12 / 3.8 on the neutral face).
+    const char* corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
+    const Eigen::Matrix3Xf& neutral = fixture().encoder.neutral_shape();
+    const Eigen::Vector3d mid = 0.5 * (fixture().fdp.position_3d(corners[e][0], neutral)->cast<double>() +
+                                       fixture().fdp.position_3d(corners[e][1], neutral)->cast<double>());
+    o.corners_mid_px = candide::project(pose, mid).cast<float>();
     return o;
 }
 
