@@ -21,7 +21,7 @@ struct DrawnEye
 };
 
 DrawnEye draw_eye(Eigen::Vector2f iris, float iris_r, float lid_half_height, bool iris_visible = true,
-                  float roll_rad = 0.0f)
+                  float roll_rad = 0.0f, float lash_px = 0.0f)
 {
     constexpr int w = 240, h = 180, up = 16;
     const Eigen::Vector2f centre(120.0f, 90.0f);
@@ -42,6 +42,11 @@ DrawnEye draw_eye(Eigen::Vector2f iris, float iris_r, float lid_half_height, boo
                 continue; // skin
             }
             const float r = (p - iris).norm();
+            if (std::abs(t) > lid - lash_px)
+            {
+                row[x] = 10; // the lid margin and its lashes, darker than the iris
+                continue;
+            }
             row[x] = !iris_visible ? 150 : r < iris_r / 3 ? 25 : r < iris_r ? 80 : 215;
         }
     }
@@ -82,6 +87,30 @@ TEST(IrisLocator, FindsTheIrisOfADrawnEyeToSubPixelPrecision)
         }
     }
     RecordProperty("worst_error_px", std::to_string(worst));
+}
+
+// Lash lines darker than the iris along both lids, and the iris looking up or down so that a lid covers
+// a good part of it: the centre must stay on the iris (a darkness-weighted gradient centre alone lands on
+// a lash line, which has bright sclera on one side along its whole length) and the limbus fit must not
+// take the lid margin for the limbus.
+// DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.6 px, mostly vertically: the
+// pitch bias bench_gaze shows on the rendered ICT head). Enable it with the fix.
+TEST(IrisLocator, DISABLED_DarkLashLinesAndCoveredIrisDoNotPullTheCentre)
+{
+    IrisLocator locator;
+    for (const float dy : {-6.0f, -3.0f, 0.0f, 3.5f, 6.0f})
+    {
+        for (const float dx : {-7.0f, 0.0f, 8.0f})
+        {
+            const Eigen::Vector2f truth(120.0f + dx, 90.0f + dy);
+            const DrawnEye eye = draw_eye(truth, 12.0f, 10.0f, true, 0.0f, 3.0f);
+            const IrisObservation iris = locator.locate(eye.gray_f32, eye.outline);
+            ASSERT_TRUE(iris.found);
+            EXPECT_TRUE(iris.open) << "contrast " << iris.contrast;
+            EXPECT_LT((iris.centre_px - truth).norm(), 1.0)
+                << "iris at " << truth.transpose() << " found at " << iris.centre_px.transpose();
+        }
+    }
 }
 
 TEST(IrisLocator, FollowsARolledEye)
