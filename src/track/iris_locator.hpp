@@ -3,11 +3,14 @@
 // is resampled at a fixed size; the eye centre is the maximum of Timm & Barth's gradient objective (Timm &
 // Barth, "Accurate eye centre localisation by means of gradients", VISAPP 2011: the centre c maximises
 // the mean of max(0, d_i . g_i)^2 over strong gradients g_i, d_i the unit vector from c to pixel i, weighted
-// by the darkness at c) inside the lid opening; then the limbus is searched along rays from that centre
-// (strongest dark-to-bright step within the iris radius range, only where the lids leave it visible) and a
-// least-squares circle through the edge points refines centre and radius to sub-pixel precision. An eye
-// whose lids are nearly shut, or whose iris is not darker than its surroundings, is reported closed (the
-// gaze stage then holds the last gaze).
+// by the darkness at c), each candidate centre's value multiplied by the lateral limbus contrast of a circle
+// of the expected iris radius (Daugman's integro-differential idea, on the arcs beside the centre only:
+// the lids cover the limbus top and bottom, and a dark lash line has dark, not sclera, on both sides
+// along it). Then the limbus is searched along rays in the lateral sectors (strongest dark-to-bright step
+// whose image gradient points along the ray, after Starburst, Li, Winfield & Parkhurst 2005) and a
+// geometric circle fit with a prior on the radius refines the centre to sub-pixel precision. An eye
+// whose lids are nearly shut, or with no dark disc and sclera beside it, is reported closed (the gaze
+// stage then holds the last gaze).
 #pragma once
 
 #include <Eigen/Core>
