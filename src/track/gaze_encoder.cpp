@@ -71,6 +71,8 @@ GazeOptions load_gaze_options(const std::filesystem::path& path)
     read("eyeball_radius_per_eye_width", options.eyeball_radius_per_eye_width, 0.1f, 2.0f);
     read("closing_openness_ratio", options.closing_openness_ratio, 0.0f, 1.0f);
     read("max_angle_rad", options.max_angle_rad, 0.05f, 1.5f);
+    read("closing_contrast_ratio", options.closing_contrast_ratio, 0.0f, 1.0f);
+    read("max_vergence_rad", options.max_vergence_rad, 0.01f, 1.5f);
     if (doc.contains("conjugate"))
     {
         if (!doc["conjugate"].is_boolean())
@@ -91,9 +93,12 @@ GazeEncoder::GazeEncoder(const candide::FdpMap& fdp_map, const Eigen::Matrix3Xf&
         const Eigen::Vector3d outer = point(fdp_map, neutral_model, corner_names[e][0]);
         const Eigen::Vector3d inner = point(fdp_map, neutral_model, corner_names[e][1]);
         const Eigen::Vector3d iris = point(fdp_map, neutral_model, iris_names[e]);
-        const double r = options_.eyeball_radius_per_eye_width * (outer - inner).norm();
+        // The eye width as seen from the front (the palpebral fissure is measured so; the outer corner lies
+        // deeper than the inner, so the 3D distance is longer).
+        const double r = options_.eyeball_radius_per_eye_width * (outer - inner).head<2>().norm();
         radius_[static_cast<std::size_t>(e)] = r;
         centre_[static_cast<std::size_t>(e)] = Eigen::Vector3d(iris.x(), iris.y(), iris.z() - r);
+        corners_mid_[static_cast<std::size_t>(e)] = 0.5 * (outer + inner);
     }
 }
 
@@ -103,56 +108,95 @@ void GazeEncoder::calibrate(std::span<const IrisPair> irises, std::span<const ca
     for (int e = 0; e < 2; ++e)
     {
         const auto ei = static_cast<std::size_t>(e);
-        std::vector<float> openness;
+        std::vector<float> openness, contrast;
         for (std::size_t f = 0; f < n; ++f)
         {
             if (irises[f][ei].open)
             {
                 openness.push_back(irises[f][ei].openness);
+                contrast.push_back(irises[f][ei].contrast);
             }
         }
         median_openness_[ei] = openness.empty() ? 0.0f : median(openness);
-        // The centre a straight gaze implies: [R (c + r z)]_xy = q, solved for c_x, c_y at the model's c_z.
-        std::vector<double> xs, ys;
-        const double r = radius_[ei];
-        for (std::size_t f = 0; f < n; ++f)
-        {
-            const IrisObservation& iris = irises[f][ei];
-            if (!iris.open || iris.openness < options_.closing_openness_ratio * median_openness_[ei])
-            {
-                continue;
-            }
-            const Eigen::Matrix3d rotation = candide::rotation_matrix(poses[f].rotation_rad);
-            const Eigen::Vector2d q = to_view(iris.centre_px, poses[f]);
-            const Eigen::Vector2d rhs = q - rotation.block<2, 1>(0, 2) * (centre_[ei].z() + r);
-            const Eigen::Matrix2d a = rotation.block<2, 2>(0, 0);
-            if (std::abs(a.determinant()) < 1e-6)
-            {
-                continue;
-            }
-            const Eigen::Vector2d c = a.inverse() * rhs;
-            xs.push_back(c.x());
-            ys.push_back(c.y());
-        }
-        if (!xs.empty())
-        {
-            centre_[ei].x() = median(xs);
-            centre_[ei].y() = median(ys);
-        }
+        median_contrast_[ei] = contrast.empty() ? 0.0f : median(contrast);
         held_[ei] = {};
     }
+    // Straight ahead from all open frames, then again from the frames whose two eyes agree under it.
+    std::vector<bool> agree(n, true);
+    for (int pass = 0; pass < 3; ++pass)
+    {
+        for (int e = 0; e < 2; ++e)
+        {
+            const auto ei = static_cast<std::size_t>(e);
+            // The centre a straight gaze implies: [R (c + r z)]_xy = q, solved for c_x, c_y at the model's
+            // c_z.
+            std::vector<double> xs, ys;
+            const double r = radius_[ei];
+            for (std::size_t f = 0; f < n; ++f)
+            {
+                if (!agree[f] || !usable(e, irises[f][ei]) || !(poses[f].scale_px > 0))
+                {
+                    continue;
+                }
+                const Eigen::Matrix3d rotation = candide::rotation_matrix(poses[f].rotation_rad);
+                const Eigen::Vector2d q = anchored_view(e, irises[f][ei], poses[f], rotation);
+                const Eigen::Vector2d rhs = q - rotation.block<2, 1>(0, 2) * (centre_[ei].z() + r);
+                const Eigen::Matrix2d a = rotation.block<2, 2>(0, 0);
+                if (std::abs(a.determinant()) < 1e-6)
+                {
+                    continue;
+                }
+                const Eigen::Vector2d c = a.inverse() * rhs;
+                xs.push_back(c.x());
+                ys.push_back(c.y());
+            }
+            if (!xs.empty())
+            {
+                centre_[ei].x() = median(xs);
+                centre_[ei].y() = median(ys);
+            }
+        }
+        for (std::size_t f = 0; f < n; ++f)
+        {
+            const auto left = gaze(0, irises[f][0], poses[f]), right = gaze(1, irises[f][1], poses[f]);
+            agree[f] = !left || !right || vergence_ok(*left, *right);
+        }
+    }
+}
+
+Eigen::Vector2d GazeEncoder::anchored_view(int e, const IrisObservation& iris, const candide::Pose& pose,
+                                           const Eigen::Matrix3d& rotation) const
+{
+    // The eye's own corners place it: the iris relative to their midpoint, put back where the rotated
+    // model puts that midpoint. The pose's rotation then only turns the short corner-to-eyeball-centre
+    // offset, so a degree of head-pose error costs about a degree of gaze, not several (the whole face's
+    // translation fit would move the deep eyeball centre by its depth times the error).
+    const Eigen::Vector3d mid = rotation * corners_mid_[static_cast<std::size_t>(e)];
+    return to_view(iris.centre_px, pose) - to_view(iris.corners_mid_px, pose) + mid.head<2>();
+}
+
+bool GazeEncoder::usable(int e, const IrisObservation& iris) const
+{
+    const auto ei = static_cast<std::size_t>(e);
+    return iris.open && iris.openness >= options_.closing_openness_ratio * median_openness_[ei] &&
+           iris.contrast >= options_.closing_contrast_ratio * median_contrast_[ei];
+}
+
+bool GazeEncoder::vergence_ok(const EyeGaze& left, const EyeGaze& right) const
+{
+    return std::hypot(left.yaw_rad - right.yaw_rad, left.pitch_rad - right.pitch_rad) <=
+           options_.max_vergence_rad;
 }
 
 std::optional<EyeGaze> GazeEncoder::gaze(int e, const IrisObservation& iris, const candide::Pose& pose) const
 {
     const auto ei = static_cast<std::size_t>(e);
-    if (!iris.open || iris.openness < options_.closing_openness_ratio * median_openness_[ei] ||
-        !(pose.scale_px > 0))
+    if (!usable(e, iris) || !(pose.scale_px > 0))
     {
         return std::nullopt;
     }
     const Eigen::Matrix3d rotation = candide::rotation_matrix(pose.rotation_rad);
-    const Eigen::Vector2d q = to_view(iris.centre_px, pose);
+    const Eigen::Vector2d q = anchored_view(e, iris, pose, rotation);
     const Eigen::Vector3d c = rotation * centre_[ei];
     Eigen::Vector2d w_xy = (q - c.head<2>()) / radius_[ei];
     const double len = w_xy.norm();
@@ -167,15 +211,26 @@ std::optional<EyeGaze> GazeEncoder::gaze(int e, const IrisObservation& iris, con
                    std::clamp(std::asin(std::clamp(-g.y(), -1.0, 1.0)), -limit, limit)};
 }
 
+std::array<std::optional<EyeGaze>, 2> GazeEncoder::gazes(const IrisPair& irises,
+                                                         const candide::Pose& pose) const
+{
+    std::array<std::optional<EyeGaze>, 2> seen{gaze(0, irises[0], pose), gaze(1, irises[1], pose)};
+    if (seen[0] && seen[1] && !vergence_ok(*seen[0], *seen[1]))
+    {
+        seen = {};
+    }
+    return seen;
+}
+
 int GazeEncoder::encode(const IrisPair& irises, const candide::Pose& pose, mpeg4::FapFrame& frame,
                         std::array<bool, 2> hold)
 {
-    std::array<std::optional<EyeGaze>, 2> seen;
-    for (int e = 0; e < 2; ++e)
+    std::array<std::optional<EyeGaze>, 2> seen = gazes(irises, pose);
+    for (std::size_t e = 0; e < 2; ++e)
     {
-        if (!hold[static_cast<std::size_t>(e)])
+        if (hold[e])
         {
-            seen[static_cast<std::size_t>(e)] = gaze(e, irises[static_cast<std::size_t>(e)], pose);
+            seen[e].reset();
         }
     }
     if (options_.conjugate && seen[0] && seen[1])
