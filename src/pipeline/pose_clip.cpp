@@ -271,7 +271,7 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
         const auto& frames = schedules[training ? 0 : 1];
         const std::filesystem::path video = out_dir / (training ? "train.mp4" : "sweep.mp4");
         render::VideoSink sink(video, cv::Size(o.width, o.height),
-                               render::VideoSinkOptions{o.frame_rate, {"avc1", "mp4v"}});
+                               render::VideoSinkOptions{.frames_per_second = o.frame_rate});
         std::vector<PoseClipFrame>& out = training ? truth.train : truth.sweep;
         for (std::size_t f = 0; f < frames.size(); ++f)
         {

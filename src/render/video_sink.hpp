@@ -1,6 +1,8 @@
-// Writing rendered frames to a video file (MP4/H.264 or MPEG-4 Part 2 through OpenCV's VideoWriter and its
-// FFmpeg backend). The file is written under a temporary name and renamed on finish(), so a crash or an
-// exception never leaves a partial video under the target name.
+// Writing rendered frames to a video file through FFmpeg's libraries (libavformat muxes, libavcodec encodes
+// H.264 with libx264 at a chosen preset and constant-quality factor, or MPEG-4 Part 2 where x264 is
+// missing; libswscale converts BGR to YUV 4:2:0, BT.601, tagged so). The file is written under a
+// temporary name and renamed on finish() only after it reads back with every frame, so a crash, an
+// exception or a full disk never leaves a partial video under the target name.
 #pragma once
 
 #include <filesystem>
@@ -15,25 +17,36 @@ namespace facedrive::render
 struct VideoSinkOptions
 {
     double frames_per_second = 25.0;
-    // FourCC codes tried in order until one opens ("avc1" H.264 when FFmpeg has an encoder, "mp4v").
-    std::vector<std::string> codecs = {"avc1", "mp4v"};
+    // FFmpeg encoder names tried in order until one opens: H.264 (browsers play it), then MPEG-4 Part 2.
+    std::vector<std::string> codecs = {"libx264", "mpeg4"};
+    // libx264's speed/size trade-off ("ultrafast" ... "veryslow") and constant-quality factor (0 lossless,
+    // 18 about visually lossless, 23 x264's default). "veryfast" at 18 costs about a fifth of the CPU time of
+    // x264's default preset at the same picture quality, in files of similar size (bench_render's encode
+    // rows compare them).
+    std::string preset = "veryfast";
+    double crf = 18.0;
+    int threads = 0;              // encoder threads; 0: as many as FFmpeg picks for this machine
+    double keyframe_seconds = 2.; // at most this long between key frames (seeking in a browser)
 };
 
 class VideoSink
 {
 public:
-    // Frame size is fixed at construction. Throws Error naming the file when no codec opens.
+    // Frame size is fixed at construction (H.264 and 4:2:0 need even sizes: Error otherwise). Throws Error
+    // naming the file when the container is unknown, the folder is not writable or no encoder opens.
     VideoSink(const std::filesystem::path& path, cv::Size frame_size, const VideoSinkOptions& options = {});
     ~VideoSink(); // without finish(): the temporary file is removed
     VideoSink(const VideoSink&) = delete;
     VideoSink& operator=(const VideoSink&) = delete;
 
-    // CV_8UC3 BGR of the constructor's size; throws Error on a size/type mismatch.
+    // CV_8UC3 BGR of the constructor's size; throws Error on a size/type mismatch or a failed write.
     void write(const cv::Mat& frame_bgr);
-    // Closes the stream and renames the file onto the target. Throws Error if no frame was written.
+    // Flushes the encoder, closes the file, reads it back (the container must hold frames_written() video
+    // frames) and renames it onto the target. Throws Error if no frame was written or the check fails.
     void finish();
 
     [[nodiscard]] std::size_t frames_written() const noexcept { return frames_; }
+    // The encoder that opened, e.g. "libx264 veryfast crf 18" or "mpeg4".
     [[nodiscard]] const std::string& codec() const noexcept { return codec_; }
 
 private:
@@ -42,5 +55,9 @@ private:
     std::size_t frames_ = 0;
     std::string codec_;
 };
+
+// The number of video frames (packets of the first video stream) in a video file, read without decoding;
+// throws Error naming the file when FFmpeg cannot open it or it has no video stream.
+[[nodiscard]] std::size_t count_video_frames(const std::filesystem::path& path);
 
 } // namespace facedrive::render

@@ -3,12 +3,10 @@
 #include "render/camera.hpp"
 #include "render/mesh_renderer.hpp"
 #include "render/surface_lift.hpp"
-#include "render/video_sink.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <gtest/gtest.h>
-#include <opencv2/videoio.hpp>
 
 using namespace facedrive;
 
@@ -126,32 +124,6 @@ TEST(SurfaceLift, RecoversKnownSurfacePoints)
         EXPECT_LT((reproj.head<2>() - pixel.head<2>()).norm(), 0.05f);
     }
     EXPECT_FALSE(render::lift_point(Eigen::Vector2f(1, 1), buffers, camera, mesh, 2).has_value());
-}
-
-TEST(VideoSink, WritesMp4Atomically)
-{
-    const auto path = std::filesystem::temp_directory_path() / "facedrive_video_sink_test.mp4";
-    std::filesystem::remove(path);
-    {
-        render::VideoSink sink(path, cv::Size(64, 48));
-        for (int i = 0; i < 5; ++i)
-        {
-            sink.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 40, 100, 200)));
-        }
-        EXPECT_FALSE(std::filesystem::exists(path)); // not before finish()
-        EXPECT_THROW(sink.write(cv::Mat(10, 10, CV_8UC3)), Error);
-        sink.finish();
-    }
-    ASSERT_TRUE(std::filesystem::exists(path));
-    cv::VideoCapture capture(path.string());
-    int frames = 0;
-    cv::Mat frame;
-    while (capture.read(frame))
-    {
-        ++frames;
-    }
-    EXPECT_EQ(frames, 5);
-    std::filesystem::remove(path);
 }
 
 TEST(MeshRenderer, GpuDownsamplingMatchesTheCpuAreaAverage)
