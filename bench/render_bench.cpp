@@ -14,6 +14,7 @@
 #include <benchmark/benchmark.h>
 #include <chrono>
 #include <map>
+#include <sys/resource.h>
 
 using namespace facedrive;
 
@@ -26,6 +27,22 @@ enum Variant : int
     Multisample4,
     NoAntialiasing,
 };
+
+// Processor time of the whole process (every thread, so llvmpipe's rasteriser threads too): on a shared
+// machine the wall time says more about the neighbours than about the renderer.
+double process_cpu_seconds()
+{
+    rusage usage{};
+    ::getrusage(RUSAGE_SELF, &usage);
+    return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+std::map<int, double>& cpu_seconds_per_frame()
+{
+    static std::map<int, double> seconds;
+    return seconds;
+}
 
 std::map<int, double>& seconds_per_frame()
 {
@@ -56,6 +73,7 @@ void render_ict(benchmark::State& state)
     cv::Mat image;
     int frame = 0;
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = process_cpu_seconds();
     for (auto _ : state)
     {
         positions.row(1).array() += (frame++ % 2 == 0 ? 0.01f : -0.01f);
@@ -68,11 +86,21 @@ void render_ict(benchmark::State& state)
     // The ratio against the peer, measured first in this process (wall time per frame).
     const double per_frame = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
                              static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
+    const double cpu_per_frame =
+        (process_cpu_seconds() - cpu_start) /
+        static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
+    state.counters["cpu_ms"] = 1e3 * cpu_per_frame;
     auto& seconds = seconds_per_frame();
     seconds[variant] = per_frame;
     if (seconds.contains(CpuSupersample2) && per_frame > 0)
     {
         state.counters["x_vs_cpu_ss2"] = seconds[CpuSupersample2] / per_frame;
+    }
+    auto& cpu_seconds = cpu_seconds_per_frame();
+    cpu_seconds[variant] = cpu_per_frame;
+    if (cpu_seconds.contains(CpuSupersample2) && cpu_per_frame > 0)
+    {
+        state.counters["cpu_x_vs_cpu_ss2"] = cpu_seconds[CpuSupersample2] / cpu_per_frame;
     }
 }
 

@@ -71,7 +71,11 @@ void main()
     if (u_eye_textured && v_eye > 0.5) base = texture(u_eye_texture, v_uv).rgb;
     float diffuse = u_light.z + u_light.x * max(dot(n, u_key_dir), 0.0) + u_light.y * max(dot(n, u_fill_dir), 0.0);
     vec3 h = normalize(u_key_dir + view);
-    float spec = u_light.w * pow(max(dot(n, h), 0.0), 24.0);
+    float c = max(dot(n, h), 0.0);
+    float c3 = c * c * c;
+    float c6 = c3 * c3;
+    float c12 = c6 * c6;
+    float spec = u_light.w * (c12 * c12);
     out_color = vec4(base * diffuse + vec3(spec), 1.0);
 }
 )";
@@ -278,7 +282,7 @@ struct MeshRenderer::Impl
     Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic> triangles;
     std::vector<std::uint32_t> drawn_triangles; // GL primitive id -> Mesh triangle
     Eigen::Matrix3Xf normals_scratch;
-    cv::Mat bgra_scratch, bgr_scratch, ids_scratch, depth_scratch;
+    cv::Mat bgra_scratch, bgra_small_scratch, ids_scratch, depth_scratch;
 
     void make_current()
     {
@@ -366,8 +370,11 @@ struct MeshRenderer::Impl
         // Any other factor: the supersampled image read back and area-averaged on the CPU.
         bgra_scratch.create(color_fb.height, color_fb.width, CV_8UC4);
         glReadPixels(0, 0, color_fb.width, color_fb.height, GL_BGRA, GL_UNSIGNED_BYTE, bgra_scratch.data);
-        flip_drop_alpha(bgra_scratch, bgr_scratch);
-        cv::resize(bgr_scratch, bgr, cv::Size(options.width, options.height), 0, 0, cv::INTER_AREA);
+        // Averaged first (OpenCV's vectorised area filter; exact 2:1 blocks do not care which way is up),
+        // then flipped and stripped of alpha at the output size.
+        cv::resize(bgra_scratch, bgra_small_scratch, cv::Size(options.width, options.height), 0, 0,
+                   cv::INTER_AREA);
+        flip_drop_alpha(bgra_small_scratch, bgr);
     }
 
     void render_ids(RenderBuffers& out)
