@@ -2,7 +2,8 @@
 // 640x640, the player's head panel: per frame the vertex positions and normals are uploaded and the image
 // read back. The anti-aliasing variants run in the same process against the named peer, 2x supersampling
 // read back whole and area-averaged on the CPU (Downsample::Cpu, the renderer's path before issue 21):
-// 2x supersampling averaged on the GPU, and 4x multisampling. Counters: fps, and x_vs_cpu_ss2 (the
+// 2x supersampling averaged on the GPU, 4x multisampling, none, and one sample per pixel with the edges
+// smoothed afterwards on the CPU. Counters: fps, and x_vs_cpu_ss2 (the
 // variant's frame rate over the peer's).
 #include "core/assets.hpp"
 #include "head/mesh_geometry.hpp"
@@ -26,6 +27,7 @@ enum Variant : int
     GpuSupersample2,
     Multisample4,
     NoAntialiasing,
+    SmoothedEdges, // one sample per pixel, edges smoothed on the CPU afterwards (render/edge_smoothing.hpp)
 };
 
 // Processor time of the whole process (every thread, so llvmpipe's rasteriser threads too): on a shared
@@ -66,6 +68,7 @@ void render_ict(benchmark::State& state)
     options.supersample = variant == CpuSupersample2 || variant == GpuSupersample2 ? 2 : 1;
     options.downsample = variant == CpuSupersample2 ? render::Downsample::Cpu : render::Downsample::Gpu;
     options.multisample = variant == Multisample4 ? 4 : 0;
+    options.smooth_edges = variant == SmoothedEdges;
     render::MeshRenderer renderer(options);
     renderer.set_mesh(mesh);
     renderer.set_camera(render::frame_face(head::bounds(mesh.positions), 640, 640, 0.9f));
@@ -125,6 +128,7 @@ BENCHMARK(render_ict)
     ->Arg(GpuSupersample2)
     ->Arg(Multisample4)
     ->Arg(NoAntialiasing)
+    ->Arg(SmoothedEdges)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(render_ict_buffers)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -23,7 +23,7 @@ namespace
 struct PlayArgs
 {
     std::string head, fap, out, gltf, dump_weights, size = "640x640", side_by_side, points, contact_sheet;
-    int supersample = render::PlayOptions{}.supersample;
+    std::string antialias = "supersample";
 };
 
 void print_report(const render::PlayReport& report)
@@ -78,7 +78,8 @@ int run_play(const PlayArgs& args)
     {
         throw Error("--size: expected WIDTHxHEIGHT, e.g. 640x640, got '" + args.size + "'");
     }
-    options.supersample = args.supersample;
+    options.supersample = args.antialias == "supersample" ? 2 : 1;
+    options.smooth_edges = args.antialias == "edges";
     options.progress = stderr_progress();
     options.contact_sheet = args.contact_sheet;
     std::shared_ptr<render::TrackedVideoPanel> panel;
@@ -111,9 +112,11 @@ const Registration registration{Subcommand{
                        "instead: write each frame's morph weights and rotations as JSON lines (to compare "
                        "players, e.g. the web player)");
         app.add_option("--size", args->size, "head panel size WIDTHxHEIGHT (default 640x640)");
-        app.add_option("--supersample", args->supersample,
-                       "anti-aliasing: render at N times the size and average down (1: off; default 2)")
-            ->check(CLI::Range(1, 4));
+        app.add_option("--antialias", args->antialias,
+                       "supersample (render at twice the size and average down), edges (one sample per "
+                       "pixel, staircase edges smoothed afterwards: faster) or off")
+            ->check(CLI::IsMember({"supersample", "edges", "off"}))
+            ->capture_default_str();
         app.add_option("--side-by-side", args->side_by_side, "source video shown left of the head")
             ->check(CLI::ExistingFile);
         app.add_option("--points", args->points,

@@ -7,6 +7,7 @@
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 #include "head/mesh_geometry.hpp"
+#include "render/edge_smoothing.hpp"
 
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -282,7 +283,8 @@ struct MeshRenderer::Impl
     Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic> triangles;
     std::vector<std::uint32_t> drawn_triangles; // GL primitive id -> Mesh triangle
     Eigen::Matrix3Xf normals_scratch;
-    cv::Mat bgra_scratch, bgra_small_scratch, ids_scratch, depth_scratch;
+    cv::Mat bgra_scratch, bgra_small_scratch, bgr_scratch, ids_scratch, depth_scratch;
+    EdgeSmoother edge_smoother;
 
     void make_current()
     {
@@ -295,6 +297,11 @@ struct MeshRenderer::Impl
     [[nodiscard]] bool resolves_on_gpu() const
     {
         return options.multisample > 0 || (options.supersample == 2 && options.downsample == Downsample::Gpu);
+    }
+
+    [[nodiscard]] bool smooths_edges() const
+    {
+        return options.smooth_edges && options.supersample == 1 && options.multisample == 0;
     }
 
     void set_matrices(GLint model_view_location, GLint projection_location) const
@@ -364,6 +371,12 @@ struct MeshRenderer::Impl
             glBindFramebuffer(GL_FRAMEBUFFER, source->fbo);
             bgra_scratch.create(source->height, source->width, CV_8UC4);
             glReadPixels(0, 0, source->width, source->height, GL_BGRA, GL_UNSIGNED_BYTE, bgra_scratch.data);
+            if (smooths_edges())
+            {
+                flip_drop_alpha(bgra_scratch, bgr_scratch);
+                edge_smoother.apply(bgr_scratch, bgr);
+                return;
+            }
             flip_drop_alpha(bgra_scratch, bgr);
             return;
         }

@@ -39,6 +39,9 @@ struct RenderOptions
     // Instead of supersampling (which must then be 1): this many coverage samples per pixel (MSAA, e.g. 4),
     // shading once per pixel, resolved on the GPU. 0: off.
     int multisample = 0;
+    // With one sample per pixel (supersample 1, no multisampling): the staircase edges smoothed afterwards
+    // on the CPU (render/edge_smoothing.hpp), at a fraction of supersampling's cost.
+    bool smooth_edges = false;
     cv::Scalar background_bgr = {40, 40, 40}; // 0..255
     bool use_texture = true;                  // when the mesh has a diffuse texture
     // Mesh parts not drawn (e.g. transparent eye-occlusion shells); the triangle-id buffer still reports

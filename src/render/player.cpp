@@ -191,6 +191,7 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     render_options.width = options.width;
     render_options.height = options.height;
     render_options.supersample = options.supersample;
+    render_options.smooth_edges = options.smooth_edges;
     render_options.hidden_parts = model.hidden_parts;
     MeshRenderer renderer(render_options);
     renderer.set_mesh(model.neutral);

@@ -25,7 +25,10 @@ struct PlayOptions
 {
     int width = 640; // the head's panel
     int height = 640;
+    // Anti-aliasing: `supersample` x the size averaged down (1: one sample per pixel), or with one sample
+    // per pixel the edges smoothed afterwards (RenderOptions::smooth_edges).
     int supersample = 2;
+    bool smooth_edges = false;
     afm::BlendOptions blend;
     // Side by side: the image shown left of the head for frame k at time k / frame rate (scaled to the
     // head's height). Empty: the head alone.
