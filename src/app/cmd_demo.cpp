@@ -84,7 +84,7 @@ std::vector<Stage> demo_stages(const DemoOptions& options, const fs::path& exe)
         {"play",
          {facedrive, "play", "--head", path("ict.afm.glb"), "--fap", path("franck.fap"), "--out",
           path("head.mp4"), "--side-by-side", video.string(), "--points", path("franck.jsonl"),
-          "--contact-sheet", path("contact_sheet.png")},
+          "--contact-sheet", path("contact_sheet.png"), "--antialias", "edges"},
          {d / "ict.afm.glb", d / "franck.fap", d / "franck.jsonl", video},
          {d / "head.mp4", d / "contact_sheet.png"}},
         {"export-gltf",

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 using namespace facedrive;
 
@@ -146,6 +147,41 @@ TEST(MeshRenderer, GpuDownsamplingMatchesTheCpuAreaAverage)
     EXPECT_LE(cv::norm(gpu, cpu, cv::NORM_INF), 1.0); // rounding only
     // The silhouette is anti-aliased: some pixels lie between the surface and the background.
     EXPECT_GT(cv::norm(gpu, cv::NORM_L1), 0.0);
+}
+
+TEST(MeshRenderer, SmoothedEdgesSitBetweenNoAntialiasingAndSupersampling)
+{
+    const auto mesh = sphere();
+    auto render_with = [&](int supersample, bool smooth_edges)
+    {
+        render::RenderOptions options;
+        options.width = 96;
+        options.height = 72;
+        options.supersample = supersample;
+        options.smooth_edges = smooth_edges;
+        render::MeshRenderer renderer(options);
+        renderer.set_mesh(mesh);
+        renderer.set_camera(render::frame_face(head::bounds(mesh.positions), 96, 72, 0.8f));
+        return renderer.render();
+    };
+    const cv::Mat hard = render_with(1, false), smooth = render_with(1, true),
+                  reference = render_with(4, false);
+    ASSERT_EQ(smooth.size(), hard.size());
+    // Nearly all changed pixels lie at the silhouette (within 3 pixels of both background and sphere): the
+    // shading inside is smooth, but for a few where it falls steeply toward the rim.
+    EXPECT_GT(cv::norm(smooth, hard, cv::NORM_L1), 0.0);
+    cv::Mat background, background_near, sphere_near, band, changed;
+    cv::inRange(hard, cv::Scalar(40, 40, 40), cv::Scalar(40, 40, 40), background);
+    cv::dilate(background, background_near, cv::Mat(), cv::Point(-1, -1), 3);
+    cv::dilate(255 - background, sphere_near, cv::Mat(), cv::Point(-1, -1), 3);
+    cv::bitwise_and(background_near, sphere_near, band);
+    cv::Mat difference;
+    cv::absdiff(smooth, hard, difference);
+    cv::cvtColor(difference, difference, cv::COLOR_BGR2GRAY);
+    cv::threshold(difference, changed, 0, 255, cv::THRESH_BINARY);
+    EXPECT_LE(cv::countNonZero(changed & ~band), cv::countNonZero(changed) / 20);
+    // smooth_edges is ignored with supersampling.
+    EXPECT_EQ(cv::norm(render_with(2, true), render_with(2, false), cv::NORM_INF), 0.0);
 }
 
 TEST(MeshRenderer, ModelMatrixEqualsTransformedPositions)
