@@ -66,6 +66,7 @@ endfunction()
 
 # Modules in dependency order (each only uses the ones above it).
 add_subdirectory(src/core)
+add_subdirectory(src/video)
 add_subdirectory(src/mpeg4)
 add_subdirectory(src/candide)
 add_subdirectory(src/detect)

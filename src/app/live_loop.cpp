@@ -9,13 +9,13 @@
 #include "detect/face_detector.hpp"
 #include "render/mesh_renderer.hpp"
 #include "render/player.hpp"
-#include "render/video_sink.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/fap_encoder.hpp"
 #include "track/frame_source.hpp"
 #include "track/overlay_video.hpp"
 #include "track/track_run.hpp"
 #include "track/tracker.hpp"
+#include "video/video_sink.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -246,8 +246,8 @@ private:
         report.image_size = canvas_.size();
         if (options_.out)
         {
-            sink_ = std::make_unique<render::VideoSink>(
-                *options_.out, canvas_.size(), render::VideoSinkOptions{.frames_per_second = frame_rate_});
+            sink_ = std::make_unique<video::VideoSink>(
+                *options_.out, canvas_.size(), video::VideoSinkOptions{.frames_per_second = frame_rate_});
             report.codec = sink_->codec();
         }
     }
@@ -279,7 +279,7 @@ private:
     afm::FramePose pose_;
     Eigen::Matrix3Xf positions_, normals_;
     std::unique_ptr<render::MeshRenderer> renderer_;
-    std::unique_ptr<render::VideoSink> sink_;
+    std::unique_ptr<video::VideoSink> sink_;
     cv::Size head_size_, left_size_;
     cv::Mat canvas_, scaled_, head_image_;
 };

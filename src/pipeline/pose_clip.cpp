@@ -11,7 +11,7 @@
 #include "mpeg4/fap_file.hpp"
 #include "render/camera.hpp"
 #include "render/mesh_renderer.hpp"
-#include "render/video_sink.hpp"
+#include "video/video_sink.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -270,8 +270,8 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
     {
         const auto& frames = schedules[training ? 0 : 1];
         const std::filesystem::path video = out_dir / (training ? "train.mp4" : "sweep.mp4");
-        render::VideoSink sink(video, cv::Size(o.width, o.height),
-                               render::VideoSinkOptions{.frames_per_second = o.frame_rate});
+        video::VideoSink sink(video, cv::Size(o.width, o.height),
+                              video::VideoSinkOptions{.frames_per_second = o.frame_rate});
         std::vector<PoseClipFrame>& out = training ? truth.train : truth.sweep;
         for (std::size_t f = 0; f < frames.size(); ++f)
         {

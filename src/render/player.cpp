@@ -4,7 +4,7 @@
 #include "core/error.hpp"
 #include "core/slot_pipe.hpp"
 #include "render/mesh_renderer.hpp"
-#include "render/video_sink.hpp"
+#include "video/video_sink.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -203,7 +203,7 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     Eigen::Matrix3Xf positions;
     Eigen::Matrix3Xf normals;
     const bool video = is_video_path(out);
-    std::unique_ptr<VideoSink> sink;
+    std::unique_ptr<video::VideoSink> sink;
     if (!video)
     {
         std::filesystem::create_directories(out);
@@ -236,8 +236,8 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
         {
             if (!sink)
             {
-                sink = std::make_unique<VideoSink>(
-                    out, image.size(), VideoSinkOptions{.frames_per_second = sequence.frame_rate});
+                sink = std::make_unique<video::VideoSink>(
+                    out, image.size(), video::VideoSinkOptions{.frames_per_second = sequence.frame_rate});
                 report.codec = sink->codec();
             }
             sink->write(image);

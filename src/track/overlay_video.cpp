@@ -62,54 +62,41 @@ void draw_tracking_overlay(cv::Mat& image, const candide::Model& model, const Fr
 
 OverlayVideoWriter::OverlayVideoWriter(const std::filesystem::path& target, double frame_rate,
                                        const candide::Model& model)
-    : output_(target), frame_rate_(frame_rate > 0 ? frame_rate : 2.0), model_(model)
+    : target_(target), frame_rate_(frame_rate > 0 ? frame_rate : 2.0), model_(model)
 {
 }
 
 void OverlayVideoWriter::write(const Frame& frame, const TrackedFrame& tracked, const IrisPair* irises)
 {
-    if (!writer_.isOpened())
+    if (!writer_)
     {
         size_ = frame.bgr.size();
         // H.264 wants even sizes.
         size_.width -= size_.width % 2;
         size_.height -= size_.height % 2;
-        if (!writer_.open(output_.temp_path().string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
-                          frame_rate_, size_, true))
-        {
-            throw Error("cannot open an H.264 (avc1) video writer for " + output_.target_path().string());
-        }
+        writer_ = std::make_unique<video::VideoSink>(
+            target_, size_, video::VideoSinkOptions{.frames_per_second = frame_rate_});
     }
     frame.bgr.copyTo(canvas_);
     draw_tracking_overlay(canvas_, model_, frame, tracked, irises);
     if (canvas_.size() != size_)
     {
         cv::resize(canvas_, scaled_, size_, 0, 0, cv::INTER_AREA);
-        writer_.write(scaled_);
+        writer_->write(scaled_);
     }
     else
     {
-        writer_.write(canvas_);
+        writer_->write(canvas_);
     }
 }
 
 void OverlayVideoWriter::commit()
 {
-    if (!writer_.isOpened())
+    if (!writer_)
     {
-        throw Error("no frames were written to " + output_.target_path().string());
+        throw Error("no frames were written to " + target_.string());
     }
-    writer_.release();
-    // OpenCV's writer does not report failed writes (a full disk, a file-size limit): a video whose
-    // container cannot be read back is refused rather than renamed into place.
-    cv::VideoCapture check(output_.temp_path().string(), cv::CAP_FFMPEG);
-    if (!check.isOpened() || check.get(cv::CAP_PROP_FRAME_COUNT) < 1)
-    {
-        throw Error("could not finish writing " + output_.target_path().string() +
-                    " (the video does not read back; disk full?)");
-    }
-    check.release();
-    output_.commit();
+    writer_->finish(); // reads the file back before renaming it onto the target
 }
 
 } // namespace facedrive::track

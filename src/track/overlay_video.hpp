@@ -1,18 +1,18 @@
 // The tracking overlay: each frame with the tracked Candide-3 wireframe (and, when the eye stage ran, each
 // iris: its circle and a cross at its centre, yellow when open, red when the eye is closed) drawn on it and
-// the frame's status (tracked / redetected / lost, quality) written in a corner, encoded as H.264 MP4 (OpenCV
-// VideoWriter, fourcc 'avc1', which browsers play) to a temporary file that is renamed onto the target at the
-// end.
+// the frame's status (tracked / redetected / lost, quality) written in a corner, encoded as H.264 MP4
+// (video::VideoSink: libx264, which browsers play) to a temporary file that is renamed onto the target at
+// the end, once it reads back with every frame.
 #pragma once
 
 #include "candide/model.hpp"
-#include "core/atomic_output.hpp"
 #include "track/frame_source.hpp"
 #include "track/iris_locator.hpp"
 #include "track/tracker.hpp"
+#include "video/video_sink.hpp"
 
 #include <filesystem>
-#include <opencv2/videoio.hpp>
+#include <memory>
 
 namespace facedrive::track
 {
@@ -39,10 +39,10 @@ public:
     [[nodiscard]] const cv::Mat& last_image() const noexcept { return canvas_; }
 
 private:
-    AtomicOutput output_;
+    std::filesystem::path target_;
     double frame_rate_;
     const candide::Model& model_;
-    cv::VideoWriter writer_;
+    std::unique_ptr<video::VideoSink> writer_;
     cv::Size size_;
     cv::Mat canvas_;
     cv::Mat scaled_;

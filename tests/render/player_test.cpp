@@ -2,7 +2,7 @@
 #include "afm/synthetic.hpp"
 #include "render/player.hpp"
 #include "render/tracked_video.hpp"
-#include "render/video_sink.hpp"
+#include "video/video_sink.hpp"
 
 #include <fstream>
 #include <gtest/gtest.h>
@@ -88,7 +88,7 @@ TEST(Player, SideBySideShowsTheTrackedVideoLeftOfTheHead)
 {
     const auto dir = temp_dir("side");
     {
-        VideoSink sink(dir / "source.mp4", cv::Size(64, 48), {.frames_per_second = 25.0});
+        video::VideoSink sink(dir / "source.mp4", cv::Size(64, 48), {.frames_per_second = 25.0});
         for (int k = 0; k < 3; ++k)
         {
             sink.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(10, 10, 10 + 60 * k)));

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace facedrive::render
+namespace facedrive::video
 {
 
 struct VideoSinkOptions
@@ -60,4 +60,4 @@ private:
 // throws Error naming the file when FFmpeg cannot open it or it has no video stream.
 [[nodiscard]] std::size_t count_video_frames(const std::filesystem::path& path);
 
-} // namespace facedrive::render
+} // namespace facedrive::video

@@ -1,8 +1,8 @@
-// render::VideoSink (FFmpeg's libraries, libx264): the file appears only on finish() and holds every frame,
+// video::VideoSink (FFmpeg's libraries, libx264): the file appears only on finish() and holds every frame,
 // decodes close to what was written, and every failure (folder, extension, size, no frames, a file that
 // does not read back whole) is an Error naming the file that leaves nothing behind.
 #include "core/error.hpp"
-#include "render/video_sink.hpp"
+#include "video/video_sink.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -68,7 +68,7 @@ TEST(VideoSink, WritesEveryFrameAtomicallyAndDecodesCloseToTheInput)
     const auto path = dir / "out.mp4";
     constexpr int frames = 7;
     {
-        render::VideoSink sink(path, cv::Size(64, 48));
+        video::VideoSink sink(path, cv::Size(64, 48));
         EXPECT_EQ(sink.codec().rfind("libx264", 0), 0u) << sink.codec();
         for (int i = 0; i < frames; ++i)
         {
@@ -82,7 +82,7 @@ TEST(VideoSink, WritesEveryFrameAtomicallyAndDecodesCloseToTheInput)
     }
     ASSERT_TRUE(fs::exists(path));
     EXPECT_EQ(file_count(dir), 1u); // no temporary left beside it
-    EXPECT_EQ(render::count_video_frames(path), static_cast<std::size_t>(frames));
+    EXPECT_EQ(video::count_video_frames(path), static_cast<std::size_t>(frames));
     cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);
     cv::Mat decoded;
     int read = 0;
@@ -103,8 +103,8 @@ TEST(VideoSink, MpegFourPartTwoWhenAskedAndTheFrameRateIsKept)
     const auto dir = fresh_dir("mpeg4");
     const auto path = dir / "out.avi";
     {
-        render::VideoSink sink(path, cv::Size(64, 48),
-                               {.frames_per_second = 10.0, .codecs = {"no-such-codec", "mpeg4"}});
+        video::VideoSink sink(path, cv::Size(64, 48),
+                              {.frames_per_second = 10.0, .codecs = {"no-such-codec", "mpeg4"}});
         EXPECT_EQ(sink.codec(), "mpeg4");
         for (int i = 0; i < 4; ++i)
         {
@@ -112,7 +112,7 @@ TEST(VideoSink, MpegFourPartTwoWhenAskedAndTheFrameRateIsKept)
         }
         sink.finish();
     }
-    EXPECT_EQ(render::count_video_frames(path), 4u);
+    EXPECT_EQ(video::count_video_frames(path), 4u);
     cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);
     EXPECT_NEAR(capture.get(cv::CAP_PROP_FPS), 10.0, 1e-6);
 }
@@ -123,31 +123,31 @@ TEST(VideoSink, BadOutputsAreClearErrorsThatLeaveNoFile)
     // A folder that cannot be made (a file stands where it would go).
     std::ofstream(dir / "file") << "x";
     const auto under_a_file = dir / "file" / "out.mp4";
-    std::string message = error_of([&] { render::VideoSink sink(under_a_file, cv::Size(64, 48)); });
+    std::string message = error_of([&] { video::VideoSink sink(under_a_file, cv::Size(64, 48)); });
     EXPECT_NE(message.find(under_a_file.string()), std::string::npos) << message;
 
     const auto unknown = dir / "out.nosuchcontainer";
-    message = error_of([&] { render::VideoSink sink(unknown, cv::Size(64, 48)); });
+    message = error_of([&] { video::VideoSink sink(unknown, cv::Size(64, 48)); });
     EXPECT_NE(message.find(".nosuchcontainer"), std::string::npos) << message;
 
-    message = error_of([&] { render::VideoSink sink(dir / "odd.mp4", cv::Size(63, 48)); });
+    message = error_of([&] { video::VideoSink sink(dir / "odd.mp4", cv::Size(63, 48)); });
     EXPECT_NE(message.find("63x48"), std::string::npos) << message;
 
     message = error_of(
-        [&] { render::VideoSink sink(dir / "none.mp4", cv::Size(64, 48), {.codecs = {"no-such-codec"}}); });
+        [&] { video::VideoSink sink(dir / "none.mp4", cv::Size(64, 48), {.codecs = {"no-such-codec"}}); });
     EXPECT_NE(message.find("no-such-codec"), std::string::npos) << message;
 
     message = error_of(
         [&]
         {
-            render::VideoSink sink(dir / "empty.mp4", cv::Size(64, 48));
+            video::VideoSink sink(dir / "empty.mp4", cv::Size(64, 48));
             sink.finish();
         });
     EXPECT_NE(message.find("no frames"), std::string::npos) << message;
 
     // Abandoned without finish(): nothing stays.
     {
-        render::VideoSink sink(dir / "abandoned.mp4", cv::Size(64, 48));
+        video::VideoSink sink(dir / "abandoned.mp4", cv::Size(64, 48));
         sink.write(test_frame(0));
     }
     EXPECT_EQ(file_count(dir), 1u); // only "file"
@@ -166,7 +166,7 @@ TEST(VideoSink, FileSizeLimitFailsTheWriteOrTheReadBackAndLeavesNoFile)
         ::setrlimit(RLIMIT_FSIZE, &limit);
         try
         {
-            render::VideoSink sink(path, cv::Size(64, 48));
+            video::VideoSink sink(path, cv::Size(64, 48));
             cv::Mat noise(48, 64, CV_8UC3);
             for (int i = 0; i < 200; ++i)
             {
@@ -194,9 +194,9 @@ TEST(VideoSink, CountingFramesOfAFileThatIsNoVideoIsAnError)
     const auto dir = fresh_dir("count");
     const auto path = dir / "text.mp4";
     std::ofstream(path) << "not a video";
-    const std::string message = error_of([&] { (void)render::count_video_frames(path); });
+    const std::string message = error_of([&] { (void)video::count_video_frames(path); });
     EXPECT_NE(message.find(path.string()), std::string::npos) << message;
-    EXPECT_THROW((void)render::count_video_frames(dir / "missing.mp4"), Error);
+    EXPECT_THROW((void)video::count_video_frames(dir / "missing.mp4"), Error);
 }
 
 } // namespace

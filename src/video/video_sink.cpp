@@ -1,4 +1,4 @@
-#include "render/video_sink.hpp"
+#include "video/video_sink.hpp"
 
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
@@ -14,7 +14,7 @@ extern "C"
 #include <libswscale/swscale.h>
 }
 
-namespace facedrive::render
+namespace facedrive::video
 {
 namespace
 {
@@ -341,4 +341,4 @@ void VideoSink::finish()
     s.output.commit();
 }
 
-} // namespace facedrive::render
+} // namespace facedrive::video
