@@ -20,11 +20,11 @@ struct VideoSinkOptions
     // FFmpeg encoder names tried in order until one opens: H.264 (browsers play it), then MPEG-4 Part 2.
     std::vector<std::string> codecs = {"libx264", "mpeg4"};
     // libx264's speed/size trade-off ("ultrafast" ... "veryslow") and constant-quality factor (0 lossless,
-    // 23 x264's default; lower is better). "veryfast" at 20 takes about half the CPU time of OpenCV's writer
-    // (x264's default "medium") for a slightly better picture (PSNR against the rendered frames 46.1 dB
-    // against 45.4) in a file about 30% larger (docs/play-speed.md).
-    std::string preset = "veryfast";
-    double crf = 20.0;
+    // 23 x264's default; lower is better). "superfast" at 23 takes about a third of the processor time of
+    // OpenCV's writer (x264's "medium") for a slightly better picture (PSNR against the rendered frames
+    // 46.7 dB against 45.4) in a file about 1.9x the size (docs/play-speed.md).
+    std::string preset = "superfast";
+    double crf = 23.0;
     int threads = 0;              // encoder threads; 0: as many as FFmpeg picks for this machine
     double keyframe_seconds = 2.; // at most this long between key frames (seeking in a browser)
 };
@@ -46,7 +46,7 @@ public:
     void finish();
 
     [[nodiscard]] std::size_t frames_written() const noexcept { return frames_; }
-    // The encoder that opened, e.g. "libx264 veryfast crf 20" or "mpeg4".
+    // The encoder that opened, e.g. "libx264 superfast crf 23" or "mpeg4".
     [[nodiscard]] const std::string& codec() const noexcept { return codec_; }
 
 private:
