@@ -4,7 +4,7 @@
 #include "core/error.hpp"
 #include "core/slot_pipe.hpp"
 #include "render/mesh_renderer.hpp"
-#include "render/video_sink.hpp"
+#include "video/video_sink.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -191,6 +191,7 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     render_options.width = options.width;
     render_options.height = options.height;
     render_options.supersample = options.supersample;
+    render_options.smooth_edges = options.smooth_edges;
     render_options.hidden_parts = model.hidden_parts;
     MeshRenderer renderer(render_options);
     renderer.set_mesh(model.neutral);
@@ -202,7 +203,7 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     Eigen::Matrix3Xf positions;
     Eigen::Matrix3Xf normals;
     const bool video = is_video_path(out);
-    std::unique_ptr<VideoSink> sink;
+    std::unique_ptr<video::VideoSink> sink;
     if (!video)
     {
         std::filesystem::create_directories(out);
@@ -235,8 +236,8 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
         {
             if (!sink)
             {
-                sink = std::make_unique<VideoSink>(
-                    out, image.size(), VideoSinkOptions{.frames_per_second = sequence.frame_rate});
+                sink = std::make_unique<video::VideoSink>(
+                    out, image.size(), video::VideoSinkOptions{.frames_per_second = sequence.frame_rate});
                 report.codec = sink->codec();
             }
             sink->write(image);

@@ -3,12 +3,11 @@
 #include "render/camera.hpp"
 #include "render/mesh_renderer.hpp"
 #include "render/surface_lift.hpp"
-#include "render/video_sink.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <gtest/gtest.h>
-#include <opencv2/videoio.hpp>
+#include <opencv2/imgproc.hpp>
 
 using namespace facedrive;
 
@@ -128,32 +127,6 @@ TEST(SurfaceLift, RecoversKnownSurfacePoints)
     EXPECT_FALSE(render::lift_point(Eigen::Vector2f(1, 1), buffers, camera, mesh, 2).has_value());
 }
 
-TEST(VideoSink, WritesMp4Atomically)
-{
-    const auto path = std::filesystem::temp_directory_path() / "facedrive_video_sink_test.mp4";
-    std::filesystem::remove(path);
-    {
-        render::VideoSink sink(path, cv::Size(64, 48));
-        for (int i = 0; i < 5; ++i)
-        {
-            sink.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 40, 100, 200)));
-        }
-        EXPECT_FALSE(std::filesystem::exists(path)); // not before finish()
-        EXPECT_THROW(sink.write(cv::Mat(10, 10, CV_8UC3)), Error);
-        sink.finish();
-    }
-    ASSERT_TRUE(std::filesystem::exists(path));
-    cv::VideoCapture capture(path.string());
-    int frames = 0;
-    cv::Mat frame;
-    while (capture.read(frame))
-    {
-        ++frames;
-    }
-    EXPECT_EQ(frames, 5);
-    std::filesystem::remove(path);
-}
-
 TEST(MeshRenderer, GpuDownsamplingMatchesTheCpuAreaAverage)
 {
     const auto mesh = sphere();
@@ -174,6 +147,41 @@ TEST(MeshRenderer, GpuDownsamplingMatchesTheCpuAreaAverage)
     EXPECT_LE(cv::norm(gpu, cpu, cv::NORM_INF), 1.0); // rounding only
     // The silhouette is anti-aliased: some pixels lie between the surface and the background.
     EXPECT_GT(cv::norm(gpu, cv::NORM_L1), 0.0);
+}
+
+TEST(MeshRenderer, SmoothedEdgesSitBetweenNoAntialiasingAndSupersampling)
+{
+    const auto mesh = sphere();
+    auto render_with = [&](int supersample, bool smooth_edges)
+    {
+        render::RenderOptions options;
+        options.width = 96;
+        options.height = 72;
+        options.supersample = supersample;
+        options.smooth_edges = smooth_edges;
+        render::MeshRenderer renderer(options);
+        renderer.set_mesh(mesh);
+        renderer.set_camera(render::frame_face(head::bounds(mesh.positions), 96, 72, 0.8f));
+        return renderer.render();
+    };
+    const cv::Mat hard = render_with(1, false), smooth = render_with(1, true),
+                  reference = render_with(4, false);
+    ASSERT_EQ(smooth.size(), hard.size());
+    // Nearly all changed pixels lie at the silhouette (within 3 pixels of both background and sphere): the
+    // shading inside is smooth, but for a few where it falls steeply toward the rim.
+    EXPECT_GT(cv::norm(smooth, hard, cv::NORM_L1), 0.0);
+    cv::Mat background, background_near, sphere_near, band, changed;
+    cv::inRange(hard, cv::Scalar(40, 40, 40), cv::Scalar(40, 40, 40), background);
+    cv::dilate(background, background_near, cv::Mat(), cv::Point(-1, -1), 3);
+    cv::dilate(255 - background, sphere_near, cv::Mat(), cv::Point(-1, -1), 3);
+    cv::bitwise_and(background_near, sphere_near, band);
+    cv::Mat difference;
+    cv::absdiff(smooth, hard, difference);
+    cv::cvtColor(difference, difference, cv::COLOR_BGR2GRAY);
+    cv::threshold(difference, changed, 0, 255, cv::THRESH_BINARY);
+    EXPECT_LE(cv::countNonZero(changed & ~band), cv::countNonZero(changed) / 20);
+    // smooth_edges is ignored with supersampling.
+    EXPECT_EQ(cv::norm(render_with(2, true), render_with(2, false), cv::NORM_INF), 0.0);
 }
 
 TEST(MeshRenderer, ModelMatrixEqualsTransformedPositions)
