@@ -4,6 +4,7 @@
 // FAPs, build the animatable ICT head, play the stream on it, write the side-by-side video and an HTML
 // page with the results, each stage's timing and the web player's interactive head (when the folder is
 // served: `facedrive serve --root OUT`). Independent stages run side by side (demo_phases).
+#include "app/self_program.hpp"
 #include "app/subcommand.hpp"
 #include "core/assets.hpp"
 #include "core/atomic_output.hpp"
@@ -18,7 +19,6 @@
 #include <iostream>
 #include <mutex>
 #include <sstream>
-#include <sys/stat.h>
 #include <thread>
 
 namespace facedrive::app
@@ -33,25 +33,6 @@ struct DemoOptions
     int train_frames = 40;
     bool force = false;
 };
-
-fs::path self_executable()
-{
-    return fs::read_symlink("/proc/self/exe");
-}
-
-// The running binary's identity: a rebuilt facedrive recomputes every stage.
-std::string program_identity(const fs::path& exe)
-{
-    struct stat info
-    {
-    };
-    if (::stat(exe.c_str(), &info) != 0)
-    {
-        return "unknown";
-    }
-    return std::to_string(info.st_size) + "-" + std::to_string(info.st_mtim.tv_sec) + "." +
-           std::to_string(info.st_mtim.tv_nsec);
-}
 
 std::vector<Stage> demo_stages(const DemoOptions& options, const fs::path& exe)
 {
