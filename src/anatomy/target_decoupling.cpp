@@ -85,6 +85,34 @@ std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& ta
                                                     .norm());
                 }
             }
+            // One field for the whole group, each member's normalised to move its own feature point by one
+            // FAP unit, averaged: the members were made by different muscles, and partitioning different
+            // fields shears the skin where the shares cross over (across the lip between its inner and outer
+            // contour, a fraction of a lip's height wide), which a value several times the reference turns
+            // into folds, the lower lip hanging as a flap. With one field the shares of a frame that sets the
+            // whole group add up to a smooth motion.
+            Eigen::Matrix3Xf shared = Eigen::Matrix3Xf::Zero(3, neutral.cols());
+            int contributors = 0;
+            for (std::size_t k = 0; k < n; ++k)
+            {
+                const auto& target = targets[members[k]];
+                const double own = cross_value(target, target.fap, feature_points.at(target.fap), fapu);
+                if (own > 0.5)
+                {
+                    shared += target.position_deltas *
+                              static_cast<float>(1.0 / (own * std::abs(target.reference_value)));
+                    ++contributors;
+                }
+            }
+            if (contributors > 0)
+            {
+                for (std::size_t k = 0; k < n; ++k)
+                {
+                    auto& target = targets[members[k]];
+                    target.position_deltas =
+                        shared * static_cast<float>(std::abs(target.reference_value) / contributors);
+                }
+            }
             const float inv_width2 = 1.0f / (spacing * spacing);
             std::vector<float> d2(n), share(n);
             for (Eigen::Index v = 0; v < neutral.cols(); ++v)

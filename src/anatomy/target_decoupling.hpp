@@ -2,12 +2,16 @@
 // each pull the whole lip, so each target also moves the other five feature points by nearly as much as
 // its own; a frame in which all six have a value (as in every real stream) would add the shared motion six
 // times over. MPEG-4 defines a FAP value as the motion of its own feature point, so within a group each
-// target keeps only its share of the motion: the share of vertex x for FAP k falls off with x's distance
-// to k's feature point relative to the group's other feature points (a soft Voronoi partition of unity).
-// When all the group's FAPs have the same value the shares add up to one target's motion; a FAP alone
-// moves its own feature point by its reference value (the target is rescaled there) and its neighbours'
-// hardly at all. Inverting the feature points' response matrix instead would be exact but is hopeless:
-// the targets are nearly linearly dependent (condition numbers of 1e4 to 1e6 on both shared heads).
+// target keeps only its share of the motion of one field shared by the group (the members' fields, each
+// normalised to move its own feature point one FAP unit, averaged: partitioning the members' own fields,
+// made by different muscles, sheared the lip where the shares cross over, between its inner and outer
+// contour, and a value several times the reference folded it into a hanging flap): the share of vertex x for
+// FAP k falls off with x's distance to k's feature point relative to the group's other feature points (a soft
+// Voronoi partition of unity). When all the group's FAPs have the same value the shares add up to about one
+// target's motion; a FAP alone moves its own feature point by its reference value (the target is rescaled
+// there) and its neighbours' hardly at all. Inverting the feature points' response matrix instead would be
+// exact but is hopeless: the targets are nearly linearly dependent (condition numbers of 1e4 to 1e6 on both
+// shared heads).
 #pragma once
 
 #include "afm/face_model.hpp"

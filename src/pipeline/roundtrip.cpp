@@ -208,9 +208,10 @@ std::string roundtrip_table(const std::vector<RoundtripResult>& results)
         {
             out << "| " << result.stream << " | " << row.fap << " | "
                 << mpeg4::fap_info(mpeg4::FapId{row.fap}).name << " | " << number(row.target.reference_std, 0)
-                << " | " << (row.moves ? "yes" : "no") << " | " << number(row.target.r, 2) << " | "
-                << number(row.image.r, 2) << " | " << number(row.tracked.r, 2) << " | " << row.tracked.lag
-                << " | " << number(row.tracked.gain, 2) << " | " << where_lost(row) << " |\n";
+                << " | " << (row.moves ? "yes" : "no") << " | " << number(row.alone.r, 2) << " | "
+                << number(row.target.r, 2) << " | " << number(row.image.r, 2) << " | "
+                << number(row.tracked.r, 2) << " | " << row.tracked.lag << " | "
+                << number(row.tracked.gain, 2) << " | " << where_lost(row) << " |\n";
         }
     }
     return out.str();
