@@ -6,6 +6,7 @@
 #include "afm/gltf_io.hpp"
 #include "app/self_program.hpp"
 #include "app/subcommand.hpp"
+#include "core/assets.hpp"
 #include "core/atomic_output.hpp"
 #include "core/error.hpp"
 #include "core/stage_runner.hpp"
@@ -56,7 +57,9 @@ int run_roundtrip(const RoundtripArgs& args)
         std::cerr << "== roundtrip: build-head\n";
         runner.run({"build-head",
                     {facedrive, "build-head", args.head, "--out", model_path.string()},
-                    {args.head},
+                    // The head description and the anatomy data (tissue, muscles, targets) it is built from;
+                    // the mesh it names is not followed.
+                    {args.head, data_path("anatomy")},
                     {model_path}});
     }
     const auto model = afm::read_face_model_glb(model_path);
