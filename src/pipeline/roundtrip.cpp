@@ -76,9 +76,7 @@ mpeg4::FapSequence fap_values_shown(const afm::FaceModel& model, const mpeg4::Fa
 {
     const auto fapu = fapu_of(model);
     const auto vertices = feature_vertices(model);
-    afm::BlendOptions blend;
-    blend.fill_lip_pairs = only_fap == 0; // alone means alone: not the player's copy to the lip pair's other
-    afm::FapBlender blender(model, blend);
+    afm::FapBlender blender(model);
     afm::FramePose pose;
     Eigen::Matrix3Xf positions;
     mpeg4::FapSequence shown;

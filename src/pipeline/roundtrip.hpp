@@ -2,8 +2,9 @@
 // model, rendered, tracked by an AAM trained automatically on the render and encoded as FAPs again, is
 // compared with the stream played, FAP by FAP (mpeg4/fap_comparison.hpp). To say where a FAP is lost the
 // loop is also read at three earlier points, without a camera:
-//   alone:  each FAP played by itself, its feature point's 3-D displacement read back as the encoder
-//           defines a FAP (absolute, along the FAP's direction, over its FAPU): what its own target shows;
+//   alone:  each FAP played by itself (the player copies an inner/outer lip FAP to its unset twin), its
+//           feature point's 3-D displacement read back as the encoder defines a FAP (absolute, along the
+//           FAP's direction, over its FAPU): what its own target shows;
 //   target: the whole stream blended (FapBlender, no head rotation), read back the same way: what the
 //           targets show together (another FAP's target that moves this feature point adds to it);
 //   image:  the same displacement without its depth component: what a frontal camera can see of it.
