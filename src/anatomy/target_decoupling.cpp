@@ -3,6 +3,7 @@
 
 #include "mpeg4/fap_frame.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -134,12 +135,30 @@ std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& ta
                     targets[members[k]].position_deltas.col(v) *= share[k] / total;
                 }
             }
-            // Each target moves its own feature point by its reference value again.
+            // Scale the shares so that a frame setting the whole group to one value moves every member's
+            // feature point by that value (real streams set the whole group together): M c = 1 with M(j, k)
+            // = member k's value at j's feature point per unit weight. Rescaling each member on its own to
+            // reach its reference alone instead overshoots where the shares overlap, the lip pulled into a W.
+            Eigen::MatrixXd response(n, n);
+            for (std::size_t j = 0; j < n; ++j)
+            {
+                for (std::size_t k = 0; k < n; ++k)
+                {
+                    response(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k)) = cross_value(
+                        targets[members[k]], report.faps[j], feature_points.at(report.faps[j]), fapu);
+                }
+            }
+            const Eigen::VectorXd scale = response.colPivHouseholderQr().solve(Eigen::VectorXd::Ones(n));
+            const bool usable = scale.allFinite() && scale.minCoeff() > 0.25 && scale.maxCoeff() < 4.0;
             for (std::size_t k = 0; k < n; ++k)
             {
                 auto& target = targets[members[k]];
                 const double own = cross_value(target, target.fap, feature_points.at(target.fap), fapu);
-                if (own > 0.5)
+                if (usable)
+                {
+                    target.position_deltas *= static_cast<float>(scale(static_cast<Eigen::Index>(k)));
+                }
+                else if (own > 0.5)
                 {
                     target.position_deltas *= static_cast<float>(1.0 / own);
                 }

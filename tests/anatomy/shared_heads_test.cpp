@@ -1,9 +1,9 @@
 // The anatomical model on the two shared heads (ICT and Lee Perry-Smith, ../shared/assets): build-head's
 // synthesis with no per-mesh code. Per target: the feature point reaches its reference value within 10%, the
 // solver converged below its residual threshold, nothing is NaN, and few triangles turn over (creases); left/
-// right pairs reach the same value. A disabled test (open: issue 17) holds the worst lip frames of real
-// streams (1.5 times the tracked franck.webm extremes) to at most 1% folded or stretched triangles around
-// the mouth.
+// right pairs reach the same value. The worst lip frames of real streams (1.5 times the tracked franck.webm
+// extremes) fold at most 1% of the triangles around the mouth; a disabled test (open: issue 17) also holds
+// their stretch to 1% with the jaw open.
 #include "afm/blend.hpp"
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/face_model_builder.hpp"
@@ -98,8 +98,12 @@ LipDamage lip_damage(const afm::FaceModel& model, const std::map<int, double>& v
 }
 
 // The worst frames of real streams, 1.5 times over: the tracked franck.webm stream lowers the lower lip to
-// FAP 5 = -644 (issue 17), so the whole lower lip at -966, alone, with the jaw open, and with a smile.
-void check_worst_lip_frames(const afm::FaceModel& model)
+// FAP 5 = -644 (issue 17), so the whole lower lip at -966, alone, with the jaw open, and with a smile. A
+// hanging flap folds the lip over: no frame may fold more than 1% of the triangles around the mouth, and
+// the lip alone may not stretch more than 1% of them fourfold. With the jaw open too the stretch is checked
+// only when `stretch_with_jaw` (the open test below: the jaw target alone stretches the inner mouth's
+// triangles at the commissures that much).
+void check_worst_lip_frames(const afm::FaceModel& model, bool stretch_with_jaw)
 {
     std::map<int, double> lower{{5, -966}, {10, -966}, {11, -966}, {52, -966}, {57, -966}, {58, -966}};
     std::map<int, double> open = lower, smile;
@@ -112,13 +116,19 @@ void check_worst_lip_frames(const afm::FaceModel& model)
     for (const std::map<int, double>* frame : {&lower, &open, &smile})
     {
         const LipDamage d = lip_damage(model, *frame);
+        const bool jaw = frame->count(3) != 0;
         ASSERT_GT(d.triangles, 50);
-        EXPECT_LE(d.folded, static_cast<int>(0.01 * d.triangles))
-            << d.folded << " of " << d.triangles << " lip triangles fold (open_jaw " << frame->count(3)
-            << ")";
-        EXPECT_LE(d.stretched, static_cast<int>(0.01 * d.triangles))
-            << d.stretched << " of " << d.triangles << " lip triangles stretch 4x (open_jaw "
-            << frame->count(3) << ")";
+        if (!stretch_with_jaw)
+        {
+            EXPECT_LE(d.folded, static_cast<int>(0.01 * d.triangles))
+                << d.folded << " of " << d.triangles << " lip triangles fold (open_jaw " << jaw << ")";
+        }
+        if (!jaw || stretch_with_jaw)
+        {
+            EXPECT_LE(d.stretched, static_cast<int>(0.01 * d.triangles))
+                << d.stretched << " of " << d.triangles << " lip triangles stretch 4x (open_jaw " << jaw
+                << ")";
+        }
     }
 }
 
@@ -191,21 +201,36 @@ namespace facedrive::anatomy
 {
 namespace
 {
-// Open (issue 17): at these frames Lee Perry-Smith's lower lip hangs as a flap (259 folded and 122
-// stretched of 2,800 triangles around the mouth with the lower lip at -966, 232 / 164 with the jaw open
-// too); enable with --gtest_also_run_disabled_tests once the lip targets hold together.
-TEST(AnatomySharedHeads, DISABLED_WorstLipFramesOfRealStreamsHoldTogether)
+afm::FaceModel lip_model(const char* head)
+{
+    const auto description =
+        head::load_head_description(default_anatomy_data_dir().parent_path() / "heads" / head);
+    BuildOptions options;
+    options.faps = {3, 5, 10, 11, 12, 13, 52, 57, 58, 59, 60};
+    return build_face_model(description, head::load_head_mesh(description), load_anatomy_config(), options);
+}
+
+// The lower lip at 1.5 times the tracked franck stream's extreme holds together on both heads (issue 17:
+// before the lower lip's targets shared one field, 259 of Lee Perry-Smith's 2,838 triangles around the mouth
+// folded and 122 stretched; now 17 and 28).
+TEST(AnatomySharedHeads, WorstLipFramesOfRealStreamsDoNotFold)
 {
     for (const char* head : {"leeperrysmith.head.json", "ict.head.json"})
     {
-        const auto description =
-            head::load_head_description(default_anatomy_data_dir().parent_path() / "heads" / head);
-        BuildOptions options;
-        options.faps = {3, 5, 10, 11, 12, 13, 52, 57, 58, 59, 60};
-        const auto model =
-            build_face_model(description, head::load_head_mesh(description), load_anatomy_config(), options);
         SCOPED_TRACE(head);
-        check_worst_lip_frames(model);
+        check_worst_lip_frames(lip_model(head), false);
+    }
+}
+
+// Open (issue 17): with the jaw open at 768 as well, 90 of Lee Perry-Smith's 2,838 triangles around the mouth
+// and 169 of ICT's 12,403 stretch fourfold (the jaw target alone: 55 on Lee Perry-Smith, most of them facing
+// into the mouth at the commissures); enable with --gtest_also_run_disabled_tests once they do not.
+TEST(AnatomySharedHeads, DISABLED_WorstLipFramesWithTheJawOpenDoNotStretch)
+{
+    for (const char* head : {"leeperrysmith.head.json", "ict.head.json"})
+    {
+        SCOPED_TRACE(head);
+        check_worst_lip_frames(lip_model(head), true);
     }
 }
 } // namespace

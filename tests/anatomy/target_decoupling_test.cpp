@@ -1,5 +1,5 @@
-// Decoupling of overlapping targets: each target keeps moving its own feature point by its reference value,
-// hardly moves its neighbours' any more, and the group moving together is no longer counted several times.
+// Decoupling of overlapping targets: each target moves its own feature point most and its neighbours' little,
+// and the group moving together moves every feature point by the group's value, not several times over.
 #include "anatomy/target_decoupling.hpp"
 
 #include <gtest/gtest.h>
@@ -57,7 +57,7 @@ float own_value(const Row& r, const afm::MorphTarget& t)
     return t.position_deltas(1, r.points.at(t.fap).vertex);
 }
 
-TEST(AnatomyDecoupling, EachTargetStillMovesItsFeaturePointByTheReferenceAndHardlyItsNeighbours)
+TEST(AnatomyDecoupling, EachTargetMovesItsOwnFeaturePointMostAndItsNeighboursLittle)
 {
     Row r = make_row();
     const Row before = r;
@@ -65,9 +65,20 @@ TEST(AnatomyDecoupling, EachTargetStillMovesItsFeaturePointByTheReferenceAndHard
     ASSERT_EQ(reports.size(), 1u);
     EXPECT_GT(reports[0].largest_cross, 0.8);
     EXPECT_LT(reports[0].largest_after, 0.5);
-    for (const auto& t : r.targets)
+    for (std::size_t k = 0; k < 3; ++k)
     {
-        EXPECT_NEAR(own_value(r, t), 256.0f, 1e-3f) << "FAP " << t.fap;
+        const auto& t = r.targets[k];
+        // Alone a FAP moves its point by about half its value on this row (0.49-0.6): the shares are scaled
+        // for the group moving together, as real streams move it.
+        EXPECT_GT(own_value(r, t), 0.4f * 256.0f) << "FAP " << t.fap;
+        for (std::size_t j = 0; j < 3; ++j)
+        {
+            if (j != k)
+            {
+                EXPECT_LT(t.position_deltas(1, r.points.at(r.targets[j].fap).vertex), own_value(r, t))
+                    << "FAP " << t.fap << " at FAP " << r.targets[j].fap << "'s point";
+            }
+        }
     }
     // FAP 31 is in no group: untouched.
     EXPECT_EQ(r.targets[3].position_deltas, before.targets[3].position_deltas);
@@ -89,9 +100,8 @@ TEST(AnatomyDecoupling, TheGroupMovingTogetherMovesLikeOneTargetNotThree)
     {
         const auto v = r.points.at(fap).vertex;
         EXPECT_GT(naive(1, v), 2.0f * 256.0f); // the overlap counted over and over
-        // Each share is rescaled so that its FAP alone reaches its value, which leaves the sum at the middle
-        // point 1.64 times one target's on this row (2.76 naive).
-        EXPECT_NEAR(together(1, v), 256.0f, 0.7f * 256.0f) << "FAP " << fap;
+        // The shares are scaled so that the whole group at one value moves every feature point by it.
+        EXPECT_NEAR(together(1, v), 256.0f, 1e-2f) << "FAP " << fap;
     }
 }
 
