@@ -7,11 +7,14 @@
 // made by different muscles, sheared the lip where the shares cross over, between its inner and outer
 // contour, and a value several times the reference folded it into a hanging flap): the share of vertex x for
 // FAP k falls off with x's distance to k's feature point relative to the group's other feature points (a soft
-// Voronoi partition of unity). When all the group's FAPs have the same value the shares add up to about one
-// target's motion; a FAP alone moves its own feature point by its reference value (the target is rescaled
-// there) and its neighbours' hardly at all. Inverting the feature points' response matrix instead would be
-// exact but is hopeless: the targets are nearly linearly dependent (condition numbers of 1e4 to 1e6 on both
-// shared heads).
+// Voronoi partition of unity). The shares are then scaled so that a frame giving the whole group one value
+// moves every member's feature point by that value (the members' responses at each other's feature points,
+// after the partition, form a small well-conditioned matrix M; the scales solve M c = 1), as real streams
+// move the group together; a FAP alone moves its own feature point by about half its value and its
+// neighbours' less (the cross-talk the report gives). Scaling each member to reach its value alone instead
+// overshot where the shares overlap and pulled the lower lip into a W; inverting the response matrix of the
+// targets before the partition is hopeless: they are nearly linearly dependent (condition numbers of 1e4
+// to 1e6 on both shared heads).
 #pragma once
 
 #include "afm/face_model.hpp"
