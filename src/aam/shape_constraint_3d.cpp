@@ -51,13 +51,14 @@ void Shape3dConstraint::apply(Eigen::Matrix2Xf& shape)
     {
         return;
     }
-    last_ = fitter_.fit(shape);
-    shape += options_.weight * (last_.shape_2d - shape);
+    const Eigen::Matrix2Xd& fitted = fitter_.fit_points(shape, pose_);
+    shape += options_.weight * (fitted.cast<float>() - shape);
 }
 
 const candide::FitResult& Shape3dConstraint::fit(const Eigen::Matrix2Xf& shape)
 {
     last_ = fitter_.fit(shape);
+    pose_ = last_.pose;
     return last_;
 }
 

@@ -5,8 +5,9 @@
 // onto the 2D model. The paper adds K ||s - P(3D)||^2 to the Gauss-Newton cost and solves both together;
 // here the two least-squares problems take turns each iteration (one block-coordinate step of the same
 // cost with K = weight / (1 - weight)), which keeps the POIC update matrix unchanged. Off by default: on
-// the pose benchmark it changed no figure (docs/pose-benchmark.md). Each apply() runs a Candide fit that
-// allocates its result, so a fitter with a constraint allocates per iteration.
+// the pose benchmark it changed no figure (docs/pose-benchmark.md). apply() runs the Candide fit in the
+// fitter's workspace (candide::LandmarkFitter::fit_points) and allocates nothing
+// (tests/aam/shape_constraint_3d_test.cpp counts).
 #pragma once
 
 #include "candide/fit.hpp"
@@ -41,17 +42,21 @@ public:
     Shape3dConstraint& operator=(Shape3dConstraint&&) noexcept;
 
     // Pulls `shape` (2 x N, any pixel frame that is a similarity of the image's) toward the projection of
-    // the 3D face fitted to it.
+    // the 3D face fitted to it; last_pose() is that face's pose (in the frame of `shape`). Allocates nothing.
     void apply(Eigen::Matrix2Xf& shape);
-    // Fits the 3D face to a final shape (image pixels) without changing it: the pose of that frame.
+    // Fits the 3D face to a final shape (image pixels) without changing it: the pose and the units of that
+    // frame (allocates the result).
     [[nodiscard]] const candide::FitResult& fit(const Eigen::Matrix2Xf& shape);
     [[nodiscard]] const candide::FitResult& last_fit() const noexcept { return last_; }
+    // The pose of the last apply() or fit().
+    [[nodiscard]] const candide::Pose& last_pose() const noexcept { return pose_; }
     [[nodiscard]] const Shape3dConstraintOptions& options() const noexcept { return options_; }
 
 private:
     candide::LandmarkFitter fitter_;
     Shape3dConstraintOptions options_;
     candide::FitResult last_;
+    candide::Pose pose_;
 };
 
 } // namespace facedrive::aam

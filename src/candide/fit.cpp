@@ -204,7 +204,9 @@ struct LandmarkFitter::Impl
         return cost;
     }
 
-    FitResult fit(const Eigen::Matrix2Xf& landmarks)
+    // Levenberg-Marquardt to the optimum; leaves the workspace (image_points, q) at the returned pose and
+    // allocates nothing. `used`: the landmarks that entered the fit.
+    Pose solve(const Eigen::Matrix2Xf& landmarks, int& used, int& iterations)
     {
         if (landmarks.cols() != landmark_count)
         {
@@ -212,7 +214,7 @@ struct LandmarkFitter::Impl
                         std::to_string(landmark_count));
         }
         const Eigen::Index n = basis.mean.cols();
-        int used = 0;
+        used = 0;
         for (Eigen::Index p = 0; p < n; ++p)
         {
             const auto col = landmarks.col(landmark_of_point[static_cast<std::size_t>(p)]);
@@ -235,7 +237,7 @@ struct LandmarkFitter::Impl
 
         double cost = evaluate(pose, q, data_precision, true);
         double lambda = 1e-3;
-        int iterations = 0;
+        iterations = 0;
         for (; iterations < options.max_iterations; ++iterations)
         {
             // Normal equations of the weighted residual plus the Gaussian prior.
@@ -291,7 +293,16 @@ struct LandmarkFitter::Impl
                 break;
             }
         }
+        return pose;
+    }
 
+    FitResult fit(const Eigen::Matrix2Xf& landmarks)
+    {
+        int used = 0;
+        int iterations = 0;
+        const Pose pose = solve(landmarks, used, iterations);
+        const Eigen::Index n = basis.mean.cols();
+        const Eigen::Index k = q.size();
         FitResult result;
         result.pose = pose;
         result.iterations = iterations;
@@ -336,6 +347,14 @@ LandmarkFitter& LandmarkFitter::operator=(LandmarkFitter&&) noexcept = default;
 FitResult LandmarkFitter::fit(const Eigen::Matrix2Xf& landmarks)
 {
     return impl_->fit(landmarks);
+}
+
+const Eigen::Matrix2Xd& LandmarkFitter::fit_points(const Eigen::Matrix2Xf& landmarks, Pose& pose)
+{
+    int used = 0;
+    int iterations = 0;
+    pose = impl_->solve(landmarks, used, iterations);
+    return impl_->image_points;
 }
 
 const Deformation& LandmarkFitter::deformation() const

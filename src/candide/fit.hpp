@@ -60,7 +60,8 @@ struct FitResult
                                          const Eigen::Matrix2Xf& landmarks, const FitOptions& options = {});
 
 // The same with a reusable fitter: the constructor precomputes the bases for the scheme's points, so
-// per-frame fits allocate only the result. Not thread-safe (one workspace); use one per thread.
+// per-frame fits allocate only the result (fit_points: nothing). Not thread-safe (one workspace); use one per
+// thread.
 class LandmarkFitter
 {
 public:
@@ -70,6 +71,10 @@ public:
     LandmarkFitter& operator=(LandmarkFitter&&) noexcept;
 
     [[nodiscard]] FitResult fit(const Eigen::Matrix2Xf& landmarks);
+    // The same fit without building a FitResult, for per-iteration use: writes the pose and returns the
+    // fitted points' image positions (2 x the scheme's mapped points, in scheme order; valid until the next
+    // call). Allocates nothing.
+    [[nodiscard]] const Eigen::Matrix2Xd& fit_points(const Eigen::Matrix2Xf& landmarks, Pose& pose);
     [[nodiscard]] const Deformation& deformation() const;
 
 private:
