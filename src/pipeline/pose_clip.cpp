@@ -270,8 +270,11 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
     {
         const auto& frames = schedules[training ? 0 : 1];
         const std::filesystem::path video = out_dir / (training ? "train.mp4" : "sweep.mp4");
+        // MPEG-4 Part 2 (FFmpeg's own encoder), not H.264: the same frames encoded twice in one process by
+        // libx264 through OpenCV's writer came out different (up to 80 grey levels after decoding), so the
+        // benchmark and its test scored a different clip each run; this encoder gives the same bytes.
         render::VideoSink sink(video, cv::Size(o.width, o.height),
-                               render::VideoSinkOptions{o.frame_rate, {"avc1", "mp4v"}});
+                               render::VideoSinkOptions{o.frame_rate, {"mp4v"}});
         std::vector<PoseClipFrame>& out = training ? truth.train : truth.sweep;
         for (std::size_t f = 0; f < frames.size(); ++f)
         {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 
 namespace facedrive::track
@@ -15,10 +16,37 @@ namespace facedrive::track
 namespace
 {
 
-// Vertices that no animation unit moves: they follow the head alone, so the pose is fitted to them.
+// Vertices on the mesh's outline (an edge of only one triangle): the tracked shape keeps them on the face's
+// silhouette, which slides over the head as it turns, so they are not fixed points of the surface.
+std::set<int> outline_vertices(const candide::Model& model)
+{
+    std::map<std::pair<int, int>, int> edge_use;
+    for (const auto& t : model.triangles)
+    {
+        for (int k = 0; k < 3; ++k)
+        {
+            const int a = t[static_cast<std::size_t>(k)];
+            const int b = t[static_cast<std::size_t>((k + 1) % 3)];
+            ++edge_use[{std::min(a, b), std::max(a, b)}];
+        }
+    }
+    std::set<int> outline;
+    for (const auto& [edge, uses] : edge_use)
+    {
+        if (uses == 1)
+        {
+            outline.insert(edge.first);
+            outline.insert(edge.second);
+        }
+    }
+    return outline;
+}
+
+// Vertices that no animation unit moves and that are not on the outline: they follow the head alone, so
+// the pose is fitted to them.
 std::vector<int> rigid_vertices(const candide::Model& model)
 {
-    std::set<int> moved;
+    std::set<int> moved = outline_vertices(model);
     for (const auto& unit : model.animation_units)
     {
         for (std::size_t r = 0; r < unit.vertices.size(); ++r)

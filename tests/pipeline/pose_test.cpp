@@ -2,7 +2,8 @@
 // trained automatically on the clip's frontal-ish part, and the tracker's FAPs 48-50 against the truth:
 // the rendered feature points move the way the convention says (docs/head-pose.md), the tracked signs
 // agree with the rendered ones, and turns to +-15 degrees of yaw and pitch and +-20 of roll are followed
-// without a lost frame (beyond about 20 degrees of yaw the fit still loses the face: docs/pose-benchmark.md).
+// without a lost frame, with a median angle error under 5 degrees per bin (beyond about 20 degrees of yaw
+// the fit still loses the face: docs/pose-benchmark.md); the clip is the same every time it is rendered.
 // Small clips (320x240, coarse steps) keep it to seconds of rendering.
 #include "aam/model.hpp"
 #include "core/assets.hpp"
@@ -12,6 +13,9 @@
 #include "track/temp_dir.hpp"
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 using namespace facedrive;
@@ -32,30 +36,32 @@ struct RenderedTurn
     aam::AamModel model;
 };
 
+PoseClipOptions turn_options()
+{
+    PoseClipOptions clip;
+    clip.width = 320;
+    clip.height = 240;
+    clip.sweeps = {"yaw", "pitch", "roll"};
+    clip.yaw_max_deg = 15;
+    clip.pitch_max_deg = 15;
+    clip.roll_max_deg = 20;
+    clip.step_deg = 3;
+    clip.training_frames = 30;
+    clip.face_height_fraction = 0.5;
+    return clip;
+}
+
 // One clip and model for the whole suite.
 const RenderedTurn& rendered_turn()
 {
     static const RenderedTurn turn = []
     {
         RenderedTurn t;
-        t.dir = track::test_util::fresh_dir("pose_turn");
-        PoseClipOptions clip;
-        clip.width = 320;
-        clip.height = 240;
-        clip.sweeps = {"yaw", "pitch", "roll"};
-        clip.yaw_max_deg = 15;
-        clip.pitch_max_deg = 15;
-        clip.roll_max_deg = 20;
-        clip.step_deg = 3;
-        clip.training_frames = 30;
-        clip.face_height_fraction = 0.5;
-        t.truth = make_pose_clip(head_json(), t.dir, clip);
+        // One folder per process: ctest may run this suite's tests side by side.
+        t.dir = track::test_util::fresh_dir("pose_turn_" + std::to_string(::getpid()));
+        t.truth = make_pose_clip(head_json(), t.dir, turn_options());
+        // The default training (shapes corrected onto dlib's points, pose-augmented shape modes).
         PipelineOptions training;
-        // Measured on the merged tree: shapes corrected onto dlib's points (issue 15) leave the Candide-3
-        // manifold, and the pose read from the tracked shape then overstates yaw (median error 6.2-10 degrees
-        // in the 10-20 degree bins, against under 6 without). This test holds the tracker and the pose
-        // conventions; the interaction is an open problem of the pose estimate (docs/pose-benchmark.md).
-        training.correct_shapes = false;
         training.frames = 20;
         t.model = train_from_video_auto(t.dir / "train.mp4", training);
         return t;
@@ -99,10 +105,36 @@ TEST(PoseClip, IntegrationRenderedPointsFollowTheConvention)
     EXPECT_GT(front.fdp_px.at("3.5").x(), front.fdp_px.at("3.6").x()); // non-mirrored
 }
 
-// Disabled: on the merged tree the same binary passes and fails this test's 6-degree angle bound from run
-// to run (6.6-7.4 degrees in the pitch 20 bin when it fails), so the training is not deterministic; see
-// docs/pose-benchmark.md. Re-enable once training is reproducible.
-TEST(PoseClip, DISABLED_IntegrationTrackedTurnKeepsEveryFrameAndItsSigns)
+// The clip is bit-for-bit reproducible: rendered again with the same options, every decoded frame and the
+// truth are the same. (With H.264 through OpenCV's writer the sweep's frames differed from run to run by up
+// to 80 grey levels, and this suite's tracking figures with them.)
+TEST(PoseClip, IntegrationSameOptionsGiveTheSameClip)
+{
+    const auto& t = rendered_turn();
+    const fs::path again = track::test_util::fresh_dir("pose_turn_again_" + std::to_string(::getpid()));
+    const PoseClipTruth truth = make_pose_clip(head_json(), again, turn_options());
+    ASSERT_EQ(truth.sweep.size(), t.truth.sweep.size());
+    for (const char* video : {"train.mp4", "sweep.mp4"})
+    {
+        cv::VideoCapture a((t.dir / video).string(), cv::CAP_FFMPEG);
+        cv::VideoCapture b((again / video).string(), cv::CAP_FFMPEG);
+        cv::Mat fa, fb;
+        int frames = 0;
+        while (a.read(fa) && b.read(fb))
+        {
+            EXPECT_EQ(cv::norm(fa, fb, cv::NORM_INF), 0.0) << video << " frame " << frames;
+            ++frames;
+        }
+        EXPECT_GT(frames, 20) << video;
+    }
+    for (std::size_t i = 0; i < truth.sweep.size(); ++i)
+    {
+        EXPECT_EQ(truth.sweep[i].fdp_px.at("9.3"), t.truth.sweep[i].fdp_px.at("9.3")) << "frame " << i;
+    }
+    fs::remove_all(again);
+}
+
+TEST(PoseClip, IntegrationTrackedTurnKeepsEveryFrameAndItsSigns)
 {
     const auto& t = rendered_turn();
     const PoseBenchmarkResult r = run_pose_benchmark(t.dir, t.model);
@@ -127,7 +159,7 @@ TEST(PoseClip, DISABLED_IntegrationTrackedTurnKeepsEveryFrameAndItsSigns)
     for (const PoseBin& b : r.bins)
     {
         const int axis = b.segment == "pitch" ? 0 : b.segment == "yaw" ? 1 : 2;
-        EXPECT_LT(b.angle_error_median_deg(axis), 6.0) << b.segment << " bin " << b.centre_deg;
+        EXPECT_LT(b.angle_error_median_deg(axis), 5.0) << b.segment << " bin " << b.centre_deg;
         EXPECT_LT(b.fp_error_median, 0.08) << b.segment << " bin " << b.centre_deg;
     }
 }
