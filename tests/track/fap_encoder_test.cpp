@@ -18,7 +18,9 @@
 #include "track/fap_encoder.hpp"
 
 #include <gtest/gtest.h>
+#include <map>
 #include <random>
+#include <set>
 
 namespace facedrive::track
 {
@@ -210,6 +212,53 @@ TEST(FapEncoderIntegration, ChosenNeutralFrame)
     }
     EXPECT_NEAR(frame.value(mpeg4::FapId{50}), (pose.rotation_rad.z() - neutral_pose.rotation_rad.z()) / 1e-5,
                 2.0);
+}
+
+// The head pose ignores the mesh's outline (docs/head-pose.md): the tracked outline rides the face's
+// silhouette, which slides across the turned head, so a turned face whose outline vertices sit 8 px beside
+// the turned model's (the slide a far cheek's silhouette makes) still gets the turn the inner face shows.
+// With the outline in the fit, that shift of the face's deepest-set points reads as several degrees of yaw.
+TEST(FapEncoderIntegration, OutlineDoesNotPullThePose)
+{
+    const Scene s;
+    FapEncoderOptions options;
+    options.round_to_integers = false;
+    FapEncoder encoder(s.model, s.fdp, options);
+    const std::array<double, mpeg4::fap_count> none{};
+    const Eigen::Matrix3Xd face =
+        shape_from_faps(s, none, Eigen::VectorXd::Zero(s.deformation.shape_unit_count()));
+    candide::Pose frontal;
+    frontal.scale_px = 200;
+    frontal.translation_px = Eigen::Vector2d(320, 240);
+    encoder.set_neutral(candide::project(frontal, face).cast<float>());
+    candide::Pose turned = frontal;
+    turned.rotation_rad = Eigen::Vector3d(0, 0.3, 0);
+    Eigen::Matrix2Xf shape = candide::project(turned, face).cast<float>();
+    std::map<std::pair<int, int>, int> edge_use;
+    for (const auto& t : s.model.triangles)
+    {
+        for (int k = 0; k < 3; ++k)
+        {
+            const int a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+            ++edge_use[{std::min(a, b), std::max(a, b)}];
+        }
+    }
+    std::set<int> outline;
+    for (const auto& [edge, uses] : edge_use)
+    {
+        if (uses == 1)
+        {
+            outline.insert({edge.first, edge.second});
+        }
+    }
+    ASSERT_GT(outline.size(), 10u);
+    for (int v : outline)
+    {
+        shape(0, v) += 8.0f;
+    }
+    const mpeg4::FapFrame frame = encoder.encode(shape, 1);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{49}) * 1e-5, 0.3, 0.005);
+    EXPECT_NEAR(frame.value(mpeg4::FapId{48}) * 1e-5, 0.0, 0.005);
 }
 
 TEST(FapEncoderIntegration, AutoNeutralPicksTheRelaxedFrame)
