@@ -272,9 +272,12 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
         const std::filesystem::path video = out_dir / (training ? "train.mp4" : "sweep.mp4");
         // MPEG-4 Part 2 (FFmpeg's own encoder), not H.264: the same frames encoded twice in one process by
         // libx264 through OpenCV's writer came out different (up to 80 grey levels after decoding), so the
-        // benchmark and its test scored a different clip each run; this encoder gives the same bytes.
-        render::VideoSink sink(video, cv::Size(o.width, o.height),
-                               render::VideoSinkOptions{o.frame_rate, {"mp4v"}});
+        // benchmark and its test scored a different clip each run; this encoder gives the same bytes
+        // (PoseClip.IntegrationSameOptionsGiveTheSameClip). "mp4v" is its FourCC, "mpeg4" its FFmpeg name.
+        render::VideoSinkOptions sink_options;
+        sink_options.frames_per_second = o.frame_rate;
+        sink_options.codecs = {"mp4v", "mpeg4"};
+        render::VideoSink sink(video, cv::Size(o.width, o.height), sink_options);
         std::vector<PoseClipFrame>& out = training ? truth.train : truth.sweep;
         for (std::size_t f = 0; f < frames.size(); ++f)
         {
