@@ -1,7 +1,8 @@
 // The tracking state machine (Searching -> Tracking -> Lost -> ...): the first frame starts from a
 // Viola-Jones detection and the fitter's box-to-shape initialisation; each next frame starts from the
 // previous fit; when the fit's quality (or a size/position sanity check) says the face is lost, it
-// re-detects near the last position first, then in the whole frame (TRACKING.md 4.7; OpenFace #273).
+// re-detects near the last position first, then in the whole frame (TRACKING.md 4.7; OpenFace #273),
+// and while lost it also fits from the last accepted shape (a turned head the detector does not find).
 // Frames without an accepted fit are reported Lost and carry no shape.
 #pragma once
 
@@ -24,7 +25,7 @@ enum class TrackState
 
 enum class FrameStatus
 {
-    Tracked,    // fitted from the previous frame's shape
+    Tracked,    // fitted from the previous frame's shape (or, while lost, from the last accepted one)
     Redetected, // fitted from a fresh detection (also the first frame and every still image)
     Lost        // no acceptable fit: no shape
 };
@@ -75,6 +76,9 @@ struct TrackerOptions
     int redetect_every = 0;      // also restart from detection every N tracked frames (0: never)
     double min_face_px = 16;     // a shape narrower than this is lost
     double max_face_ratio = 1.5; // ... or wider than this times the image width
+    // While lost, when no detection gives a fit, also fit from the last accepted shape (a turned head
+    // that the frontal detector misses is found again from its last turned fit).
+    bool resume_from_last = true;
 };
 
 struct TrackedFrame

@@ -79,9 +79,14 @@ struct FakeDetector
 {
     mutable int full_calls = 0;
     mutable int near_calls = 0;
+    bool blind = false; // finds no face (a turned head for a frontal cascade)
     std::vector<cv::Rect> detect(const cv::Mat& gray) const
     {
         ++full_calls;
+        if (blind)
+        {
+            return {};
+        }
         const auto square = find_square(gray);
         return square ? std::vector<cv::Rect>{cv::Rect(*square + cv::Point(2, 1), cv::Size(face_px, face_px))}
                       : std::vector<cv::Rect>{};
@@ -222,6 +227,44 @@ TEST(Tracker, RejectsImplausibleShapes)
     nan(0, 1) = std::numeric_limits<float>::quiet_NaN();
     EXPECT_FALSE(plausible_shape(nan, image, options));
     EXPECT_EQ(shape_bounds(square_shape({10.5f, 20})), cv::Rect(10, 20, 41, 40));
+}
+
+// The detector misses the face (a turned head for a frontal cascade): while lost, the fit from the last
+// accepted shape finds it again where it was lost; with the option off the face stays lost.
+TEST(Tracker, ResumesFromTheLastShapeWhenTheDetectorMissesTheFace)
+{
+    for (const bool resume : {true, false})
+    {
+        FakeFitter fitter;
+        FakeDetector detector;
+        TrackerOptions options;
+        options.resume_from_last = resume;
+        Tracker tracker(fitter, detector, options);
+        Images a = image_with(cv::Point(100, 80));
+        ASSERT_EQ(tracker.process(a.u8, a.f32).status, FrameStatus::Redetected);
+        // The face is hidden for two frames, then comes back near where it was, but undetectable.
+        Images blank = image_with(std::nullopt);
+        EXPECT_EQ(tracker.process(blank.u8, blank.f32).status, FrameStatus::Lost);
+        EXPECT_EQ(tracker.process(blank.u8, blank.f32).status, FrameStatus::Lost);
+        Images back = image_with(cv::Point(108, 84));
+        // The detector finds nothing: only the fit from the last shape can take the face again.
+        const int from_shape = fitter.calls_from_shape;
+        detector.blind = true;
+        const TrackedFrame& r = tracker.process(back.u8, back.f32);
+        if (resume)
+        {
+            EXPECT_EQ(r.status, FrameStatus::Tracked);
+            ASSERT_EQ(r.shape.cols(), 4);
+            EXPECT_FLOAT_EQ(r.shape(0, 0), 108.0f);
+            EXPECT_EQ(fitter.calls_from_shape, from_shape + 1);
+            EXPECT_EQ(tracker.state(), TrackState::Tracking);
+        }
+        else
+        {
+            EXPECT_EQ(r.status, FrameStatus::Lost);
+            EXPECT_EQ(fitter.calls_from_shape, from_shape);
+        }
+    }
 }
 
 TEST(Tracker, StatusNames)

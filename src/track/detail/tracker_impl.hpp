@@ -46,6 +46,16 @@ public:
         {
             return result_;
         }
+        // Lost, and no detection gave a fit: start from the last accepted shape. The frontal detector
+        // misses a turned head, and a fit from its box starts frontal; the last good fit is already turned.
+        if (state_ == TrackState::Lost && options_.resume_from_last && last_shape_.cols() > 0)
+        {
+            fitter_.fit_from_shape(gray_f32, last_shape_, attempt_);
+            if (accept(attempt_, FrameStatus::Tracked, std::nullopt))
+            {
+                return result_;
+            }
+        }
         result_.shape.resize(2, 0);
         if (state_ != TrackState::Searching)
         {
@@ -56,7 +66,11 @@ public:
 
     [[nodiscard]] TrackState state() const noexcept { return state_; }
     [[nodiscard]] const TrackerOptions& options() const noexcept { return options_; }
-    void reset() { state_ = TrackState::Searching; }
+    void reset()
+    {
+        state_ = TrackState::Searching;
+        last_shape_.resize(2, 0);
+    }
 
 private:
     // Detects (near the last face box, or in the whole frame) and fits from the largest boxes.
