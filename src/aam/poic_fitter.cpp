@@ -73,6 +73,7 @@ struct LevelState
     // scratch
     Eigen::VectorXf warped, residual, dp, ds, p, projection;
     Eigen::Matrix2Xf composed, local, next;
+    std::vector<float> visibility; // per warp-table triangle (the quality's weights)
 };
 
 struct PoicFitter::Workspace
@@ -135,6 +136,7 @@ LevelState make_level_state(const AamLevel& level)
         s.frame_inverse.push_back(std::abs(det) > 1e-9f ? Eigen::Matrix2f(m.inverse())
                                                         : Eigen::Matrix2f::Zero());
     }
+    s.visibility.resize(level.warp.triangles.size());
     const int pixels = level.warp.pixel_count();
     s.warped.resize(pixels);
     s.residual.resize(pixels);
@@ -485,7 +487,15 @@ void PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape, 
     {
         s.projection.noalias() = s.projected_out.transpose() * s.residual;
         s.residual.noalias() -= s.projected_out * s.projection;
-        result.quality.residual = s.residual.norm() / std::sqrt(static_cast<float>(s.residual.size()));
+        if (options.visible_quality)
+        {
+            triangle_visibility(fine.shape.mean, w.shape_octave, fine.warp, s.visibility);
+            result.quality.residual = triangle_weighted_rms(fine.warp, s.residual.data(), s.visibility);
+        }
+        else
+        {
+            result.quality.residual = s.residual.norm() / std::sqrt(static_cast<float>(s.residual.size()));
+        }
     }
     else
     {

@@ -56,6 +56,10 @@ struct FitOptions
     float min_shape_change_px = 0.1f; // RMS vertex motion (image pixels) that ends a level's iterations
     float clamp_sigmas = 3.0f;        // shape parameters limited to +- this many sd (0: no limit)
     int coarsest_level = -1;          // -1: the model's coarsest; fit levels coarsest_level .. 0
+    // The quality's residual weights each pixel by how much its triangle faces the camera
+    // (triangle_visibility): a turned head's foreshortened far side, which a frontal appearance model
+    // cannot explain, does not read as a bad fit. false: every pixel counts the same.
+    bool visible_quality = true;
 };
 
 enum class FitStatus
@@ -68,7 +72,8 @@ enum class FitStatus
 struct FitQuality
 {
     // RMS of the normalised residual with the appearance subspace projected out, in units of the
-    // image's own grey-level sd over the face (0 = perfect, about 1.4 for an unrelated patch).
+    // image's own grey-level sd over the face (0 = perfect, about 1.4 for an unrelated patch), each
+    // pixel weighted by its triangle's visibility (FitOptions::visible_quality).
     float residual = 0;
     float shape_sigma_max = 0; // max_i |p_i| / sd_i over the shape parameters
     // 0..1, higher is better: exp(-(residual / 0.5)^2) times exp(-(shape_sigma_max - 3)) beyond 3 sd.

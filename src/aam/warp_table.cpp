@@ -188,4 +188,49 @@ cv::Mat to_frame_image(const WarpTable& table, const float* values, float backgr
     return image;
 }
 
+namespace
+{
+float twice_signed_area(const Eigen::Matrix2Xf& shape, const Triangle& t)
+{
+    const Eigen::Vector2f a = shape.col(t[1]) - shape.col(t[0]);
+    const Eigen::Vector2f b = shape.col(t[2]) - shape.col(t[0]);
+    return a.x() * b.y() - a.y() * b.x();
+}
+} // namespace
+
+void triangle_visibility(const Eigen::Matrix2Xf& base_shape, const Eigen::Matrix2Xf& shape,
+                         const WarpTable& table, std::vector<float>& weights)
+{
+    weights.resize(table.triangles.size());
+    double kept = 0;
+    double base_total = 0;
+    for (std::size_t t = 0; t < table.triangles.size(); ++t)
+    {
+        const float base = twice_signed_area(base_shape, table.triangles[t]);
+        const float ratio =
+            base != 0 ? std::max(0.0f, twice_signed_area(shape, table.triangles[t]) / base) : 0.0f;
+        weights[t] = ratio;
+        kept += static_cast<double>(ratio) * std::abs(base);
+        base_total += std::abs(base);
+    }
+    const float mesh_ratio = kept > 0 ? static_cast<float>(kept / base_total) : 1.0f;
+    for (float& w : weights)
+    {
+        w = std::min(1.0f, w / mesh_ratio);
+    }
+}
+
+float triangle_weighted_rms(const WarpTable& table, const float* values, const std::vector<float>& weights)
+{
+    double sum = 0;
+    double total = 0;
+    for (std::size_t i = 0; i < table.triangle.size(); ++i)
+    {
+        const double w = weights[table.triangle[i]];
+        sum += w * values[i] * values[i];
+        total += w;
+    }
+    return total > 0 ? static_cast<float>(std::sqrt(sum / total)) : std::numeric_limits<float>::infinity();
+}
+
 } // namespace facedrive::aam

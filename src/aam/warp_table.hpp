@@ -43,6 +43,19 @@ struct WarpSums
 };
 WarpSums warp_image(const cv::Mat& image, const Eigen::Matrix2Xf& shape, const WarpTable& table, float* out);
 
+// How much of each triangle faces the camera under the warp onto `shape`: its signed area in `shape`
+// against its area in `base_shape`, divided by the same ratio for the whole mesh (so scale does not
+// count), clipped to [0, 1]; 0 for a triangle folded over. A head turn foreshortens and folds the far
+// cheek and the side of the nose. `weights` is resized to one value per triangle (no allocation once
+// sized).
+void triangle_visibility(const Eigen::Matrix2Xf& base_shape, const Eigen::Matrix2Xf& shape,
+                         const WarpTable& table, std::vector<float>& weights);
+
+// sqrt(sum w_t(x) v(x)^2 / sum w_t(x)) over the masked pixels, w_t(x) the weight of the pixel's
+// triangle; infinity when every weight is 0.
+[[nodiscard]] float triangle_weighted_rms(const WarpTable& table, const float* values,
+                                          const std::vector<float>& weights);
+
 // The image positions W(x) of all masked pixels (2 x pixel_count()), for tests and drawing.
 [[nodiscard]] Eigen::Matrix2Xf warp_positions(const Eigen::Matrix2Xf& shape, const WarpTable& table);
 

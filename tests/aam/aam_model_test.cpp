@@ -1,8 +1,11 @@
 #include "aam/model_file.hpp"
 #include "aam/train.hpp"
+#include "aam/warp_table.hpp"
 #include "core/error.hpp"
 #include "synthetic_face.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <iterator>
@@ -105,6 +108,54 @@ TEST(WarpTable, ReproducesAKnownAffineTransform)
     }
     EXPECT_LT(max_position_err, 1e-3);
     EXPECT_LT(max_value_err, 0.2); // bilinear interpolation error of a smooth 100 +- 40 image
+}
+
+// A turn foreshortens the far side of the face and folds part of it over: those triangles weigh by how
+// much of them still faces the camera, scale aside, and a folded one not at all.
+TEST(WarpTable, TriangleVisibilityWeighsForeshortenedAndFoldedTriangles)
+{
+    const GridMesh mesh = testing::grid_mesh(5, 5, 12.0f);
+    const WarpTable table = build_warp_table(mesh.vertices, mesh.triangles);
+    const float last_x = mesh.vertices.row(0).maxCoeff();
+    const float step = 12.0f;
+    auto in_last_column = [&](const Triangle& t) {
+        return std::max({mesh.vertices(0, t[0]), mesh.vertices(0, t[1]), mesh.vertices(0, t[2])}) == last_x;
+    };
+    // Values 1 on the last column of triangles, 0 elsewhere.
+    std::vector<float> values(static_cast<std::size_t>(table.pixel_count()));
+    double last_pixels = 0;
+    for (std::size_t i = 0; i < values.size(); ++i)
+    {
+        values[i] = in_last_column(table.triangles[table.triangle[i]]) ? 1.0f : 0.0f;
+        last_pixels += values[i];
+    }
+    for (const float moved : {0.2f, -0.3f}) // the last column squeezed to 20%, then folded over
+    {
+        Eigen::Matrix2Xf shape = 2.0f * mesh.vertices; // scale alone must not count
+        for (Eigen::Index v = 0; v < shape.cols(); ++v)
+        {
+            if (mesh.vertices(0, v) == last_x)
+            {
+                shape(0, v) = 2.0f * (last_x - step + moved * step);
+            }
+        }
+        std::vector<float> weights;
+        triangle_visibility(mesh.vertices, shape, table, weights);
+        ASSERT_EQ(weights.size(), table.triangles.size());
+        const float mesh_ratio = moved > 0 ? (3 + moved) / 4 : 0.75f;
+        for (std::size_t t = 0; t < weights.size(); ++t)
+        {
+            const float expected =
+                in_last_column(table.triangles[t]) ? std::max(0.0f, moved) / mesh_ratio : 1.0f;
+            EXPECT_NEAR(weights[t], expected, 1e-4f) << "triangle " << t << ", moved " << moved;
+        }
+        const double w_last = std::max(0.0f, moved) / mesh_ratio;
+        const double n = static_cast<double>(values.size());
+        EXPECT_NEAR(triangle_weighted_rms(table, values.data(), weights),
+                    std::sqrt(w_last * last_pixels / (n - last_pixels + w_last * last_pixels)), 1e-4);
+    }
+    const std::vector<float> none(table.triangles.size(), 0.0f);
+    EXPECT_TRUE(std::isinf(triangle_weighted_rms(table, values.data(), none)));
 }
 
 TEST(ShapeModel, BasesAreOrthonormalAndProjectionInvertsInstance)
