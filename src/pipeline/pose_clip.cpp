@@ -270,8 +270,14 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
     {
         const auto& frames = schedules[training ? 0 : 1];
         const std::filesystem::path video = out_dir / (training ? "train.mp4" : "sweep.mp4");
-        video::VideoSink sink(video, cv::Size(o.width, o.height),
-                              video::VideoSinkOptions{.frames_per_second = o.frame_rate});
+        // MPEG-4 Part 2 (FFmpeg's own encoder), not H.264: the same frames encoded twice in one process by
+        // libx264 (then behind OpenCV's writer) came out different, up to 80 grey levels after decoding, so
+        // the benchmark and its test scored a different clip each run; this encoder gives the same bytes
+        // (PoseClip.IntegrationSameOptionsGiveTheSameClip).
+        video::VideoSinkOptions sink_options;
+        sink_options.frames_per_second = o.frame_rate;
+        sink_options.codecs = {"mpeg4"};
+        video::VideoSink sink(video, cv::Size(o.width, o.height), sink_options);
         std::vector<PoseClipFrame>& out = training ? truth.train : truth.sweep;
         for (std::size_t f = 0; f < frames.size(); ++f)
         {
