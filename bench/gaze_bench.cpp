@@ -248,7 +248,7 @@ void report(const std::vector<Truth>& truth, const std::vector<Estimate>& estima
                     pitch_err.push_back(std::abs(estimates[k].pitch_deg[e] - t.pitch_deg));
                 }
             }
-            char bin[16];
+            char bin[32];
             std::snprintf(bin, sizeof bin, b < 5 ? "%g-%g" : "<=%g", b < 5 ? lo : hi, hi > 25 ? 25.0 : hi);
             std::printf("%-12s %-8s %6zu %8.2f %8.2f %8.2f %8.2f\n",
                         moving == 0   ? "still"
@@ -441,7 +441,7 @@ void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_s
                     }
                 }
             }
-            char bin[16];
+            char bin[32];
             std::snprintf(bin, sizeof bin, "%g-%g", edges[b], edges[b + 1] > 25 ? 25.0 : edges[b + 1]);
             std::printf("%-8s %-8s %6zu %8.2f %8.2f %8.2f %8.1f %9.2f %9.2f %9.2f\n",
                         moving ? "turning" : "still", bin, err.size(), median(err), median(along),

@@ -110,7 +110,7 @@ TEST(SurfaceLift, RecoversKnownSurfacePoints)
     const auto camera = render::frame_face(head::bounds(mesh.positions), 200, 200, 0.8f);
     renderer.set_camera(camera);
     const auto buffers = renderer.render_buffers();
-    for (const Eigen::Vector3f target :
+    for (const Eigen::Vector3f& target :
          {Eigen::Vector3f(0.3f, 0.2f, 0.f), Eigen::Vector3f(-0.5f, -0.4f, 0.f)})
     {
         Eigen::Vector3f on_sphere = target;
