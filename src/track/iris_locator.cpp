@@ -558,8 +558,13 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     }
 
     // How much brighter the sclera beside the iris is than the iris, at the limbus, over both sides (0..1
-    // of the opening's range): no dark disc with sclera beside it is no visible iris.
-    out.contrast = std::max(0.0f, limbus_contrast(cx, cy, fr, false)) / range;
+    // of the opening's range): no dark disc with sclera beside it is no visible iris. The search's own
+    // circle counts too: a fit that slides the circle up under a lid (the eye looking up) leaves its
+    // lateral arcs outside the opening, though the search saw the iris with sclera on both sides.
+    const float fitted_contrast = limbus_contrast(cx, cy, fr, false);
+    const float searched_contrast =
+        limbus_contrast(static_cast<float>(best_x), static_cast<float>(best_y), best_r, false);
+    out.contrast = std::max({0.0f, fitted_contrast, searched_contrast}) / range;
     out.centre_px = f.to_image(cx, cy);
     out.open = out.openness >= options_.min_openness && out.contrast >= options_.min_contrast;
     return out;

@@ -113,7 +113,8 @@ TEST(EyesIntegration, IrisIsFoundWhereTheRenderedIctEyesLook)
             outline.lower_lid = {at(4), at(5)};
             const track::IrisObservation iris = locator.locate(gray_f32, outline);
             ASSERT_TRUE(iris.found);
-            EXPECT_TRUE(iris.open) << "eye " << e << " gaze " << yaw_deg << "," << pitch_deg;
+            EXPECT_TRUE(iris.open) << "eye " << e << " gaze " << yaw_deg << "," << pitch_deg << ": openness "
+                                   << iris.openness << ", contrast " << iris.contrast;
             EXPECT_LT((iris.centre_px - truth).norm(), 2.0)
                 << "eye " << e << " gaze " << yaw_deg << "," << pitch_deg << ": truth " << truth.transpose()
                 << " found " << iris.centre_px.transpose() << " (eye width "
