@@ -77,10 +77,12 @@ LandmarkScheme load_scheme_file(const std::filesystem::path& path, int vertex_co
     {
         scheme.name = doc.at("scheme").get<std::string>();
         scheme.landmark_count = doc.at("landmark_count").get<int>();
+        scheme.refine_aam_mesh = doc.value("refine_aam_mesh", true);
     }
     catch (const nlohmann::json::exception& e)
     {
-        throw Error(path.string() + ": needs \"scheme\" and \"landmark_count\": " + e.what());
+        throw Error(path.string() + ": needs \"scheme\" and \"landmark_count\" (and a boolean " +
+                    "\"refine_aam_mesh\" if any): " + e.what());
     }
     if (scheme.landmark_count <= 0 || scheme.landmark_count > 10000)
     {

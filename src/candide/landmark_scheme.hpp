@@ -39,6 +39,9 @@ struct LandmarkScheme
     // eye corners); empty / {-1, -1} when the file gives none.
     std::vector<LandmarkGroup> groups;
     std::array<int, 2> normaliser{-1, -1};
+    // Whether the AAM mesh trained on this scheme's points is refined for it (candide/refined_mesh.hpp):
+    // a vertex for every landmark part-way along an edge. Optional "refine_aam_mesh" in the file.
+    bool refine_aam_mesh = true;
 };
 
 // The scheme's landmarks on a mesh shape (2 x N): 2 x landmark_count, NaN columns for unmapped landmarks.

@@ -225,4 +225,19 @@ RefinedMesh refine_for_scheme(int base_vertex_count, std::span<const std::array<
     return mesh;
 }
 
+RefinedMesh mesh_for_scheme(int base_vertex_count, std::span<const std::array<int, 3>> triangles,
+                            std::span<const std::array<int, 3>> checked, const LandmarkScheme& scheme)
+{
+    if (scheme.refine_aam_mesh)
+    {
+        return refine_for_scheme(base_vertex_count, triangles, checked, scheme);
+    }
+    // Refining with no landmark to place validates the same way and adds nothing.
+    LandmarkScheme none = scheme;
+    std::fill(none.points.begin(), none.points.end(), std::nullopt);
+    RefinedMesh mesh = refine_for_scheme(base_vertex_count, triangles, checked, none);
+    mesh.scheme = scheme;
+    return mesh;
+}
+
 } // namespace facedrive::candide

@@ -60,6 +60,13 @@ struct RefinedMesh
                                             const LandmarkScheme& scheme,
                                             const RefinedMeshOptions& options = {});
 
+// The AAM mesh for `scheme`: refine_for_scheme's when the scheme asks for refinement
+// (LandmarkScheme::refine_aam_mesh), else the base mesh itself (no added vertices, the scheme as it is).
+[[nodiscard]] RefinedMesh mesh_for_scheme(int base_vertex_count,
+                                          std::span<const std::array<int, 3>> triangles,
+                                          std::span<const std::array<int, 3>> checked,
+                                          const LandmarkScheme& scheme);
+
 // The added vertices appended to a base shape (2 x base or more columns; extra columns are ignored).
 [[nodiscard]] Eigen::Matrix2Xf extend_shape(const Eigen::Matrix2Xf& base_shape, int base_vertex_count,
                                             std::span<const EdgeVertex> added);

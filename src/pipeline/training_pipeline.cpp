@@ -45,8 +45,7 @@ Mesh frontal_mesh(const candide::LandmarkScheme& scheme)
     {
         frontal.push_back(mesh.model.triangles[static_cast<std::size_t>(t)]);
     }
-    mesh.refined =
-        candide::refine_for_scheme(mesh.model.vertex_count(), mesh.model.triangles, frontal, scheme);
+    mesh.refined = candide::mesh_for_scheme(mesh.model.vertex_count(), mesh.model.triangles, frontal, scheme);
     for (const auto& tri : mesh.refined.checked)
     {
         mesh.triangles.push_back({tri[0], tri[1], tri[2]});

@@ -38,6 +38,31 @@ double signed_area(const Eigen::Matrix2Xf& s, const std::array<int, 3>& t)
     return 0.5 * (u.x() * v.y() - u.y() * v.x());
 }
 
+// The schemes' files say which are trained on a refined mesh: cootes58 is, ibug68 (dlib's automatic
+// points, which fold the refined eye and nose triangles) keeps Candide-3's own mesh and scheme.
+TEST(RefinedMesh, TheSchemeFileSaysWhetherTheAamMeshIsRefined)
+{
+    const Frontal f;
+    const LandmarkScheme cootes = load_scheme("cootes58");
+    const LandmarkScheme ibug = load_scheme("ibug68");
+    ASSERT_TRUE(cootes.refine_aam_mesh);
+    ASSERT_FALSE(ibug.refine_aam_mesh);
+    const RefinedMesh refined = mesh_for_scheme(f.model.vertex_count(), f.model.triangles, f.frontal, cootes);
+    EXPECT_EQ(refined.added.size(),
+              refine_for_scheme(f.model.vertex_count(), f.model.triangles, f.frontal, cootes).added.size());
+    EXPECT_GT(refined.added.size(), 10u);
+    const RefinedMesh plain = mesh_for_scheme(f.model.vertex_count(), f.model.triangles, f.frontal, ibug);
+    EXPECT_TRUE(plain.added.empty());
+    EXPECT_EQ(plain.vertex_count(), 113);
+    EXPECT_EQ(plain.triangles, f.model.triangles);
+    EXPECT_EQ(plain.checked, f.frontal);
+    ASSERT_EQ(plain.scheme.points.size(), ibug.points.size());
+    for (std::size_t l = 0; l < ibug.points.size(); ++l)
+    {
+        EXPECT_EQ(plain.scheme.points[l].has_value(), ibug.points[l].has_value()) << "landmark " << l;
+    }
+}
+
 class RefinedMeshScheme : public testing::TestWithParam<const char*>
 {
 };
