@@ -95,6 +95,9 @@ const Registration registration{Subcommand{
         app.add_flag(
             "--no-pose-augmentation", args->no_pose_augmentation,
             "Automatic: shape modes from the frames' own poses only (no turned copies of their 3D fits)");
+        app.add_flag("--no-turned-views{false}", o.turned_views,
+                     "Automatic: the turned copies join the shape model only (default: each chosen frame is "
+                     "also rendered at those poses and the views train the appearance too)");
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()
             ->check(CLI::Range(1, 4));

@@ -11,6 +11,7 @@
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
 #include "pipeline/pose_augmentation.hpp"
+#include "pipeline/turned_views.hpp"
 #include "track/frame_source.hpp"
 
 #include <algorithm>
@@ -137,6 +138,35 @@ std::optional<Candidate> annotate(const detect::FaceDetector& faces, const detec
     return c;
 }
 
+// Every sample (its training shape and Candide fit) turned through the augmentation's poses and rendered
+// from its own image (turned_views.hpp): image and shape both join the model, so the appearance model
+// sees the turns the shape model is given. The views have no detector box (box_to_shape ignores them).
+void add_turned_views(std::vector<TrainingSample>& samples, const std::vector<candide::FitResult>& fits,
+                      const Mesh& mesh, const PoseAugmentationOptions& poses,
+                      const ProgressCallback& progress)
+{
+    Eigen::Matrix2Xf reference = mesh.model.vertices.topRows<2>();
+    reference = mesh.refined.extend(reference);
+    const std::size_t frontal = samples.size();
+    for (std::size_t i = 0; i < frontal; ++i)
+    {
+        report_progress(progress, "turned views", i, frontal);
+        Eigen::Matrix2Xf depth(2, mesh.refined.base_vertex_count);
+        depth.row(0) = candide_depth_px(fits[i]).transpose();
+        depth.row(1).setZero();
+        const Eigen::VectorXf depth_px = mesh.refined.extend(depth).row(0).transpose();
+        const CameraShape seen = camera_shape(samples[i].shape, depth_px, fits[i].pose);
+        for (const Eigen::Vector2d& offset : poses.pitch_yaw_deg)
+        {
+            const CameraShape turned = turn(seen, offset);
+            samples.push_back(
+                TrainingSample{render_turned_view(samples[i].image, seen, turned, mesh.triangles, reference),
+                               image_points(turned), std::nullopt});
+        }
+    }
+    report_progress(progress, "turned views", frontal, frontal);
+}
+
 // Candide fit of every candidate, drop fit failures, choose `frames` varied ones, train.
 AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& mesh,
                                const PipelineOptions& options, const std::string& source)
@@ -186,7 +216,11 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
         fits.push_back(c.fit);
     }
     aam::TrainingOptions training = options.training;
-    if (options.pose_augmentation)
+    if (options.pose_augmentation && options.turned_views)
+    {
+        add_turned_views(samples, fits, mesh, *options.pose_augmentation, options.training.progress);
+    }
+    else if (options.pose_augmentation)
     {
         for (const Eigen::Matrix2Xf& turned : turned_shapes(fits, *options.pose_augmentation))
         {

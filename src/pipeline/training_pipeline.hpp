@@ -32,6 +32,9 @@ struct PipelineOptions
     // model (pose_augmentation.hpp, data/pipeline/pose_augmentation.json); nullopt: the shape model learns
     // only the poses seen.
     std::optional<PoseAugmentationOptions> pose_augmentation = load_pose_augmentation_options();
+    // With pose augmentation: each chosen frame is also rendered at those poses (turned_views.hpp) and
+    // the views train shape AND appearance; false: the turned shapes join the shape model only.
+    bool turned_views = true;
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
 };
