@@ -1,14 +1,18 @@
 // facedrive train: trains a person-specific AAM (issue 4) from annotated images or automatically from a
 // video or an image directory, and writes the .aam model.
 #include "aam/model_file.hpp"
+#include "app/contact_sheet.hpp"
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
+#include "core/atomic_output.hpp"
 #include "core/error.hpp"
 #include "pipeline/training_pipeline.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace facedrive::app
 {
@@ -16,7 +20,7 @@ namespace
 {
 struct TrainArgs
 {
-    std::string images, video, scheme, out;
+    std::string images, video, scheme, out, views_sheet;
     bool automatic = false, no_pose_augmentation = false;
     pipeline::PipelineOptions options;
 };
@@ -38,6 +42,66 @@ void print_summary(const aam::AamModel& model)
     }
 }
 
+// The first chosen frame's synthesised turned views, each cropped around its shape with the shape's
+// vertices drawn and its (pitch, yaw) offset written on it.
+class ViewsSheet
+{
+public:
+    void add(std::size_t frame, const Eigen::Vector2d& pitch_yaw_deg, const cv::Mat& view,
+             const Eigen::Matrix2Xf& shape)
+    {
+        if (frame != 0)
+        {
+            return;
+        }
+        const Eigen::Vector2f lo = shape.rowwise().minCoeff();
+        const Eigen::Vector2f hi = shape.rowwise().maxCoeff();
+        const float margin = 0.15f * (hi - lo).maxCoeff();
+        const cv::Rect box = cv::Rect(cv::Point(cvFloor(lo.x() - margin), cvFloor(lo.y() - margin)),
+                                      cv::Point(cvCeil(hi.x() + margin), cvCeil(hi.y() + margin))) &
+                             cv::Rect(0, 0, view.cols, view.rows);
+        cv::Mat cell;
+        cv::cvtColor(view(box), cell, cv::COLOR_GRAY2BGR);
+        const double zoom = cell_height_px / static_cast<double>(box.height);
+        cv::resize(cell, cell, cv::Size(cvRound(box.width * zoom), cell_height_px));
+        for (Eigen::Index i = 0; i < shape.cols(); ++i)
+        {
+            const cv::Point p(cvRound((shape(0, i) - static_cast<float>(box.x)) * zoom),
+                              cvRound((shape(1, i) - static_cast<float>(box.y)) * zoom));
+            cv::circle(cell, p, 2, cv::Scalar(0, 220, 255), cv::FILLED, cv::LINE_AA);
+        }
+        cv::Mat fixed(cell_height_px, cell_width_px, CV_8UC3, cv::Scalar(30, 30, 30));
+        const int w = std::min(cell.cols, cell_width_px);
+        cell(cv::Rect((cell.cols - w) / 2, 0, w, cell_height_px))
+            .copyTo(fixed(cv::Rect((cell_width_px - w) / 2, 0, w, cell_height_px)));
+        label(fixed,
+              "pitch " + std::to_string(cvRound(pitch_yaw_deg.x())) + " yaw " +
+                  std::to_string(cvRound(pitch_yaw_deg.y())),
+              0);
+        cells_.push_back(fixed);
+    }
+
+    void write(const std::filesystem::path& file) const
+    {
+        if (cells_.empty())
+        {
+            throw Error(file.string() +
+                        ": no turned views were made (they need --auto with pose augmentation)");
+        }
+        AtomicOutput output(file);
+        if (!cv::imwrite(output.temp_path().string(), tile(cells_, 4)))
+        {
+            throw Error(file.string() + ": cannot write the turned-views picture");
+        }
+        output.commit();
+    }
+
+private:
+    static constexpr int cell_height_px = 300;
+    static constexpr int cell_width_px = 240;
+    std::vector<cv::Mat> cells_;
+};
+
 int train(TrainArgs& args)
 {
     if (args.images.empty() == args.video.empty())
@@ -57,12 +121,23 @@ int train(TrainArgs& args)
     {
         args.options.pose_augmentation.reset();
     }
+    ViewsSheet sheet;
+    if (!args.views_sheet.empty())
+    {
+        args.options.on_turned_view = [&sheet](std::size_t frame, const Eigen::Vector2d& offset,
+                                               const cv::Mat& view, const Eigen::Matrix2Xf& shape)
+        { sheet.add(frame, offset, view, shape); };
+    }
     const auto start = std::chrono::steady_clock::now();
     const aam::AamModel model =
         !args.video.empty() ? pipeline::train_from_video_auto(args.video, args.options)
         : args.automatic    ? pipeline::train_from_images_auto(args.images, args.options)
                             : pipeline::train_from_annotated_images(args.images, args.scheme, args.options);
     aam::save_model(model, args.out);
+    if (!args.views_sheet.empty())
+    {
+        sheet.write(args.views_sheet);
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     print_summary(model);
     std::printf("wrote %s in %.1f s\n", args.out.c_str(), seconds);
@@ -98,6 +173,8 @@ const Registration registration{Subcommand{
         app.add_flag("--no-turned-views{false}", o.turned_views,
                      "Automatic: the turned copies join the shape model only (default: each chosen frame is "
                      "also rendered at those poses and the views train the appearance too)");
+        app.add_option("--views-sheet", args->views_sheet,
+                       "Automatic: PNG of the first chosen frame's synthesised turned views");
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()
             ->check(CLI::Range(1, 4));

@@ -142,12 +142,13 @@ std::optional<Candidate> annotate(const detect::FaceDetector& faces, const detec
 // from its own image (turned_views.hpp): image and shape both join the model, so the appearance model
 // sees the turns the shape model is given. The views have no detector box (box_to_shape ignores them).
 void add_turned_views(std::vector<TrainingSample>& samples, const std::vector<candide::FitResult>& fits,
-                      const Mesh& mesh, const PoseAugmentationOptions& poses,
-                      const ProgressCallback& progress)
+                      const Mesh& mesh, const PoseAugmentationOptions& poses, const PipelineOptions& options)
 {
+    const ProgressCallback& progress = options.training.progress;
     Eigen::Matrix2Xf reference = mesh.model.vertices.topRows<2>();
     reference = mesh.refined.extend(reference);
     const std::size_t frontal = samples.size();
+    samples.reserve(frontal * (1 + poses.pitch_yaw_deg.size()));
     for (std::size_t i = 0; i < frontal; ++i)
     {
         report_progress(progress, "turned views", i, frontal);
@@ -159,9 +160,13 @@ void add_turned_views(std::vector<TrainingSample>& samples, const std::vector<ca
         for (const Eigen::Vector2d& offset : poses.pitch_yaw_deg)
         {
             const CameraShape turned = turn(seen, offset);
-            samples.push_back(
-                TrainingSample{render_turned_view(samples[i].image, seen, turned, mesh.triangles, reference),
-                               image_points(turned), std::nullopt});
+            TrainingSample view{render_turned_view(samples[i].image, seen, turned, mesh.triangles, reference),
+                                image_points(turned), std::nullopt};
+            if (options.on_turned_view)
+            {
+                options.on_turned_view(i, offset, view.image, view.shape);
+            }
+            samples.push_back(std::move(view));
         }
     }
     report_progress(progress, "turned views", frontal, frontal);
@@ -218,7 +223,7 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
     aam::TrainingOptions training = options.training;
     if (options.pose_augmentation && options.turned_views)
     {
-        add_turned_views(samples, fits, mesh, *options.pose_augmentation, options.training.progress);
+        add_turned_views(samples, fits, mesh, *options.pose_augmentation, options);
     }
     else if (options.pose_augmentation)
     {

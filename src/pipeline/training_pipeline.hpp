@@ -11,6 +11,7 @@
 #include "pipeline/pose_augmentation.hpp"
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,10 @@ struct PipelineOptions
     // With pose augmentation: each chosen frame is also rendered at those poses (turned_views.hpp) and
     // the views train shape AND appearance; false: the turned shapes join the shape model only.
     bool turned_views = true;
+    // Called with every synthesised view (chosen frame index, (pitch, yaw) offset in degrees, the view and
+    // its shape on the AAM mesh), e.g. to draw them; empty: not called.
+    std::function<void(std::size_t, const Eigen::Vector2d&, const cv::Mat&, const Eigen::Matrix2Xf&)>
+        on_turned_view;
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
 };
