@@ -138,6 +138,27 @@ std::optional<Candidate> annotate(const detect::FaceDetector& faces, const detec
     return c;
 }
 
+// The part of `image` around `shape` (a margin of half its size each side; the crop's corner on a multiple
+// of `align` pixels, so every pyramid level samples the same pixels as in the whole image) and the shape
+// in the crop: a view then keeps a face-sized picture, not a whole frame (480 views of 640x480 would
+// hold 150 MB).
+TrainingSample face_crop(const cv::Mat& image, const Eigen::Matrix2Xf& shape, int align)
+{
+    const Eigen::Vector2f lo = shape.rowwise().minCoeff();
+    const Eigen::Vector2f hi = shape.rowwise().maxCoeff();
+    const Eigen::Vector2f margin = 0.5f * (hi - lo);
+    const int x0 =
+        std::clamp(static_cast<int>(std::floor(lo.x() - margin.x())) / align * align, 0, image.cols);
+    const int y0 =
+        std::clamp(static_cast<int>(std::floor(lo.y() - margin.y())) / align * align, 0, image.rows);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(hi.x() + margin.x())), x0, image.cols);
+    const int y1 = std::clamp(static_cast<int>(std::ceil(hi.y() + margin.y())), y0, image.rows);
+    Eigen::Matrix2Xf moved = shape;
+    moved.row(0).array() -= static_cast<float>(x0);
+    moved.row(1).array() -= static_cast<float>(y0);
+    return TrainingSample{image(cv::Rect(x0, y0, x1 - x0, y1 - y0)).clone(), moved, std::nullopt};
+}
+
 // Every sample (its training shape and Candide fit) turned through the augmentation's poses and rendered
 // from its own image (turned_views.hpp): image and shape both join the model, so the appearance model
 // sees the turns the shape model is given. The views have no detector box (box_to_shape ignores them).
@@ -160,8 +181,9 @@ void add_turned_views(std::vector<TrainingSample>& samples, const std::vector<ca
         for (const Eigen::Vector2d& offset : poses.pitch_yaw_deg)
         {
             const CameraShape turned = turn(seen, offset);
-            TrainingSample view{render_turned_view(samples[i].image, seen, turned, mesh.triangles, reference),
-                                image_points(turned), std::nullopt};
+            TrainingSample view =
+                face_crop(render_turned_view(samples[i].image, seen, turned, mesh.triangles, reference),
+                          image_points(turned), 1 << options.training.levels);
             if (options.on_turned_view)
             {
                 options.on_turned_view(i, offset, view.image, view.shape);

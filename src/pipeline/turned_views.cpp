@@ -23,8 +23,8 @@ float sample_bilinear(const cv::Mat& image, float x, float y)
 {
     const float cx = std::clamp(x, 0.0f, static_cast<float>(image.cols - 1));
     const float cy = std::clamp(y, 0.0f, static_cast<float>(image.rows - 1));
-    const int x0 = std::min(static_cast<int>(cx), image.cols - 2 < 0 ? 0 : image.cols - 2);
-    const int y0 = std::min(static_cast<int>(cy), image.rows - 2 < 0 ? 0 : image.rows - 2);
+    const int x0 = std::min(static_cast<int>(cx), std::max(0, image.cols - 2));
+    const int y0 = std::min(static_cast<int>(cy), std::max(0, image.rows - 2));
     const int x1 = std::min(x0 + 1, image.cols - 1);
     const int y1 = std::min(y0 + 1, image.rows - 1);
     const float fx = cx - static_cast<float>(x0);
