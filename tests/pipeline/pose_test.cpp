@@ -161,7 +161,9 @@ TEST(PoseClip, IntegrationTrackedTurnKeepsEveryFrameAndItsSigns)
         const int axis = b.segment == "pitch" ? 0 : b.segment == "yaw" ? 1 : 2;
         // Worst bin measured: 4.1 degrees on the pose branch alone, 5.97 (pitch, 20-degree bin) after the
         // session-6 merges (new anatomy targets, encoder and renderer; not traced to one of them), 9.8
-        // when --auto training also refined the mesh (why ibug68 keeps Candide-3's own mesh).
+        // when --auto training also refined the mesh (why ibug68 keeps Candide-3's own mesh). The +-20 bins
+        // hold one frame each (the 15-degree turning points), so their median is one frame's error. With
+        // the turned views (session 7): yaw 2.0-5.4 (+20 worst), pitch 0.8-4.7, roll <= 0.4 degrees.
         EXPECT_LT(b.angle_error_median_deg(axis), 6.5) << b.segment << " bin " << b.centre_deg;
         EXPECT_LT(b.fp_error_median, 0.08) << b.segment << " bin " << b.centre_deg;
     }
