@@ -3,6 +3,7 @@
 #include "afm/detail/gltf_builder.hpp"
 #include "afm/gltf_io.hpp"
 #include "core/error.hpp"
+#include "head/gltf_accessors.hpp"
 
 #include <cmath>
 
@@ -215,9 +216,9 @@ AnimatedFaceModel read_animated_glb(const std::filesystem::path& path)
             if (channel.target_node == node && channel.target_path == path_name)
             {
                 const auto& sampler = anim.samplers.at(static_cast<std::size_t>(channel.sampler));
-                times = detail::read_float_accessor(gltf, sampler.input, 1, what + " animation input");
-                return detail::read_float_accessor(gltf, sampler.output, components,
-                                                   what + " animation output");
+                times = head::read_float_accessor(gltf, sampler.input, 1, what + " animation input");
+                return head::read_float_accessor(gltf, sampler.output, components,
+                                                 what + " animation output");
             }
         }
         return {};

@@ -3,6 +3,7 @@
 #include "afm/detail/gltf_builder.hpp"
 #include "afm/playback_rules.hpp"
 #include "core/error.hpp"
+#include "head/gltf_accessors.hpp"
 #include "mpeg4/fapu.hpp"
 
 #include <algorithm>
@@ -612,7 +613,7 @@ FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string
         {
             throw Error(what + ": the primitive has no POSITION");
         }
-        auto positions = detail::read_float_accessor(gltf, attribute("POSITION"), 3, what + " POSITION");
+        auto positions = head::read_float_accessor(gltf, attribute("POSITION"), 3, what + " POSITION");
         const auto v = static_cast<Eigen::Index>(positions.size() / 3);
         mesh.positions = Eigen::Map<Eigen::Matrix3Xf>(positions.data(), 3, v);
         // Every per-vertex attribute must have one element per vertex before it is viewed as 3 x v (or
@@ -628,12 +629,12 @@ FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string
         };
         if (attribute("NORMAL") >= 0)
         {
-            auto normals = detail::read_float_accessor(gltf, attribute("NORMAL"), 3, what + " NORMAL");
+            auto normals = head::read_float_accessor(gltf, attribute("NORMAL"), 3, what + " NORMAL");
             mesh.normals = per_vertex(normals, 3, what + " NORMAL");
         }
         if (attribute("TEXCOORD_0") >= 0)
         {
-            auto uv = detail::read_float_accessor(gltf, attribute("TEXCOORD_0"), 2, what + " TEXCOORD_0");
+            auto uv = head::read_float_accessor(gltf, attribute("TEXCOORD_0"), 2, what + " TEXCOORD_0");
             mesh.uvs = per_vertex(uv, 2, what + " TEXCOORD_0");
             mesh.uvs.row(1) = (1.0f - mesh.uvs.row(1).array()).matrix();
         }
@@ -645,7 +646,7 @@ FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string
             {
                 throw Error(what + ": the primitives do not share their vertex and target accessors");
             }
-            primitive_indices.push_back(detail::read_index_accessor(gltf, p.indices, what + " indices"));
+            primitive_indices.push_back(head::read_index_accessor(gltf, p.indices, what + " indices"));
             if (primitive_indices.back().size() % 3 != 0)
             {
                 throw Error(what + ": an index count is not a multiple of 3");
@@ -672,12 +673,12 @@ FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string
             {
                 throw Error(context + ": no POSITION displacement");
             }
-            auto d = detail::read_float_accessor(gltf, pos->second, 3, context);
+            auto d = head::read_float_accessor(gltf, pos->second, 3, context);
             position_deltas = per_vertex(d, 3, context + " POSITION displacements");
             const auto nrm = attrs.find("NORMAL");
             if (nrm != attrs.end())
             {
-                auto n = detail::read_float_accessor(gltf, nrm->second, 3, context);
+                auto n = head::read_float_accessor(gltf, nrm->second, 3, context);
                 normal_deltas = per_vertex(n, 3, context + " NORMAL displacements");
             }
         };
@@ -781,7 +782,7 @@ FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string
             const auto& image = gltf.images[static_cast<std::size_t>(source)];
             if (image.bufferView >= 0)
             {
-                const auto bytes = detail::view_bytes(gltf, image.bufferView, what + " texture");
+                const auto bytes = head::view_bytes(gltf, image.bufferView, what + " texture");
                 out.assign(bytes.begin(), bytes.end());
             }
         }

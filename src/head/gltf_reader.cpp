@@ -2,10 +2,10 @@
 // transforms applied, one MeshPart per primitive, base colour factor and texture.
 #include "core/error.hpp"
 #include "head/detail/mesh_builder.hpp"
+#include "head/gltf_accessors.hpp"
 #include "head/mesh_io.hpp"
 
 #include <Eigen/Geometry>
-#include <cstring>
 #include <limits>
 #include <tiny_gltf.h>
 
@@ -19,135 +19,14 @@ struct GltfContext
     const tinygltf::Model& model;
     const std::filesystem::path& file;
     [[noreturn]] void fail(const std::string& message) const { throw Error(file.string() + ": " + message); }
+    // Error context for one attribute of one primitive: the file, the mesh and the attribute.
+    [[nodiscard]] std::string what(const tinygltf::Mesh& mesh, std::size_t primitive,
+                                   const char* attribute) const
+    {
+        return file.string() + ": mesh '" + mesh.name + "' primitive " + std::to_string(primitive) + " " +
+               attribute;
+    }
 };
-
-// The bytes of accessor `index`'s buffer view, checked to hold `count` elements of `element_bytes` at
-// `stride` from `start` without overflow; throws Error otherwise.
-const unsigned char* accessor_data(const GltfContext& ctx, int index, const tinygltf::Accessor& accessor,
-                                   std::size_t element_bytes, std::size_t& stride)
-{
-    const auto& model = ctx.model;
-    const std::string what = "accessor " + std::to_string(index);
-    if (accessor.bufferView < 0 || static_cast<std::size_t>(accessor.bufferView) >= model.bufferViews.size())
-    {
-        ctx.fail(what + " names buffer view " + std::to_string(accessor.bufferView) +
-                 ", which does not exist");
-    }
-    const auto& view = model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
-    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model.buffers.size())
-    {
-        ctx.fail(what + ": its buffer view names a missing buffer");
-    }
-    const auto& buffer = model.buffers[static_cast<std::size_t>(view.buffer)].data;
-    stride = view.byteStride > 0 ? view.byteStride : element_bytes;
-    const std::size_t start = view.byteOffset + accessor.byteOffset;
-    // count is checked against the buffer's length before anything of that size is allocated.
-    const bool fits =
-        element_bytes > 0 && start >= view.byteOffset && start <= buffer.size() &&
-        (accessor.count == 0 || (element_bytes <= buffer.size() - start &&
-                                 (accessor.count - 1) <= (buffer.size() - start - element_bytes) / stride));
-    if (!fits)
-    {
-        ctx.fail(what + " reads past the end of its buffer");
-    }
-    return buffer.data() + start;
-}
-
-// Reads accessor `index` as `components` floats per element (float, or normalised unsigned bytes/shorts).
-std::vector<float> read_floats(const GltfContext& ctx, int index, int components)
-{
-    const auto& model = ctx.model;
-    if (index < 0 || index >= static_cast<int>(model.accessors.size()))
-    {
-        ctx.fail("accessor " + std::to_string(index) + " does not exist");
-    }
-    const auto& accessor = model.accessors[static_cast<std::size_t>(index)];
-    if (tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(accessor.type)) != components)
-    {
-        ctx.fail("accessor " + std::to_string(index) + " has the wrong element type");
-    }
-    const int component_size =
-        tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(accessor.componentType));
-    if (component_size <= 0)
-    {
-        ctx.fail("accessor " + std::to_string(index) + ": unsupported component type " +
-                 std::to_string(accessor.componentType));
-    }
-    std::size_t stride = 0;
-    // An accessor without a buffer view is all zeros by the specification; facedrive does not read those
-    // (or sparse accessors) for a mesh, which saves allocating a count no file backs.
-    const unsigned char* data =
-        accessor_data(ctx, index, accessor, static_cast<std::size_t>(component_size * components), stride);
-    std::vector<float> out(accessor.count * static_cast<std::size_t>(components), 0.f);
-    for (std::size_t i = 0; i < accessor.count; ++i)
-    {
-        const unsigned char* element = data + i * stride;
-        for (int c = 0; c < components; ++c)
-        {
-            float value = 0;
-            switch (accessor.componentType)
-            {
-            case TINYGLTF_COMPONENT_TYPE_FLOAT:
-                std::memcpy(&value, element + c * 4, 4);
-                break;
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-                value = element[c] / 255.f;
-                break;
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
-            {
-                std::uint16_t s = 0;
-                std::memcpy(&s, element + c * 2, 2);
-                value = s / 65535.f;
-                break;
-            }
-            default:
-                ctx.fail("accessor " + std::to_string(index) + ": unsupported component type " +
-                         std::to_string(accessor.componentType));
-            }
-            out[i * static_cast<std::size_t>(components) + static_cast<std::size_t>(c)] = value;
-        }
-    }
-    return out;
-}
-
-std::vector<std::uint32_t> read_indices(const GltfContext& ctx, int index)
-{
-    if (index < 0 || static_cast<std::size_t>(index) >= ctx.model.accessors.size())
-    {
-        ctx.fail("index accessor " + std::to_string(index) + " does not exist");
-    }
-    const auto& accessor = ctx.model.accessors[static_cast<std::size_t>(index)];
-    const int size = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(accessor.componentType));
-    if (accessor.type != TINYGLTF_TYPE_SCALAR ||
-        (accessor.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-         accessor.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-         accessor.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
-    {
-        ctx.fail("index accessor " + std::to_string(index) + " is not unsigned byte/short/int scalars");
-    }
-    std::size_t stride = 0;
-    const unsigned char* data = accessor_data(ctx, index, accessor, static_cast<std::size_t>(size), stride);
-    std::vector<std::uint32_t> out(accessor.count);
-    for (std::size_t i = 0; i < accessor.count; ++i)
-    {
-        const unsigned char* p = data + i * stride;
-        if (size == 1)
-        {
-            out[i] = p[0];
-        }
-        else if (size == 2)
-        {
-            std::uint16_t s = 0;
-            std::memcpy(&s, p, 2);
-            out[i] = s;
-        }
-        else
-        {
-            std::memcpy(&out[i], p, 4);
-        }
-    }
-    return out;
-}
 
 Eigen::Matrix4f node_matrix(const tinygltf::Node& node)
 {
@@ -205,16 +84,19 @@ struct SceneReader
             ctx.fail("mesh '" + gmesh.name + "' primitive " + std::to_string(primitive_index) +
                      " has no POSITION");
         }
-        const auto positions = read_floats(ctx, pos_it->second, 3);
+        const auto positions =
+            read_float_accessor(ctx.model, pos_it->second, 3, ctx.what(gmesh, primitive_index, "POSITION"));
         const std::size_t count = positions.size() / 3;
         std::vector<float> prim_normals, prim_uvs;
         if (const auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end())
         {
-            prim_normals = read_floats(ctx, it->second, 3);
+            prim_normals =
+                read_float_accessor(ctx.model, it->second, 3, ctx.what(gmesh, primitive_index, "NORMAL"));
         }
         if (const auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end())
         {
-            prim_uvs = read_floats(ctx, it->second, 2);
+            prim_uvs =
+                read_float_accessor(ctx.model, it->second, 2, ctx.what(gmesh, primitive_index, "TEXCOORD_0"));
         }
         all_normals = all_normals && prim_normals.size() == positions.size();
         all_uvs = all_uvs && prim_uvs.size() == count * 2;
@@ -238,7 +120,8 @@ struct SceneReader
         std::vector<std::uint32_t> indices;
         if (prim.indices >= 0)
         {
-            indices = read_indices(ctx, prim.indices);
+            indices =
+                read_index_accessor(ctx.model, prim.indices, ctx.what(gmesh, primitive_index, "indices"));
         }
         else
         {

@@ -3,6 +3,7 @@
 #include "afm/gltf_io.hpp"
 #include "afm/gltf_validator.hpp"
 #include "afm/synthetic.hpp"
+#include "head/gltf_accessors.hpp"
 #include "temp_file.hpp"
 
 #include <Eigen/Geometry>
@@ -65,7 +66,7 @@ TEST(AfmGltfAnimation, ReloadsWithTheSameFrameByFrameGeometry)
 Eigen::Matrix3Xf evaluate_like_a_viewer(const tinygltf::Model& gltf, std::size_t k)
 {
     const auto& primitive = gltf.meshes[0].primitives[0];
-    const auto base = detail::read_float_accessor(gltf, primitive.attributes.at("POSITION"), 3, "test");
+    const auto base = head::read_float_accessor(gltf, primitive.attributes.at("POSITION"), 3, "test");
     Eigen::Matrix3Xf positions =
         Eigen::Map<const Eigen::Matrix3Xf>(base.data(), 3, static_cast<Eigen::Index>(base.size() / 3));
     const auto& anim = gltf.animations[0];
@@ -75,18 +76,18 @@ Eigen::Matrix3Xf evaluate_like_a_viewer(const tinygltf::Model& gltf, std::size_t
         const auto& sampler = anim.samplers[static_cast<std::size_t>(channel.sampler)];
         if (channel.target_path == "weights")
         {
-            const auto w = detail::read_float_accessor(gltf, sampler.output, 1, "test");
+            const auto w = head::read_float_accessor(gltf, sampler.output, 1, "test");
             const std::size_t n = primitive.targets.size();
             for (std::size_t t = 0; t < n; ++t)
             {
                 const auto d =
-                    detail::read_float_accessor(gltf, primitive.targets[t].at("POSITION"), 3, "test");
+                    head::read_float_accessor(gltf, primitive.targets[t].at("POSITION"), 3, "test");
                 positions += w[k * n + t] * Eigen::Map<const Eigen::Matrix3Xf>(d.data(), 3, positions.cols());
             }
         }
         else
         {
-            const auto q = detail::read_float_accessor(gltf, sampler.output, 4, "test");
+            const auto q = head::read_float_accessor(gltf, sampler.output, 4, "test");
             rotation[static_cast<std::size_t>(channel.target_node)] =
                 Eigen::Quaternionf(q[k * 4 + 3], q[k * 4], q[k * 4 + 1], q[k * 4 + 2]);
         }
@@ -115,8 +116,8 @@ Eigen::Matrix3Xf evaluate_like_a_viewer(const tinygltf::Model& gltf, std::size_t
         walk(root, Eigen::Affine3f::Identity());
     }
     const auto& skin = gltf.skins[0];
-    const auto ibm = detail::read_float_accessor(gltf, skin.inverseBindMatrices, 16, "test");
-    const auto joints = detail::read_float_accessor(gltf, primitive.attributes.at("JOINTS_0"), 4, "test");
+    const auto ibm = head::read_float_accessor(gltf, skin.inverseBindMatrices, 16, "test");
+    const auto joints = head::read_float_accessor(gltf, primitive.attributes.at("JOINTS_0"), 4, "test");
     for (Eigen::Index i = 0; i < positions.cols(); ++i)
     {
         const auto j =

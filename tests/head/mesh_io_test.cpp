@@ -78,9 +78,14 @@ TEST(MeshIo, HostileFilesAreRefusedBeforeAllocatingOrLooping)
     // Reproducers in tests/data/fuzz/ (replayed by the fuzz targets too).
     const std::filesystem::path fuzz = FACEDRIVE_TEST_DATA_DIR "/fuzz";
     const auto unbacked = error_of(fuzz / "gltf/unbacked_two_billion_vertices.gltf");
-    EXPECT_NE(unbacked.find("names buffer view -1, which does not exist"), std::string::npos) << unbacked;
+    EXPECT_NE(unbacked.find("without a buffer view is more than the file's buffers could describe"),
+              std::string::npos)
+        << unbacked;
+    EXPECT_NE(unbacked.find("unbacked_two_billion_vertices.gltf: mesh '' primitive 0 POSITION"),
+              std::string::npos)
+        << unbacked;
     const auto wraps = error_of(fuzz / "gltf/count_times_stride_wraps.gltf");
-    EXPECT_NE(wraps.find("reads past the end of its buffer"), std::string::npos) << wraps;
+    EXPECT_NE(wraps.find("runs past the end of buffer view 0"), std::string::npos) << wraps;
     const auto shared = error_of(fuzz / "gltf/shared_children_explode.gltf");
     EXPECT_NE(shared.find("more than one parent"), std::string::npos) << shared;
     const auto device = error_of(fuzz / "obj/mtllib_dev_zero.obj");

@@ -1,6 +1,7 @@
-// Internal: a small layer over tinygltf for building and reading glTF 2.0 binary files: one buffer, tightly
+// Internal: a small layer over tinygltf for building and loading glTF 2.0 binary files: one buffer, tightly
 // packed 4-byte-aligned views, accessors with the min/max the spec requires, sparse float accessors, and
-// conversion between nlohmann::json (used only in .cpp files) and tinygltf extras.
+// conversion between nlohmann::json (used only in .cpp files) and tinygltf extras. Accessors are read
+// back through head/gltf_accessors.hpp, shared with the head mesh reader.
 #pragma once
 
 #include "afm/face_model.hpp"
@@ -46,16 +47,6 @@ private:
 [[nodiscard]] tinygltf::Model load_glb(const std::filesystem::path& path);
 // The same from the file's bytes (`what` names them in errors); external URIs are not followed.
 [[nodiscard]] tinygltf::Model load_glb(std::span<const std::uint8_t> bytes, const std::string& what);
-
-// Reads accessor `index` as floats, `components` per element (checks type); handles sparse and strided
-// data. Throws Error with `what` as context.
-[[nodiscard]] std::vector<float> read_float_accessor(const tinygltf::Model& model, int index, int components,
-                                                     const std::string& what);
-[[nodiscard]] std::vector<std::uint32_t> read_index_accessor(const tinygltf::Model& model, int index,
-                                                             const std::string& what);
-// The bytes of a buffer view.
-[[nodiscard]] std::span<const std::uint8_t> view_bytes(const tinygltf::Model& model, int view,
-                                                       const std::string& what);
 
 // Adds the face model's mesh (one primitive, its targets, material, texture and extras); returns the mesh
 // index. Adds no node or scene.
