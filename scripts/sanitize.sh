@@ -31,7 +31,7 @@ stopwatch() { date +%s; }
 # Every module that reads files, streams or messages, and those it stands on: core (.pts, JSON), mpeg4
 # (.fap), candide (.wfm), detect, aam (.aam), video (the written video read back through FFmpeg), track
 # (videos, image folders), head (OBJ/MTL, glTF, head JSON), afm (.afm.glb), anatomy (anatomy JSON), interop (Live Link CSV, VMC), serve (stream messages,
-# HTTP). Left out: render and pipeline (no reader of their own; they combine the modules above) and app
+# HTTP). Left out: render, annotate and pipeline (no reader of their own; they combine the modules above) and app
 # (its tests drive the CLI, whose readers are the modules above).
 sanitized_modules=(core mpeg4 candide detect aam video track head afm anatomy interop serve)
 # Tests left out under the sanitizers, too slow there (docs/fuzzing.md): the anatomy solver synthesises

@@ -1,9 +1,9 @@
 // facedrive fdp: automatic MPEG-4 feature points for a head mesh -> a head description JSON.
+#include "annotate/auto_fdp.hpp"
 #include "app/progress_line.hpp"
 #include "app/subcommand.hpp"
 #include "head/head_description.hpp"
 #include "head/mesh_io.hpp"
-#include "render/auto_fdp.hpp"
 #include "render/mesh_renderer.hpp"
 
 #include <iostream>
@@ -22,7 +22,7 @@ struct FdpArgs
 int run_fdp(const FdpArgs& args)
 {
     const head::Mesh mesh = head::load_mesh(args.mesh);
-    render::AutoFdpOptions options;
+    annotate::AutoFdpOptions options;
     if (args.metres_per_unit > 0)
     {
         options.metres_per_unit = args.metres_per_unit;
@@ -33,7 +33,7 @@ int run_fdp(const FdpArgs& args)
     {
         options.texture = args.texture;
     }
-    auto result = render::auto_fdp(mesh, head::portable_path(args.mesh, args.out), options);
+    auto result = annotate::auto_fdp(mesh, head::portable_path(args.mesh, args.out), options);
     if (!args.texture.empty())
     {
         result.description.texture = head::portable_path(args.texture, args.out);

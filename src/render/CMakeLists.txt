@@ -1,4 +1,4 @@
-facedrive_module(render DEPS afm detect video LIBS ${OpenCV_LIBS})
+facedrive_module(render DEPS afm video LIBS ${OpenCV_LIBS})
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(nlohmann_json 3 REQUIRED)

@@ -1,7 +1,7 @@
 // Automatic FDP placement (auto_fdp.hpp). Steps: orientation search over the 24 axis-aligned rotations,
 // frontal render and face box, a zoomed render of the face, dlib landmarks, lifting, parts from mesh part
 // names (data/heads/mesh_part_keywords.json), then the FDP rules (data/heads/ibug68_to_fdp.json).
-#include "render/auto_fdp.hpp"
+#include "annotate/auto_fdp.hpp"
 
 #include "core/assets.hpp"
 #include "core/error.hpp"
@@ -20,8 +20,14 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-namespace facedrive::render
+namespace facedrive::annotate
 {
+
+using render::Camera;
+using render::MeshRenderer;
+using render::RenderBuffers;
+using render::RenderOptions;
+using render::frame_face;
 namespace
 {
 
@@ -672,4 +678,4 @@ AutoFdpResult auto_fdp(const head::Mesh& input_mesh, const std::filesystem::path
     return result;
 }
 
-} // namespace facedrive::render
+} // namespace facedrive::annotate

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace facedrive::render
+namespace facedrive::annotate
 {
 
 // data/heads/ibug68_to_fdp.json in the source tree ($FACEDRIVE_DATA overrides the data directory).
@@ -52,4 +52,4 @@ struct AutoFdpResult
 [[nodiscard]] AutoFdpResult auto_fdp(const head::Mesh& mesh, const std::filesystem::path& mesh_path,
                                      const AutoFdpOptions& options = {});
 
-} // namespace facedrive::render
+} // namespace facedrive::annotate

@@ -1,7 +1,7 @@
+#include "annotate/auto_fdp.hpp"
 #include "core/assets.hpp"
 #include "head/head_description.hpp"
 #include "head/mesh_io.hpp"
-#include "render/auto_fdp.hpp"
 
 #include <fstream>
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@ TEST(AutoFdpIntegration, IctLandmarksMatchTheShippedLandmarkVertices)
 {
     const auto mesh_path = asset_path("heads/ict/generic_neutral_mesh.obj");
     const auto mesh = head::load_mesh(mesh_path);
-    const auto result = render::auto_fdp(mesh, "assets:heads/ict/generic_neutral_mesh.obj");
+    const auto result = annotate::auto_fdp(mesh, "assets:heads/ict/generic_neutral_mesh.obj");
     std::ifstream in(asset_path("heads/ict/vertex_indices.json"));
     const auto reference = nlohmann::json::parse(in).at("idx_to_landmark_verts");
     ASSERT_EQ(reference.size(), 68u);
