@@ -286,6 +286,7 @@ int main(int argc, char** argv)
     fs::path overlay_dir;
     bool peers = true;
     bool diagnose = false;
+    bool in_sample = false; // --in-sample: train on every still and fit the same stills (no held-out)
     pipeline::PipelineOptions training; // `train` defaults unless the flags below change them
     for (int i = 1; i < argc; ++i)
     {
@@ -313,9 +314,29 @@ int main(int argc, char** argv)
         {
             training.training.levels = std::atoi(argv[++i]);
         }
+        else if (std::strcmp(argv[i], "--animation-delta") == 0 && i + 1 < argc && training.unit_augmentation)
+        {
+            training.unit_augmentation->animation_delta = std::atof(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--shape-delta") == 0 && i + 1 < argc && training.unit_augmentation)
+        {
+            training.unit_augmentation->shape_delta = std::atof(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--no-unit-augmentation") == 0)
+        {
+            training.unit_augmentation.reset();
+        }
+        else if (std::strcmp(argv[i], "--max-shape-modes") == 0 && i + 1 < argc)
+        {
+            training.training.shape.max_modes = std::atoi(argv[++i]);
+        }
         else if (std::strcmp(argv[i], "--diagnose") == 0)
         {
             diagnose = true;
+        }
+        else if (std::strcmp(argv[i], "--in-sample") == 0)
+        {
+            in_sample = true;
         }
         else if (std::strcmp(argv[i], "--no-peers") == 0)
         {
@@ -345,8 +366,9 @@ int main(int argc, char** argv)
     refined_model.triangles = refined.triangles;
     std::fprintf(stderr, "AAM mesh: %d vertices (%zu added on edges), %zu frontal triangles\n",
                  refined.vertex_count(), refined.added.size(), refined.checked.size());
-    const int folds =
-        static_cast<int>((stills.size() + static_cast<std::size_t>(k) - 1) / static_cast<std::size_t>(k));
+    const int folds = in_sample ? 1
+                                : static_cast<int>((stills.size() + static_cast<std::size_t>(k) - 1) /
+                                                   static_cast<std::size_t>(k));
     std::fprintf(stderr, "%zu stills, leave-%d-out: %d folds\n", stills.size(), k, folds);
 
     // The fitting floor: training shapes against their own points.
@@ -418,7 +440,15 @@ int main(int argc, char** argv)
         std::vector<const Still*> train, test;
         for (std::size_t i = 0; i < stills.size(); ++i)
         {
-            (static_cast<int>(i) % folds == f ? test : train).push_back(&stills[i]);
+            const bool held_out = static_cast<int>(i) % folds == f;
+            if (held_out || in_sample)
+            {
+                test.push_back(&stills[i]);
+            }
+            if (!held_out || in_sample)
+            {
+                train.push_back(&stills[i]);
+            }
         }
         std::fprintf(stderr, "fold %d/%d: training on %zu, testing %zu\n", f + 1, folds, train.size(),
                      test.size());

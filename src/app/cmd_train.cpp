@@ -17,7 +17,7 @@ namespace
 struct TrainArgs
 {
     std::string images, video, scheme, out;
-    bool automatic = false, no_pose_augmentation = false;
+    bool automatic = false, no_pose_augmentation = false, no_unit_augmentation = false;
     pipeline::PipelineOptions options;
 };
 
@@ -57,6 +57,10 @@ int train(TrainArgs& args)
     {
         args.options.pose_augmentation.reset();
     }
+    if (args.no_unit_augmentation)
+    {
+        args.options.unit_augmentation.reset();
+    }
     const auto start = std::chrono::steady_clock::now();
     const aam::AamModel model =
         !args.video.empty() ? pipeline::train_from_video_auto(args.video, args.options)
@@ -95,6 +99,9 @@ const Registration registration{Subcommand{
         app.add_flag(
             "--no-pose-augmentation", args->no_pose_augmentation,
             "Automatic: shape modes from the frames' own poses only (no turned copies of their 3D fits)");
+        app.add_flag("--no-unit-augmentation", args->no_unit_augmentation,
+                     "Shape modes from the training shapes only (no copies moved along Candide-3's action "
+                     "units, data/pipeline/unit_augmentation.json)");
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()
             ->check(CLI::Range(1, 4));

@@ -11,6 +11,7 @@
 #include "detect/face_detector.hpp"
 #include "detect/landmark_detector.hpp"
 #include "pipeline/pose_augmentation.hpp"
+#include "pipeline/unit_augmentation.hpp"
 #include "track/frame_source.hpp"
 
 #include <algorithm>
@@ -99,6 +100,28 @@ Eigen::Matrix2Xf training_shape(const Mesh& mesh, const candide::FitResult& fit,
                                                mesh.refined.scheme, points)
                      .shape
                : extended;
+}
+
+// The training shapes moved along Candide-3's units (unit_augmentation.hpp), when switched on.
+void add_unit_varied_shapes(const Mesh& mesh, const std::vector<candide::FitResult>& fits,
+                            const std::vector<TrainingSample>& samples, const PipelineOptions& options,
+                            aam::TrainingOptions& training)
+{
+    if (!options.unit_augmentation)
+    {
+        return;
+    }
+    std::vector<Eigen::Matrix2Xf> shapes;
+    shapes.reserve(samples.size());
+    for (const TrainingSample& s : samples)
+    {
+        shapes.push_back(s.shape);
+    }
+    for (Eigen::Matrix2Xf& varied :
+         unit_varied_shapes(mesh.model, mesh.refined, fits, shapes, *options.unit_augmentation))
+    {
+        training.shape_only_samples.push_back(std::move(varied));
+    }
 }
 
 // A frame annotated automatically.
@@ -193,6 +216,7 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
             training.shape_only_samples.push_back(mesh.refined.extend(turned));
         }
     }
+    add_unit_varied_shapes(mesh, fits, samples, options, training);
     AamModel model = train_on_mesh(samples, mesh, training);
     model.settings.source = source;
     model.settings.scheme = "auto (Viola-Jones + dlib ibug68)";
@@ -259,18 +283,22 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
     candide::LandmarkFitter fitter(mesh.model, scheme);
     const detect::FaceDetector detector = make_detector(options);
     std::vector<TrainingSample> samples;
+    std::vector<candide::FitResult> fits;
     for (std::size_t i = 0; i < images.size(); ++i)
     {
         report_progress(options.training.progress, "annotated images", i, images.size());
         const Eigen::Matrix2Xf points = facedrive::read_pts(landmark_file_for(images[i], scheme_name));
         TrainingSample sample;
         sample.image = read_gray(images[i]);
-        sample.shape = training_shape(mesh, fitter.fit(points), points, options);
+        fits.push_back(fitter.fit(points));
+        sample.shape = training_shape(mesh, fits.back(), points, options);
         sample.face_box = face_box_for(detector, sample.image, points);
         samples.push_back(std::move(sample));
     }
     report_progress(options.training.progress, "annotated images", images.size(), images.size());
-    AamModel model = train_on_mesh(samples, mesh, options.training);
+    aam::TrainingOptions training = options.training;
+    add_unit_varied_shapes(mesh, fits, samples, options, training);
+    AamModel model = train_on_mesh(samples, mesh, training);
     model.settings.source = dir.string();
     model.settings.scheme = scheme_name;
     return model;
