@@ -100,8 +100,8 @@ const Registration registration{Subcommand{
             "--no-pose-augmentation", args->no_pose_augmentation,
             "Automatic: shape modes from the frames' own poses only (no turned copies of their 3D fits)");
         app.add_flag("--no-unit-augmentation", args->no_unit_augmentation,
-                     "Shape modes from the training shapes only (no copies moved along Candide-3's action "
-                     "units, data/pipeline/unit_augmentation.json)");
+                     "--images --scheme: shape modes from the training shapes only (no copies moved along "
+                     "Candide-3's action units, data/pipeline/unit_augmentation.json)");
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()
             ->check(CLI::Range(1, 4));

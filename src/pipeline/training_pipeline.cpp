@@ -216,7 +216,8 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
             training.shape_only_samples.push_back(mesh.refined.extend(turned));
         }
     }
-    add_unit_varied_shapes(mesh, fits, samples, options, training);
+    // No unit-varied shapes here: the 40 frames chosen for their variety already span the talking face, and
+    // with them franck.webm's mouth and brow FAPs were 2-3x noisier (docs/landmark-accuracy.md).
     AamModel model = train_on_mesh(samples, mesh, training);
     model.settings.source = source;
     model.settings.scheme = "auto (Viola-Jones + dlib ibug68)";

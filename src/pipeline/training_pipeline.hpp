@@ -33,8 +33,9 @@ struct PipelineOptions
     // model (pose_augmentation.hpp, data/pipeline/pose_augmentation.json); nullopt: the shape model learns
     // only the poses seen.
     std::optional<PoseAugmentationOptions> pose_augmentation = load_pose_augmentation_options();
-    // Every training shape moved along Candide-3's action and shape units joins the shape model
-    // (unit_augmentation.hpp, data/pipeline/unit_augmentation.json); nullopt: only the shapes seen.
+    // Annotated images: every training shape moved along Candide-3's action (and shape) units joins the
+    // shape model (unit_augmentation.hpp, data/pipeline/unit_augmentation.json); nullopt: only the shapes
+    // seen. Automatic annotation does not use it.
     std::optional<UnitAugmentationOptions> unit_augmentation = load_unit_augmentation_options();
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
