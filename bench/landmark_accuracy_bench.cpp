@@ -13,10 +13,14 @@
 // prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points) and,
 // with --diagnose, the held-out still's corrected shape projected onto the fold's shape model and POIC
 // started from it.
-// Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change
-// them.
+// Training follows `train`'s defaults; --width, --shape-variance, --max-shape-modes, --appearance-variance,
+// --levels, --animation-delta, --shape-delta (pipeline/unit_augmentation.hpp) and --no-unit-augmentation
+// change them. --in-sample trains on every still and fits the same stills: the error with no
+// generalisation asked of the model, beside the held-out one.
 //   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
-//                           [--appearance-variance V] [--levels N] [--diagnose]
+//                           [--max-shape-modes N] [--appearance-variance V] [--levels N] [--animation-delta
+//                           D]
+//                           [--shape-delta D] [--no-unit-augmentation] [--in-sample] [--diagnose]
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
 #include "candide/overlay.hpp"
@@ -225,7 +229,7 @@ void print_row(const char* name, const track::LandmarkErrorSummary& e, double ms
     {
         std::printf(" %6.2f%%", 100 * g);
     }
-    std::printf("  %6.2f%%", 100 * e.mean);
+    std::printf("  %7.3f%%", 100 * e.mean);
     if (ms > 0)
     {
         std::printf("  %8.2f ms", ms);
@@ -346,7 +350,9 @@ int main(int argc, char** argv)
         {
             std::fprintf(stderr,
                          "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
-                         "[--shape-variance V] [--appearance-variance V] [--levels N] [--diagnose]\n");
+                         "[--shape-variance V] [--max-shape-modes N] [--appearance-variance V] [--levels N] "
+                         "[--animation-delta D] [--shape-delta D] [--no-unit-augmentation] [--in-sample] "
+                         "[--diagnose]\n");
             return 2;
         }
     }
@@ -556,7 +562,7 @@ int main(int argc, char** argv)
     {
         std::printf(" %7s", g.name.c_str());
     }
-    std::printf("  %7s  %11s\n", "overall", "fit (median)");
+    std::printf("  %8s  %11s\n", "overall", "fit (median)");
     for (const auto& [name, r] : results)
     {
         print_row(name.c_str(), r.errors.averaged(), median(r.fit_ms), r.missed);
