@@ -5,7 +5,9 @@
 #include "candide/pose.hpp"
 #include "candide/refined_mesh.hpp"
 #include "candide/visibility.hpp"
+#include "core/assets.hpp"
 #include "core/error.hpp"
+#include "pipeline/training_pipeline.hpp"
 #include "pipeline/unit_augmentation.hpp"
 #include "track/temp_dir.hpp"
 
@@ -201,4 +203,33 @@ TEST(UnitAugmentation, AShapeModelWithTheVariedShapesReachesAnUnseenExpression)
     EXPECT_GT(plain, 0.5f);
     EXPECT_LT(with_units, 0.25f * plain)
         << "plain " << plain << " px, with the unit-varied shapes " << with_units << " px";
+}
+
+TEST(UnitAugmentation, AnnotatedTrainingGivesTheShapeModelTheUnitModes)
+{
+    // Three Cootes stills span at most two shape modes; with the unit-varied shapes the model has more,
+    // and `--no-unit-augmentation` (nullopt) keeps the plain model.
+    const auto dir = track::test_util::fresh_dir("unit_augmentation_train");
+    int linked = 0;
+    for (const auto& image : pipeline::list_images(asset_path("faces/cootes")))
+    {
+        const auto pts = pipeline::landmark_file_for(image, "cootes58");
+        if (linked < 3 && std::filesystem::exists(pts))
+        {
+            std::filesystem::create_symlink(image, dir / image.filename());
+            std::filesystem::create_symlink(pts, dir / pts.filename());
+            ++linked;
+        }
+    }
+    ASSERT_EQ(linked, 3);
+    pipeline::PipelineOptions options;
+    options.training.levels = 1;
+    ASSERT_TRUE(options.unit_augmentation.has_value());
+    const int varied =
+        pipeline::train_from_annotated_images(dir, "cootes58", options).levels[0].shape.mode_count();
+    options.unit_augmentation.reset();
+    const int plain =
+        pipeline::train_from_annotated_images(dir, "cootes58", options).levels[0].shape.mode_count();
+    EXPECT_LE(plain, 2);
+    EXPECT_GT(varied, plain + 2);
 }
