@@ -13,10 +13,14 @@
 // prints the fitting floor (the Candide fit, and the corrected shape, against each still's own points) and,
 // with --diagnose, the held-out still's corrected shape projected onto the fold's shape model and POIC
 // started from it.
-// Training follows `train`'s defaults; --width, --shape-variance, --appearance-variance, --levels change
-// them.
+// Training follows `train`'s defaults; --width, --shape-variance, --max-shape-modes, --appearance-variance,
+// --levels, --animation-delta, --shape-delta (pipeline/unit_augmentation.hpp) and --no-unit-augmentation
+// change them. --in-sample trains on every still and fits the same stills: the error with no
+// generalisation asked of the model, beside the held-out one.
 //   bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] [--shape-variance V]
-//                           [--appearance-variance V] [--levels N] [--diagnose]
+//                           [--max-shape-modes N] [--appearance-variance V] [--levels N] [--animation-delta
+//                           D]
+//                           [--shape-delta D] [--no-unit-augmentation] [--in-sample] [--diagnose]
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
 #include "candide/overlay.hpp"
@@ -225,7 +229,7 @@ void print_row(const char* name, const track::LandmarkErrorSummary& e, double ms
     {
         std::printf(" %6.2f%%", 100 * g);
     }
-    std::printf("  %6.2f%%", 100 * e.mean);
+    std::printf("  %7.3f%%", 100 * e.mean);
     if (ms > 0)
     {
         std::printf("  %8.2f ms", ms);
@@ -286,6 +290,7 @@ int main(int argc, char** argv)
     fs::path overlay_dir;
     bool peers = true;
     bool diagnose = false;
+    bool in_sample = false; // --in-sample: train on every still and fit the same stills (no held-out)
     pipeline::PipelineOptions training; // `train` defaults unless the flags below change them
     for (int i = 1; i < argc; ++i)
     {
@@ -313,9 +318,29 @@ int main(int argc, char** argv)
         {
             training.training.levels = std::atoi(argv[++i]);
         }
+        else if (std::strcmp(argv[i], "--animation-delta") == 0 && i + 1 < argc && training.unit_augmentation)
+        {
+            training.unit_augmentation->animation_delta = std::atof(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--shape-delta") == 0 && i + 1 < argc && training.unit_augmentation)
+        {
+            training.unit_augmentation->shape_delta = std::atof(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--no-unit-augmentation") == 0)
+        {
+            training.unit_augmentation.reset();
+        }
+        else if (std::strcmp(argv[i], "--max-shape-modes") == 0 && i + 1 < argc)
+        {
+            training.training.shape.max_modes = std::atoi(argv[++i]);
+        }
         else if (std::strcmp(argv[i], "--diagnose") == 0)
         {
             diagnose = true;
+        }
+        else if (std::strcmp(argv[i], "--in-sample") == 0)
+        {
+            in_sample = true;
         }
         else if (std::strcmp(argv[i], "--no-peers") == 0)
         {
@@ -325,7 +350,9 @@ int main(int argc, char** argv)
         {
             std::fprintf(stderr,
                          "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
-                         "[--shape-variance V] [--appearance-variance V] [--levels N] [--diagnose]\n");
+                         "[--shape-variance V] [--max-shape-modes N] [--appearance-variance V] [--levels N] "
+                         "[--animation-delta D] [--shape-delta D] [--no-unit-augmentation] [--in-sample] "
+                         "[--diagnose]\n");
             return 2;
         }
     }
@@ -345,8 +372,9 @@ int main(int argc, char** argv)
     refined_model.triangles = refined.triangles;
     std::fprintf(stderr, "AAM mesh: %d vertices (%zu added on edges), %zu frontal triangles\n",
                  refined.vertex_count(), refined.added.size(), refined.checked.size());
-    const int folds =
-        static_cast<int>((stills.size() + static_cast<std::size_t>(k) - 1) / static_cast<std::size_t>(k));
+    const int folds = in_sample ? 1
+                                : static_cast<int>((stills.size() + static_cast<std::size_t>(k) - 1) /
+                                                   static_cast<std::size_t>(k));
     std::fprintf(stderr, "%zu stills, leave-%d-out: %d folds\n", stills.size(), k, folds);
 
     // The fitting floor: training shapes against their own points.
@@ -418,7 +446,15 @@ int main(int argc, char** argv)
         std::vector<const Still*> train, test;
         for (std::size_t i = 0; i < stills.size(); ++i)
         {
-            (static_cast<int>(i) % folds == f ? test : train).push_back(&stills[i]);
+            const bool held_out = static_cast<int>(i) % folds == f;
+            if (held_out || in_sample)
+            {
+                test.push_back(&stills[i]);
+            }
+            if (!held_out || in_sample)
+            {
+                train.push_back(&stills[i]);
+            }
         }
         std::fprintf(stderr, "fold %d/%d: training on %zu, testing %zu\n", f + 1, folds, train.size(),
                      test.size());
@@ -526,7 +562,7 @@ int main(int argc, char** argv)
     {
         std::printf(" %7s", g.name.c_str());
     }
-    std::printf("  %7s  %11s\n", "overall", "fit (median)");
+    std::printf("  %8s  %11s\n", "overall", "fit (median)");
     for (const auto& [name, r] : results)
     {
         print_row(name.c_str(), r.errors.averaged(), median(r.fit_ms), r.missed);
