@@ -21,7 +21,7 @@ namespace
 struct TrainArgs
 {
     std::string images, video, scheme, out, views_sheet;
-    bool automatic = false, no_pose_augmentation = false;
+    bool automatic = false, no_pose_augmentation = false, no_unit_augmentation = false;
     pipeline::PipelineOptions options;
 };
 
@@ -121,6 +121,10 @@ int train(TrainArgs& args)
     {
         args.options.pose_augmentation.reset();
     }
+    if (args.no_unit_augmentation)
+    {
+        args.options.unit_augmentation.reset();
+    }
     ViewsSheet sheet;
     if (!args.views_sheet.empty())
     {
@@ -175,6 +179,9 @@ const Registration registration{Subcommand{
                      "also rendered at those poses and the views train the appearance too)");
         app.add_option("--views-sheet", args->views_sheet,
                        "Automatic: PNG of the first chosen frame's synthesised turned views");
+        app.add_flag("--no-unit-augmentation", args->no_unit_augmentation,
+                     "--images --scheme: shape modes from the training shapes only (no copies moved along "
+                     "Candide-3's action units, data/pipeline/unit_augmentation.json)");
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()
             ->check(CLI::Range(1, 4));

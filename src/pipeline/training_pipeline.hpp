@@ -9,6 +9,7 @@
 #include "aam/model.hpp"
 #include "aam/train.hpp"
 #include "pipeline/pose_augmentation.hpp"
+#include "pipeline/unit_augmentation.hpp"
 
 #include <filesystem>
 #include <functional>
@@ -40,6 +41,10 @@ struct PipelineOptions
     // its shape on the AAM mesh), e.g. to draw them; empty: not called.
     std::function<void(std::size_t, const Eigen::Vector2d&, const cv::Mat&, const Eigen::Matrix2Xf&)>
         on_turned_view;
+    // Annotated images: every training shape moved along Candide-3's action (and shape) units joins the
+    // shape model (unit_augmentation.hpp, data/pipeline/unit_augmentation.json); nullopt: only the shapes
+    // seen. Automatic annotation does not use it.
+    std::optional<UnitAugmentationOptions> unit_augmentation = load_unit_augmentation_options();
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
 };
