@@ -191,10 +191,13 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
         }
     }
     std::vector<DecouplingReport> decoupling;
+    std::vector<JawLipReport> lips_held;
     if (options.decouple)
     {
         decoupling = decouple_targets(model.targets, config.decoupled_groups, model.neutral.positions,
                                       feature_points, tissue.fapu);
+        lips_held = hold_lips_in_jaw_targets(model.targets, config.jaw_faps_holding_lips,
+                                             config.held_lip_faps, feature_points, tissue.fapu);
     }
     for (auto& target : model.targets)
     {
@@ -210,6 +213,7 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
     if (report != nullptr)
     {
         report->decoupling = std::move(decoupling);
+        report->lips_held = std::move(lips_held);
         report->refinement = refinement;
         report->skipped = synthesis.skipped;
         report->head_pivot_source = pivot_source;

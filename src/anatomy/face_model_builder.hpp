@@ -29,7 +29,8 @@ struct BuildOptions
     bool normal_deltas = true;
     // Laplacian smoothing steps on each target's displacement (see displacement_smoothing.hpp); 0: off.
     int smoothing_iterations = 40;
-    // Decouple the overlapping targets of fap_targets.json's decoupled_groups (target_decoupling.hpp).
+    // Decouple the overlapping targets of fap_targets.json's decoupled_groups, and hold the lips still in
+    // the jaw's targets (its lips_held_by_jaw; target_decoupling.hpp).
     bool decouple = true;
 };
 
@@ -43,6 +44,7 @@ struct BuildReport
     std::size_t tissue_nodes = 0, unknowns = 0, springs = 0;
     double synthesis_seconds = 0;
     std::vector<DecouplingReport> decoupling;
+    std::vector<JawLipReport> lips_held;
     RefinementReport refinement;
 };
 

@@ -171,3 +171,123 @@ std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& ta
 }
 
 } // namespace facedrive::anatomy
+
+namespace facedrive::anatomy
+{
+namespace
+{
+
+// FAP `fap`'s value at its feature point in `deltas` (a target's motion at its reference value).
+double value_at(const Eigen::Matrix3Xf& deltas, int fap, const FeaturePoint& point,
+                const mpeg4::FapuSet& fapu)
+{
+    const Eigen::Vector3d d = deltas.col(point.vertex).cast<double>();
+    return mpeg4::fap_value_from_displacement(mpeg4::FapId{fap}, d, fapu);
+}
+
+// The target of `fap` that moves its feature point the way `value` does (the jaw's motion of the lip), or
+// its only target; none: targets.size(). The jaw gives up the lip's motion in the field of the target that a
+// stream sets with the jaw open (FAP 5 < 0 lowers the lower lip), so that such a frame adds back the same
+// field and the lips move as the jaw carried them, with no seam between two muscles' fields (the opposite
+// target, the lip raised by the orbicularis oris, folded 32 of Lee Perry-Smith's 2,838 mouth triangles at
+// FAP 3 = 768 with the lower lip at -966).
+std::size_t following_target(const std::vector<afm::MorphTarget>& targets, int fap, double value)
+{
+    std::size_t found = targets.size();
+    for (std::size_t t = 0; t < targets.size(); ++t)
+    {
+        if (targets[t].fap != fap)
+        {
+            continue;
+        }
+        if (found == targets.size() || targets[t].reference_value * value > 0)
+        {
+            found = t;
+        }
+    }
+    return found;
+}
+
+double largest_lip_value(const afm::MorphTarget& jaw, const std::vector<int>& lips,
+                         const std::map<int, FeaturePoint>& points, const mpeg4::FapuSet& fapu)
+{
+    double largest = 0;
+    for (const int fap : lips)
+    {
+        largest = std::max(largest, std::abs(value_at(jaw.position_deltas, fap, points.at(fap), fapu)));
+    }
+    return largest / std::abs(jaw.reference_value);
+}
+
+} // namespace
+
+std::vector<JawLipReport> hold_lips_in_jaw_targets(std::vector<afm::MorphTarget>& targets,
+                                                   const std::vector<int>& jaw_faps,
+                                                   const std::vector<int>& lip_faps,
+                                                   const std::map<int, FeaturePoint>& feature_points,
+                                                   const mpeg4::FapuSet& fapu)
+{
+    std::vector<int> lips;
+    for (const int fap : lip_faps)
+    {
+        if (feature_points.contains(fap) && following_target(targets, fap, 0) < targets.size())
+        {
+            lips.push_back(fap);
+        }
+    }
+    std::vector<JawLipReport> out;
+    const auto n = static_cast<Eigen::Index>(lips.size());
+    if (n == 0)
+    {
+        return out;
+    }
+    std::vector<std::size_t> holders(lips.size());
+    Eigen::VectorXd jaw_values(n);
+    Eigen::MatrixXd response(n, n);
+    for (auto& jaw : targets)
+    {
+        if (std::find(jaw_faps.begin(), jaw_faps.end(), jaw.fap) == jaw_faps.end())
+        {
+            continue;
+        }
+        JawLipReport report;
+        report.jaw_fap = jaw.fap;
+        report.lip_faps = lips;
+        report.largest_before = largest_lip_value(jaw, lips, feature_points, fapu);
+        for (Eigen::Index f = 0; f < n; ++f)
+        {
+            const int fap = lips[static_cast<std::size_t>(f)];
+            jaw_values(f) = value_at(jaw.position_deltas, fap, feature_points.at(fap), fapu);
+            holders[static_cast<std::size_t>(f)] = following_target(targets, fap, jaw_values(f));
+        }
+        // response(f, g): lip FAP f's value at its point in holder g at its reference value. Lips of one
+        // decoupled group answer each other's points nearly as much as their own, so the least-squares
+        // system gets a small ridge (a millionth of its mean diagonal) against a near-singular pair.
+        for (Eigen::Index f = 0; f < n; ++f)
+        {
+            const int fap = lips[static_cast<std::size_t>(f)];
+            for (Eigen::Index g = 0; g < n; ++g)
+            {
+                response(f, g) = value_at(targets[holders[static_cast<std::size_t>(g)]].position_deltas, fap,
+                                          feature_points.at(fap), fapu);
+            }
+        }
+        Eigen::MatrixXd normal = response.transpose() * response;
+        normal.diagonal().array() += 1e-6 * normal.trace() / static_cast<double>(n);
+        const Eigen::VectorXd weights = normal.ldlt().solve(-response.transpose() * jaw_values);
+        if (!weights.allFinite())
+        {
+            continue;
+        }
+        for (Eigen::Index g = 0; g < n; ++g)
+        {
+            jaw.position_deltas += static_cast<float>(weights(g)) *
+                                   targets[holders[static_cast<std::size_t>(g)]].position_deltas;
+        }
+        report.largest_after = largest_lip_value(jaw, lips, feature_points, fapu);
+        out.push_back(std::move(report));
+    }
+    return out;
+}
+
+} // namespace facedrive::anatomy

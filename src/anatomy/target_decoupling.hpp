@@ -50,4 +50,27 @@ std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& ta
                                                const std::map<int, FeaturePoint>& feature_points,
                                                const mpeg4::FapuSet& fapu);
 
+// The jaw's targets with the lips held: MPEG-4 defines open_jaw as the jaw's displacement that "does not
+// affect mouth opening" (MPEG4_FBA.md 1.2) and every lip FAP as its feature point's displacement from the
+// neutral face, not from the jaw, as the FAP encoder reads it. A jaw target that carried the lips would add
+// the jaw's drop to the lower lip's own value (a real stream's FAP 5 already holds it: Xface streams set it
+// to about -1.2 times FAP 3) and drag the upper lip down against its own. So from each jaw target the
+// `lip_faps`' targets are subtracted, each in the direction the jaw moved its point (the lower lip's lowering
+// target), with the weights that bring every lip FAP's feature point back to its neutral value (least squares
+// over the lip targets' responses at each other's points). A frame of a real stream (jaw open, lower lip
+// down) then adds the same fields back: the lips move as the jaw carried them, by their own values. The jaw,
+// the chin and the skin between chin and lip still move as the jaw made them. Run after decouple_targets.
+struct JawLipReport
+{
+    int jaw_fap = 0;
+    std::vector<int> lip_faps; // the lip FAPs held (those with a target and a feature point)
+    double largest_before = 0; // largest lip FAP value the jaw target gave, per jaw FAP unit
+    double largest_after = 0;  // the same after
+};
+std::vector<JawLipReport> hold_lips_in_jaw_targets(std::vector<afm::MorphTarget>& targets,
+                                                   const std::vector<int>& jaw_faps,
+                                                   const std::vector<int>& lip_faps,
+                                                   const std::map<int, FeaturePoint>& feature_points,
+                                                   const mpeg4::FapuSet& fapu);
+
 } // namespace facedrive::anatomy

@@ -63,6 +63,11 @@ void print_report(const anatomy::BuildReport& report)
         std::printf("decoupled FAPs %s (%s direction): cross-talk %.2f -> %.2f\n", faps.c_str(),
                     d.negative ? "negative" : "positive", d.largest_cross, d.largest_after);
     }
+    for (const auto& h : report.lips_held)
+    {
+        std::printf("FAP %d holds %zu lip FAPs still: largest lip value per jaw unit %.2f -> %.3f\n",
+                    h.jaw_fap, h.lip_faps.size(), h.largest_before, h.largest_after);
+    }
     if (report.refinement.rounds > 0)
     {
         std::printf("refined the skin near the lips and eyelids: %zu triangles split, %zu vertices added (%d "

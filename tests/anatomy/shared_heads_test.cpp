@@ -222,9 +222,10 @@ TEST(AnatomySharedHeads, WorstLipFramesOfRealStreamsDoNotFold)
     }
 }
 
-// Open (issue 17): with the jaw open at 768 as well, 90 of Lee Perry-Smith's 2,838 triangles around the mouth
-// and 169 of ICT's 12,403 stretch fourfold (the jaw target alone: 55 on Lee Perry-Smith, most of them facing
-// into the mouth at the commissures); enable with --gtest_also_run_disabled_tests once they do not.
+// Open (issue 17): with the jaw open at 768 as well, 48 of Lee Perry-Smith's 2,838 triangles around the mouth
+// stretch fourfold, and 45 with the smile (90 before the jaw's target held the lips, which put the lower lip
+// at the jaw's drop plus its own value; ICT: 169 of 12,403 then, under 1% now); enable with
+// --gtest_also_run_disabled_tests once they do not.
 TEST(AnatomySharedHeads, DISABLED_WorstLipFramesWithTheJawOpenDoNotStretch)
 {
     for (const char* head : {"leeperrysmith.head.json", "ict.head.json"})

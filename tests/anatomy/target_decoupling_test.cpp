@@ -1,5 +1,6 @@
 // Decoupling of overlapping targets: each target moves its own feature point most and its neighbours' little,
-// and the group moving together moves every feature point by the group's value, not several times over.
+// and the group moving together moves every feature point by the group's value, not several times over. The
+// jaw's target holds the lips: a stream's lip values move the lips once (MPEG-4 open_jaw does not open them).
 #include "anatomy/target_decoupling.hpp"
 
 #include <gtest/gtest.h>
@@ -115,6 +116,81 @@ TEST(AnatomyDecoupling, LeavesADirectionWithOneTargetAlone)
     ASSERT_EQ(reports.size(), 1u);
     EXPECT_FALSE(reports[0].negative);
     EXPECT_EQ(r.targets[1].position_deltas, before.targets[1].position_deltas);
+}
+
+// The row above with an open_jaw target (FAP 3, down in MNS at the chin, vertex 75) that carries the lower
+// lip too: the row's right half drops rigidly, the left half (the lip's three points among it) by a part.
+afm::MorphTarget jaw_target(const Row& r)
+{
+    afm::MorphTarget jaw;
+    jaw.fap = 3;
+    jaw.reference_value = 512;
+    jaw.position_deltas = Eigen::Matrix3Xf::Zero(3, r.neutral.cols());
+    for (Eigen::Index i = 0; i < r.neutral.cols(); ++i)
+    {
+        jaw.position_deltas(1, i) = -300.0f * (0.5f + 0.25f * r.neutral(0, i));
+    }
+    return jaw;
+}
+
+TEST(AnatomyJawHoldsLips, TheLipFeaturePointsStayAtTheNeutralAndTheChinStillDrops)
+{
+    Row r = make_row();
+    decouple_targets(r.targets, {{5, 10, 11}}, r.neutral, r.points, r.fapu);
+    r.targets.push_back(jaw_target(r));
+    const afm::MorphTarget carried = r.targets.back();
+    const auto reports = hold_lips_in_jaw_targets(r.targets, {3}, {5, 10, 11, 12}, r.points, r.fapu);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_EQ(reports[0].lip_faps, (std::vector<int>{5, 10, 11})); // 12 has no target here
+    EXPECT_GT(reports[0].largest_before, 0.2);
+    EXPECT_LT(reports[0].largest_after, 1e-3);
+    const auto& jaw = r.targets.back();
+    for (const int fap : {5, 10, 11})
+    {
+        const auto v = r.points.at(fap).vertex;
+        EXPECT_LT(carried.position_deltas(1, v), -50.0f) << "FAP " << fap;
+        EXPECT_NEAR(jaw.position_deltas(1, v), 0.0f, 0.5f) << "FAP " << fap;
+    }
+    // Away from the lips (the chin end of the row, 1.5 lip spacings past the last point, where the lip
+    // targets still reach: -256 of -300 here) most of the jaw's own drop is kept.
+    EXPECT_LT(jaw.position_deltas(1, 80), 0.75f * carried.position_deltas(1, 80));
+    // The lip targets themselves are untouched.
+    Row plain = make_row();
+    decouple_targets(plain.targets, {{5, 10, 11}}, plain.neutral, plain.points, plain.fapu);
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+        EXPECT_EQ(r.targets[k].position_deltas, plain.targets[k].position_deltas);
+    }
+}
+
+TEST(AnatomyJawHoldsLips, AStreamsLipValueMovesTheLipOnceWithTheJawOpen)
+{
+    Row r = make_row();
+    decouple_targets(r.targets, {{5, 10, 11}}, r.neutral, r.points, r.fapu);
+    r.targets.push_back(jaw_target(r));
+    hold_lips_in_jaw_targets(r.targets, {3}, {5, 10, 11}, r.points, r.fapu);
+    // A frame as a real stream sends it: jaw open at 512 and the whole lower lip down by 300 (weight -300 /
+    // 256 of the upward lip targets): the lip points read -300, the encoder's absolute value.
+    Eigen::Matrix3Xf frame = r.targets.back().position_deltas;
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+        frame += (-300.0f / 256.0f) * r.targets[k].position_deltas;
+    }
+    for (const int fap : {5, 10, 11})
+    {
+        EXPECT_NEAR(frame(1, r.points.at(fap).vertex), -300.0f, 1.0f) << "FAP " << fap;
+    }
+}
+
+TEST(AnatomyJawHoldsLips, WithoutJawTargetsNothingChanges)
+{
+    Row r = make_row();
+    const Row before = r;
+    EXPECT_TRUE(hold_lips_in_jaw_targets(r.targets, {3}, {5, 10, 11}, r.points, r.fapu).empty());
+    for (std::size_t k = 0; k < r.targets.size(); ++k)
+    {
+        EXPECT_EQ(r.targets[k].position_deltas, before.targets[k].position_deltas);
+    }
 }
 
 } // namespace
