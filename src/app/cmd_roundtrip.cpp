@@ -28,6 +28,7 @@ struct RoundtripArgs
     std::vector<std::string> streams;
     std::string out = "out/roundtrip";
     int train_frames = 40;
+    std::string shape_variance; // forwarded to train when set
     int max_lag = 5;
     double moving_std = 20;
     bool force = false;
@@ -78,11 +79,20 @@ int run_roundtrip(const RoundtripArgs& args)
              {facedrive, "play", "--head", model_path.string(), "--fap", stream, "--out", video.string()},
              {model_path, stream},
              {video}});
-        runner.run({name + "-train",
-                    {facedrive, "train", "--video", video.string(), "--auto", "--frames",
-                     std::to_string(args.train_frames), "--out", aam.string()},
-                    {video},
-                    {aam}});
+        std::vector<std::string> train{facedrive,
+                                       "train",
+                                       "--video",
+                                       video.string(),
+                                       "--auto",
+                                       "--frames",
+                                       std::to_string(args.train_frames),
+                                       "--out",
+                                       aam.string()};
+        if (!args.shape_variance.empty())
+        {
+            train.insert(train.end(), {"--shape-variance", args.shape_variance});
+        }
+        runner.run({name + "-train", train, {video}, {aam}});
         runner.run(
             {name + "-track",
              {facedrive, "track", "--model", aam.string(), "--input", video.string(), "--fap",
@@ -121,6 +131,10 @@ const Registration registration{Subcommand{
             ->capture_default_str();
         app.add_option("--frames", args->train_frames, "training frames chosen from each video")
             ->capture_default_str();
+        app.add_option(
+            "--shape-variance", args->shape_variance,
+            "train's --shape-variance for the automatic AAM (default: train's own; its 4 shape modes "
+            "on a played stream hold the jaw but little of the lips: docs/afm-format.md)");
         app.add_option("--max-lag", args->max_lag, "lags tried, in frames either way")->capture_default_str();
         app.add_option("--moving-std", args->moving_std,
                        "FAP units: a FAP moves when its played std reaches this")
