@@ -444,24 +444,29 @@ std::vector<std::vector<int>> read_decoupled_groups(const std::filesystem::path&
     return out;
 }
 
-// fap_targets.json "lips_held_by_jaw": {"jaw": [...], "lips": [...]}: translation FAPs 3..68.
-void read_lips_held_by_jaw(const std::filesystem::path& path, AnatomyConfig& config)
+// fap_targets.json "held_points": [{"moved_by": [...], "hold": [...]}, ...]: translation FAPs 3..68.
+std::vector<AnatomyConfig::HeldPoints> read_held_points(const std::filesystem::path& path)
 {
     const Reader r{path};
     const json j = read_json(path);
-    const json held = j.value("lips_held_by_jaw", json::object());
-    config.jaw_faps_holding_lips = held.value("jaw", std::vector<int>{});
-    config.held_lip_faps = held.value("lips", std::vector<int>{});
-    for (const auto* list : {&config.jaw_faps_holding_lips, &config.held_lip_faps})
+    std::vector<AnatomyConfig::HeldPoints> out;
+    for (const auto& rule : j.value("held_points", json::array()))
     {
-        for (const int fap : *list)
+        AnatomyConfig::HeldPoints held{rule.at("moved_by").get<std::vector<int>>(),
+                                       rule.at("hold").get<std::vector<int>>()};
+        for (const auto* list : {&held.moved_by, &held.hold})
         {
-            if (fap < 3 || fap > mpeg4::fap_count || mpeg4::fap_info(mpeg4::FapId{fap}).is_rotation)
+            for (const int fap : *list)
             {
-                r.fail("lips_held_by_jaw", "FAP " + std::to_string(fap) + " must be a translation FAP 3..68");
+                if (fap < 3 || fap > mpeg4::fap_count || mpeg4::fap_info(mpeg4::FapId{fap}).is_rotation)
+                {
+                    r.fail("held_points", "FAP " + std::to_string(fap) + " must be a translation FAP 3..68");
+                }
             }
         }
+        out.push_back(std::move(held));
     }
+    return out;
 }
 
 std::vector<afm::FapCombination> read_combinations(const std::filesystem::path& path, const char* key,
@@ -519,7 +524,7 @@ AnatomyConfig load_anatomy_config(const std::filesystem::path& dir)
         current = dir / "fap_targets.json";
         config.targets = read_targets(current, config.muscles);
         config.decoupled_groups = read_decoupled_groups(current);
-        read_lips_held_by_jaw(current, config);
+        config.held_points = read_held_points(current);
         current = dir / "visemes.json";
         config.visemes = read_combinations(current, "visemes", 14);
         current = dir / "expressions.json";

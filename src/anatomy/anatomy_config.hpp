@@ -137,8 +137,12 @@ struct AnatomyConfig
     // FAPs whose targets overlap (the lower lip's six): decoupled so that each moves only its own feature
     // point (target_decoupling.hpp).
     std::vector<std::vector<int>> decoupled_groups;
-    // The jaw's FAPs whose targets hold the lip FAPs' feature points still (hold_lips_in_jaw_targets).
-    std::vector<int> jaw_faps_holding_lips, held_lip_faps;
+    // Feature points held still in other FAPs' targets, rule by rule in this order (hold_feature_points).
+    struct HeldPoints
+    {
+        std::vector<int> moved_by, hold;
+    };
+    std::vector<HeldPoints> held_points;
     std::vector<afm::FapCombination> visemes, expressions;
 };
 

@@ -191,13 +191,17 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
         }
     }
     std::vector<DecouplingReport> decoupling;
-    std::vector<JawLipReport> lips_held;
+    std::vector<HeldPointsReport> held_points;
     if (options.decouple)
     {
         decoupling = decouple_targets(model.targets, config.decoupled_groups, model.neutral.positions,
                                       feature_points, tissue.fapu);
-        lips_held = hold_lips_in_jaw_targets(model.targets, config.jaw_faps_holding_lips,
-                                             config.held_lip_faps, feature_points, tissue.fapu);
+        for (const auto& rule : config.held_points)
+        {
+            auto held =
+                hold_feature_points(model.targets, rule.moved_by, rule.hold, feature_points, tissue.fapu);
+            held_points.insert(held_points.end(), held.begin(), held.end());
+        }
     }
     for (auto& target : model.targets)
     {
@@ -213,7 +217,7 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
     if (report != nullptr)
     {
         report->decoupling = std::move(decoupling);
-        report->lips_held = std::move(lips_held);
+        report->held_points = std::move(held_points);
         report->refinement = refinement;
         report->skipped = synthesis.skipped;
         report->head_pivot_source = pivot_source;

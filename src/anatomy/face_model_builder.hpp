@@ -30,7 +30,7 @@ struct BuildOptions
     // Laplacian smoothing steps on each target's displacement (see displacement_smoothing.hpp); 0: off.
     int smoothing_iterations = 40;
     // Decouple the overlapping targets of fap_targets.json's decoupled_groups, and hold the lips still in
-    // the jaw's targets (its lips_held_by_jaw; target_decoupling.hpp).
+    // other FAPs' targets (its held_points; target_decoupling.hpp).
     bool decouple = true;
 };
 
@@ -44,7 +44,7 @@ struct BuildReport
     std::size_t tissue_nodes = 0, unknowns = 0, springs = 0;
     double synthesis_seconds = 0;
     std::vector<DecouplingReport> decoupling;
-    std::vector<JawLipReport> lips_held;
+    std::vector<HeldPointsReport> held_points;
     RefinementReport refinement;
 };
 

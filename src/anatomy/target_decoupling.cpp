@@ -221,21 +221,22 @@ double largest_lip_value(const afm::MorphTarget& jaw, const std::vector<int>& li
 
 } // namespace
 
-std::vector<JawLipReport> hold_lips_in_jaw_targets(std::vector<afm::MorphTarget>& targets,
-                                                   const std::vector<int>& jaw_faps,
-                                                   const std::vector<int>& lip_faps,
-                                                   const std::map<int, FeaturePoint>& feature_points,
-                                                   const mpeg4::FapuSet& fapu)
+std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>& targets,
+                                                  const std::vector<int>& moving_faps,
+                                                  const std::vector<int>& held_faps,
+                                                  const std::map<int, FeaturePoint>& feature_points,
+                                                  const mpeg4::FapuSet& fapu)
 {
     std::vector<int> lips;
-    for (const int fap : lip_faps)
+    for (const int fap : held_faps)
     {
-        if (feature_points.contains(fap) && following_target(targets, fap, 0) < targets.size())
+        if (feature_points.contains(fap) && following_target(targets, fap, 0) < targets.size() &&
+            std::find(moving_faps.begin(), moving_faps.end(), fap) == moving_faps.end())
         {
             lips.push_back(fap);
         }
     }
-    std::vector<JawLipReport> out;
+    std::vector<HeldPointsReport> out;
     const auto n = static_cast<Eigen::Index>(lips.size());
     if (n == 0)
     {
@@ -246,13 +247,14 @@ std::vector<JawLipReport> hold_lips_in_jaw_targets(std::vector<afm::MorphTarget>
     Eigen::MatrixXd response(n, n);
     for (auto& jaw : targets)
     {
-        if (std::find(jaw_faps.begin(), jaw_faps.end(), jaw.fap) == jaw_faps.end())
+        if (std::find(moving_faps.begin(), moving_faps.end(), jaw.fap) == moving_faps.end())
         {
             continue;
         }
-        JawLipReport report;
-        report.jaw_fap = jaw.fap;
-        report.lip_faps = lips;
+        HeldPointsReport report;
+        report.fap = jaw.fap;
+        report.reference_value = jaw.reference_value;
+        report.held_faps = lips;
         report.largest_before = largest_lip_value(jaw, lips, feature_points, fapu);
         for (Eigen::Index f = 0; f < n; ++f)
         {

@@ -50,27 +50,30 @@ std::vector<DecouplingReport> decouple_targets(std::vector<afm::MorphTarget>& ta
                                                const std::map<int, FeaturePoint>& feature_points,
                                                const mpeg4::FapuSet& fapu);
 
-// The jaw's targets with the lips held: MPEG-4 defines open_jaw as the jaw's displacement that "does not
-// affect mouth opening" (MPEG4_FBA.md 1.2) and every lip FAP as its feature point's displacement from the
-// neutral face, not from the jaw, as the FAP encoder reads it. A jaw target that carried the lips would add
-// the jaw's drop to the lower lip's own value (a real stream's FAP 5 already holds it: Xface streams set it
-// to about -1.2 times FAP 3) and drag the upper lip down against its own. So from each jaw target the
-// `lip_faps`' targets are subtracted, each in the direction the jaw moved its point (the lower lip's lowering
-// target), with the weights that bring every lip FAP's feature point back to its neutral value (least squares
-// over the lip targets' responses at each other's points). A frame of a real stream (jaw open, lower lip
-// down) then adds the same fields back: the lips move as the jaw carried them, by their own values. The jaw,
-// the chin and the skin between chin and lip still move as the jaw made them. Run after decouple_targets.
-struct JawLipReport
+// Feature points held still in the targets of other FAPs: MPEG-4 defines every lip FAP as its feature
+// point's displacement from the neutral face, as the FAP encoder reads it, and open_jaw as the jaw's
+// displacement that "does not affect mouth opening" (MPEG4_FBA.md 1.2). A jaw target that carried the lips
+// would add the jaw's drop to the lower lip's own value (a real stream's FAP 5 already holds it: Xface
+// streams set it to about -1.2 times FAP 3) and drag the upper lip down against its own; a lower lip target
+// that dragged the upper lip would do the same. So from each target of `moving_faps` the `held_faps`'
+// targets are subtracted, each in the direction the moving target moved its point (the lower lip's lowering
+// target for the jaw), with the weights that bring every held feature point back to its neutral value
+// (least squares over the held targets' responses at each other's points). A frame of a real stream (jaw
+// open, lower lip down) then adds the same fields back: the lips move as the jaw carried them, by their own
+// values; the jaw, the chin and the skin between chin and lip still move as the jaw made them. Run after
+// decouple_targets; a FAP in both lists is not held.
+struct HeldPointsReport
 {
-    int jaw_fap = 0;
-    std::vector<int> lip_faps; // the lip FAPs held (those with a target and a feature point)
-    double largest_before = 0; // largest lip FAP value the jaw target gave, per jaw FAP unit
-    double largest_after = 0;  // the same after
+    int fap = 0;                // the moving target's FAP
+    double reference_value = 0; // and its direction
+    std::vector<int> held_faps; // those held (with a target and a feature point)
+    double largest_before = 0;  // largest value the target gave a held FAP's point, per unit of its own FAP
+    double largest_after = 0;   // the same after
 };
-std::vector<JawLipReport> hold_lips_in_jaw_targets(std::vector<afm::MorphTarget>& targets,
-                                                   const std::vector<int>& jaw_faps,
-                                                   const std::vector<int>& lip_faps,
-                                                   const std::map<int, FeaturePoint>& feature_points,
-                                                   const mpeg4::FapuSet& fapu);
+std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>& targets,
+                                                  const std::vector<int>& moving_faps,
+                                                  const std::vector<int>& held_faps,
+                                                  const std::map<int, FeaturePoint>& feature_points,
+                                                  const mpeg4::FapuSet& fapu);
 
 } // namespace facedrive::anatomy

@@ -63,10 +63,13 @@ void print_report(const anatomy::BuildReport& report)
         std::printf("decoupled FAPs %s (%s direction): cross-talk %.2f -> %.2f\n", faps.c_str(),
                     d.negative ? "negative" : "positive", d.largest_cross, d.largest_after);
     }
-    for (const auto& h : report.lips_held)
+    for (const auto& h : report.held_points)
     {
-        std::printf("FAP %d holds %zu lip FAPs still: largest lip value per jaw unit %.2f -> %.3f\n",
-                    h.jaw_fap, h.lip_faps.size(), h.largest_before, h.largest_after);
+        std::printf(
+            "FAP %d (%s direction) holds %zu FAPs' points still: their largest value per unit %.2f -> "
+            "%.3f\n",
+            h.fap, h.reference_value < 0 ? "negative" : "positive", h.held_faps.size(), h.largest_before,
+            h.largest_after);
     }
     if (report.refinement.rounds > 0)
     {

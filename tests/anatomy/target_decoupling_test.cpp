@@ -139,9 +139,9 @@ TEST(AnatomyJawHoldsLips, TheLipFeaturePointsStayAtTheNeutralAndTheChinStillDrop
     decouple_targets(r.targets, {{5, 10, 11}}, r.neutral, r.points, r.fapu);
     r.targets.push_back(jaw_target(r));
     const afm::MorphTarget carried = r.targets.back();
-    const auto reports = hold_lips_in_jaw_targets(r.targets, {3}, {5, 10, 11, 12}, r.points, r.fapu);
+    const auto reports = hold_feature_points(r.targets, {3}, {5, 10, 11, 12}, r.points, r.fapu);
     ASSERT_EQ(reports.size(), 1u);
-    EXPECT_EQ(reports[0].lip_faps, (std::vector<int>{5, 10, 11})); // 12 has no target here
+    EXPECT_EQ(reports[0].held_faps, (std::vector<int>{5, 10, 11})); // 12 has no target here
     EXPECT_GT(reports[0].largest_before, 0.2);
     EXPECT_LT(reports[0].largest_after, 1e-3);
     const auto& jaw = r.targets.back();
@@ -168,7 +168,7 @@ TEST(AnatomyJawHoldsLips, AStreamsLipValueMovesTheLipOnceWithTheJawOpen)
     Row r = make_row();
     decouple_targets(r.targets, {{5, 10, 11}}, r.neutral, r.points, r.fapu);
     r.targets.push_back(jaw_target(r));
-    hold_lips_in_jaw_targets(r.targets, {3}, {5, 10, 11}, r.points, r.fapu);
+    hold_feature_points(r.targets, {3}, {5, 10, 11}, r.points, r.fapu);
     // A frame as a real stream sends it: jaw open at 512 and the whole lower lip down by 300 (weight -300 /
     // 256 of the upward lip targets): the lip points read -300, the encoder's absolute value.
     Eigen::Matrix3Xf frame = r.targets.back().position_deltas;
@@ -186,7 +186,7 @@ TEST(AnatomyJawHoldsLips, WithoutJawTargetsNothingChanges)
 {
     Row r = make_row();
     const Row before = r;
-    EXPECT_TRUE(hold_lips_in_jaw_targets(r.targets, {3}, {5, 10, 11}, r.points, r.fapu).empty());
+    EXPECT_TRUE(hold_feature_points(r.targets, {3}, {5, 10, 11}, r.points, r.fapu).empty());
     for (std::size_t k = 0; k < r.targets.size(); ++k)
     {
         EXPECT_EQ(r.targets[k].position_deltas, before.targets[k].position_deltas);
