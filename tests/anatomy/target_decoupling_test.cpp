@@ -1,9 +1,14 @@
 // Decoupling of overlapping targets: each target moves its own feature point most and its neighbours' little,
 // and the group moving together moves every feature point by the group's value, not several times over. The
 // jaw's target holds the lips: a stream's lip values move the lips once (MPEG-4 open_jaw does not open them).
+#include "anatomy/anatomy_config.hpp"
 #include "anatomy/target_decoupling.hpp"
+#include "core/error.hpp"
 
+#include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace facedrive::anatomy
 {
@@ -191,6 +196,37 @@ TEST(AnatomyJawHoldsLips, WithoutJawTargetsNothingChanges)
     {
         EXPECT_EQ(r.targets[k].position_deltas, before.targets[k].position_deltas);
     }
+}
+
+TEST(AnatomyJawHoldsLips, TheShippedRulesHoldTheUpperLipFromTheLowerAndBothLipsFromTheJaw)
+{
+    const auto config = load_anatomy_config();
+    ASSERT_EQ(config.held_points.size(), 2u);
+    EXPECT_EQ(config.held_points[0].moved_by, (std::vector<int>{5, 10, 11, 52, 57, 58}));
+    EXPECT_EQ(config.held_points[1].moved_by, std::vector<int>{3}); // last: over the final lip targets
+    EXPECT_EQ(config.held_points[1].hold.size(), 12u);
+}
+
+TEST(AnatomyJawHoldsLips, ARuleNamingARotationFapIsRefusedWithTheFile)
+{
+    const auto dir = std::filesystem::temp_directory_path() / "facedrive_held_points_test";
+    std::filesystem::remove_all(dir);
+    std::filesystem::copy(default_anatomy_data_dir(), dir);
+    nlohmann::json targets;
+    std::ifstream(dir / "fap_targets.json") >> targets;
+    targets["held_points"] = nlohmann::json::parse(R"([{"moved_by": [3], "hold": [5, 48]}])");
+    std::ofstream(dir / "fap_targets.json") << targets.dump();
+    try
+    {
+        (void)load_anatomy_config(dir);
+        ADD_FAILURE() << "FAP 48 accepted";
+    }
+    catch (const Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("fap_targets.json"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("48"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove_all(dir);
 }
 
 } // namespace
