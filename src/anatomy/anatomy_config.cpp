@@ -444,6 +444,31 @@ std::vector<std::vector<int>> read_decoupled_groups(const std::filesystem::path&
     return out;
 }
 
+// fap_targets.json "held_points": [{"moved_by": [...], "hold": [...]}, ...]: translation FAPs 3..68.
+std::vector<AnatomyConfig::HeldPoints> read_held_points(const std::filesystem::path& path)
+{
+    const Reader r{path};
+    const json j = read_json(path);
+    std::vector<AnatomyConfig::HeldPoints> out;
+    for (const auto& rule : j.value("held_points", json::array()))
+    {
+        AnatomyConfig::HeldPoints held{rule.at("moved_by").get<std::vector<int>>(),
+                                       rule.at("hold").get<std::vector<int>>()};
+        for (const auto* list : {&held.moved_by, &held.hold})
+        {
+            for (const int fap : *list)
+            {
+                if (fap < 3 || fap > mpeg4::fap_count || mpeg4::fap_info(mpeg4::FapId{fap}).is_rotation)
+                {
+                    r.fail("held_points", "FAP " + std::to_string(fap) + " must be a translation FAP 3..68");
+                }
+            }
+        }
+        out.push_back(std::move(held));
+    }
+    return out;
+}
+
 std::vector<afm::FapCombination> read_combinations(const std::filesystem::path& path, const char* key,
                                                    int max_index)
 {
@@ -499,6 +524,7 @@ AnatomyConfig load_anatomy_config(const std::filesystem::path& dir)
         current = dir / "fap_targets.json";
         config.targets = read_targets(current, config.muscles);
         config.decoupled_groups = read_decoupled_groups(current);
+        config.held_points = read_held_points(current);
         current = dir / "visemes.json";
         config.visemes = read_combinations(current, "visemes", 14);
         current = dir / "expressions.json";

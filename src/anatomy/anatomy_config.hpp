@@ -137,6 +137,12 @@ struct AnatomyConfig
     // FAPs whose targets overlap (the lower lip's six): decoupled so that each moves only its own feature
     // point (target_decoupling.hpp).
     std::vector<std::vector<int>> decoupled_groups;
+    // Feature points held still in other FAPs' targets, rule by rule in this order (hold_feature_points).
+    struct HeldPoints
+    {
+        std::vector<int> moved_by, hold;
+    };
+    std::vector<HeldPoints> held_points;
     std::vector<afm::FapCombination> visemes, expressions;
 };
 
