@@ -561,7 +561,7 @@ void locate_one_eye(benchmark::State& state)
     gray.convertTo(gray_f32, CV_32F);
     const auto landmarks = track::EyeLandmarks::from_fdp_map(candide::load_default_fdp_map());
     const track::EyeOutline outline = landmarks.outline(0, shape);
-    track::IrisLocator locator;
+    track::IrisLocator locator(track::load_iris_locator_options());
     for (auto _ : state)
     {
         benchmark::DoNotOptimize(locator.locate(gray_f32, outline));

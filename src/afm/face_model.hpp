@@ -61,6 +61,10 @@ struct EyeRig
     Eigen::Vector3f centre = Eigen::Vector3f::Zero();
 };
 
+// How much of a hair-strand card (FaceModel::strand_parts) its strands cover, seen from the front: lashes
+// are fine hairs about their own width apart, so a lash fringe lets a little over half the light through.
+inline constexpr float strand_part_opacity = 0.4f;
+
 // The neutral mesh is in the MPEG-4 face frame (+X the face's left, +Y up, +Z gaze; MPEG4_FBA.md 0), so
 // FAP directions apply without a transform and a camera on +Z sees the face.
 struct FaceModel
@@ -75,7 +79,11 @@ struct FaceModel
     std::vector<FapCombination> expressions; // FAP 2 shapes, by index (missing index: neutral)
     EyeRig left_eye;                         // the face's own left (+X)
     EyeRig right_eye;
-    std::vector<std::string> hidden_parts;  // mesh parts not to draw (e.g. transparent eye-occlusion shells)
+    std::vector<std::string> hidden_parts; // mesh parts not to draw (e.g. transparent eye-occlusion shells)
+    // Mesh parts that are hair-strand cards (eyelashes): the asset maps a strand texture with alpha onto
+    // them, which facedrive does not have, so they are drawn translucent (strand_part_opacity, the strands'
+    // coverage of the card) instead of as opaque bands.
+    std::vector<std::string> strand_parts;
     std::vector<NamedTarget> named_targets; // extra morph targets for other tools (FapBlender ignores them)
     // Encoded image (PNG) the eyeball vertices' UVs map into (render/procedural_eyes.hpp: sclera, iris and
     // pupil for a head without a texture); empty: the eyes use their part colours or the diffuse texture.

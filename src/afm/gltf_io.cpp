@@ -470,7 +470,7 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
                                 : add_image_texture(builder, model.eye_texture, "eyes", "the eye texture");
     const bool per_part = parts_partition_triangles(mesh);
     auto add_primitive = [&](const std::vector<std::uint32_t>& tris, const std::string& material_name,
-                             const Eigen::Vector3f& colour, bool hidden, int texture)
+                             const Eigen::Vector3f& colour, double opacity, int texture)
     {
         std::vector<std::uint32_t> indices;
         indices.reserve(tris.size() * 3);
@@ -493,10 +493,10 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         }
         material.pbrMetallicRoughness.metallicFactor = 0.0;
         material.pbrMetallicRoughness.roughnessFactor = 0.7;
-        if (hidden) // not drawn by facedrive: fully transparent in glTF viewers
+        if (opacity < 1) // hidden (0: not drawn by facedrive) or hair-strand cards (translucent)
         {
             material.alphaMode = "BLEND";
-            material.pbrMetallicRoughness.baseColorFactor[3] = 0.0;
+            material.pbrMetallicRoughness.baseColorFactor[3] = opacity;
         }
         gltf.materials.push_back(material);
         p.material = static_cast<int>(gltf.materials.size()) - 1;
@@ -509,10 +509,15 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         {
             const bool hidden = std::find(model.hidden_parts.begin(), model.hidden_parts.end(), part.name) !=
                                 model.hidden_parts.end();
+            const bool strands = std::find(model.strand_parts.begin(), model.strand_parts.end(), part.name) !=
+                                 model.strand_parts.end();
             const bool eye = eye_texture >= 0 && is_eye_part(part, model);
-            primitives.push_back(
-                add_primitive(part.triangles, part.material.empty() ? part.name : part.material,
-                              part.diffuse_color, hidden, eye ? eye_texture : diffuse_texture));
+            primitives.push_back(add_primitive(
+                part.triangles, part.material.empty() ? part.name : part.material, part.diffuse_color,
+                hidden    ? 0.0
+                : strands ? static_cast<double>(afm::strand_part_opacity)
+                          : 1.0,
+                eye ? eye_texture : diffuse_texture));
         }
     }
     else
@@ -520,7 +525,7 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
         std::vector<std::uint32_t> all(static_cast<std::size_t>(mesh.triangles.cols()));
         std::iota(all.begin(), all.end(), 0u);
         primitives.push_back(
-            add_primitive(all, "skin", Eigen::Vector3f(0.8f, 0.62f, 0.52f), false, diffuse_texture));
+            add_primitive(all, "skin", Eigen::Vector3f(0.8f, 0.62f, 0.52f), 1.0, diffuse_texture));
     }
 
     json facedrive = {
@@ -564,6 +569,10 @@ int add_face_model_mesh(GltfBuilder& builder, const FaceModel& model)
     }
     facedrive["parts"] = parts;
     facedrive["hidden_parts"] = model.hidden_parts;
+    if (!model.strand_parts.empty())
+    {
+        facedrive["strand_parts"] = model.strand_parts;
+    }
 
     tinygltf::Mesh gltf_mesh;
     gltf_mesh.name = "head";
@@ -742,6 +751,7 @@ FaceModel parse_face_model_fields(const tinygltf::Model& gltf, const std::string
             mesh.parts.push_back(std::move(part));
         }
         model.hidden_parts = fd.value("hidden_parts", std::vector<std::string>{});
+        model.strand_parts = fd.value("strand_parts", std::vector<std::string>{});
         // Triangles: primitive k holds part k's triangles in order, or one primitive holds them all.
         const bool per_part = fd.value("primitive_per_part", false);
         if (per_part ? primitive_indices.size() != mesh.parts.size() : primitive_indices.size() != 1)

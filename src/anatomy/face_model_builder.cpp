@@ -88,6 +88,10 @@ afm::FaceModel build_face_model(const head::HeadDescription& description, const 
     }
     afm::FaceModel model = build_face_model(input, std::move(face_mesh), config, options, report);
     model.hidden_parts = description.hidden_mesh_parts;
+    if (const auto lashes = description.parts.find("eyelashes"); lashes != description.parts.end())
+    {
+        model.strand_parts = lashes->second.mesh_parts;
+    }
     return model;
 }
 

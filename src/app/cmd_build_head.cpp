@@ -84,6 +84,8 @@ void write_side_view(const std::string& path, const afm::FaceModel& model, const
     options.width = options.height = size;
     options.use_texture = false;
     options.hidden_parts = model.hidden_parts;
+    options.strand_parts = model.strand_parts;
+    options.strand_opacity = afm::strand_part_opacity;
     render::MeshRenderer renderer(options);
     renderer.set_mesh(model.neutral);
     Eigen::AlignedBox3f box;

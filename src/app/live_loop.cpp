@@ -234,6 +234,8 @@ private:
         render_options.height = head_size_.height;
         render_options.supersample = options_.supersample;
         render_options.hidden_parts = head_.hidden_parts;
+        render_options.strand_parts = head_.strand_parts;
+        render_options.strand_opacity = afm::strand_part_opacity;
         renderer_ = std::make_unique<render::MeshRenderer>(render_options);
         renderer_->set_mesh(head_.neutral);
         renderer_->set_camera(render::player_camera(head_, head_size_.width, head_size_.height));

@@ -62,6 +62,7 @@ uniform bool u_eye_textured;
 uniform vec3 u_key_dir;
 uniform vec3 u_fill_dir;
 uniform vec4 u_light; // key, fill, ambient, specular
+uniform float u_opacity;
 out vec4 out_color;
 void main()
 {
@@ -77,7 +78,7 @@ void main()
     float c6 = c3 * c3;
     float c12 = c6 * c6;
     float spec = u_light.w * (c12 * c12);
-    out_color = vec4(base * diffuse + vec3(spec), 1.0);
+    out_color = vec4(base * diffuse + vec3(spec), u_opacity);
 }
 )";
 
@@ -205,7 +206,7 @@ cv::Mat read_texture(const head::Mesh& mesh)
 struct ShadeUniforms
 {
     GLint model_view = -1, projection = -1, textured = -1, texture = -1, eye_textured = -1, eye_texture = -1,
-          key_dir = -1, fill_dir = -1, light = -1;
+          key_dir = -1, fill_dir = -1, light = -1, opacity = -1;
 };
 struct IdUniforms
 {
@@ -279,6 +280,7 @@ struct MeshRenderer::Impl
     Framebuffer color_fb, resolve_fb, id_fb;
     Eigen::Index vertex_count = 0;
     GLsizei index_count = 0;
+    GLsizei opaque_index_count = 0; // the translucent strand parts' triangles come after these
     bool textured = false;
     Eigen::Matrix<std::uint32_t, 3, Eigen::Dynamic> triangles;
     std::vector<std::uint32_t> drawn_triangles; // GL primitive id -> Mesh triangle
@@ -327,14 +329,39 @@ struct MeshRenderer::Impl
         glUniform3fv(u.fill_dir, 1, fill.data());
         glUniform4f(u.light, options.key_intensity, options.fill_intensity, options.ambient,
                     options.specular);
+        glUniform1f(u.opacity, 1.0f);
     }
 
-    void draw(const Framebuffer& fb) const
+    // The opaque triangles; with `strands`, then the strand parts blended over them once per pixel: a
+    // depth-only pass keeps the nearest strand surface (a fringe is several layered cards, which blended
+    // one over another would darken back into a band), then its colour is blended where it is that
+    // surface. The depth buffer then holds the strands too: nothing is drawn after them.
+    void draw(const Framebuffer& fb, bool strands) const
     {
         glBindFramebuffer(GL_FRAMEBUFFER, fb.fbo);
         glViewport(0, 0, fb.width, fb.height);
         glBindVertexArray(vao);
-        glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
+        glDrawElements(GL_TRIANGLES, opaque_index_count, GL_UNSIGNED_INT, nullptr);
+        if (!strands || index_count == opaque_index_count)
+        {
+            return;
+        }
+        const auto* first = reinterpret_cast<const void*>(sizeof(std::uint32_t) *
+                                                          static_cast<std::size_t>(opaque_index_count));
+        const GLsizei count = index_count - opaque_index_count;
+        glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, first);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glUniform1f(shade_uniforms.opacity, options.strand_opacity);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glDepthFunc(GL_EQUAL);
+        glDepthMask(GL_FALSE);
+        glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, first);
+        glDepthMask(GL_TRUE);
+        glDepthFunc(GL_LESS);
+        glDisable(GL_BLEND);
+        glUniform1f(shade_uniforms.opacity, 1.0f);
     }
 
     // Draws the shaded image and leaves it, anti-aliased, in `bgr` (width x height, CV_8UC3).
@@ -353,7 +380,7 @@ struct MeshRenderer::Impl
         glBindTexture(GL_TEXTURE_2D, texture);
         glBindFramebuffer(GL_FRAMEBUFFER, color_fb.fbo);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        draw(color_fb);
+        draw(color_fb, true);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);
         if (options.supersample == 1 || resolves_on_gpu())
         {
@@ -401,7 +428,7 @@ struct MeshRenderer::Impl
         glClearBufferiv(GL_COLOR, 0, no_id);
         glClearBufferfv(GL_COLOR, 1, no_depth);
         glClear(GL_DEPTH_BUFFER_BIT);
-        draw(id_fb);
+        draw(id_fb, false);
         ids_scratch.create(id_fb.height, id_fb.width, CV_32SC1);
         depth_scratch.create(id_fb.height, id_fb.width, CV_32FC1);
         glPixelStorei(GL_PACK_ALIGNMENT, 4);
@@ -467,7 +494,7 @@ MeshRenderer::MeshRenderer(const RenderOptions& options) : impl_(std::make_uniqu
         glGetUniformLocation(shade, "u_textured"),     glGetUniformLocation(shade, "u_texture"),
         glGetUniformLocation(shade, "u_eye_textured"), glGetUniformLocation(shade, "u_eye_texture"),
         glGetUniformLocation(shade, "u_key_dir"),      glGetUniformLocation(shade, "u_fill_dir"),
-        glGetUniformLocation(shade, "u_light")};
+        glGetUniformLocation(shade, "u_light"),        glGetUniformLocation(shade, "u_opacity")};
     s.id_uniforms = {glGetUniformLocation(s.id_program, "u_model_view"),
                      glGetUniformLocation(s.id_program, "u_projection")};
     s.color_fb.create(options.width * options.supersample, options.height * options.supersample, {GL_RGBA8},
@@ -577,27 +604,43 @@ void MeshRenderer::set_mesh(const head::Mesh& mesh)
     {
         glGenBuffers(1, &s.index_ebo);
     }
-    std::vector<bool> hidden(mesh.triangle_count(), false);
+    // Per triangle: 0 opaque, 1 a translucent strand part (drawn last), 2 hidden.
+    enum : std::uint8_t
+    {
+        opaque,
+        strand,
+        hidden
+    };
+    std::vector<std::uint8_t> kind(mesh.triangle_count(), opaque);
+    const auto listed = [](const std::vector<std::string>& names, const std::string& name)
+    { return std::find(names.begin(), names.end(), name) != names.end(); };
     for (const auto& part : mesh.parts)
     {
-        if (std::find(s.options.hidden_parts.begin(), s.options.hidden_parts.end(), part.name) !=
-            s.options.hidden_parts.end())
+        const bool is_hidden = listed(s.options.hidden_parts, part.name);
+        if (is_hidden || listed(s.options.strand_parts, part.name))
         {
             for (const auto t : part.triangles)
             {
-                hidden[t] = true;
+                kind[t] = is_hidden ? hidden : strand;
             }
         }
     }
     s.drawn_triangles.clear();
     std::vector<std::uint32_t> indices;
     indices.reserve(3 * mesh.triangle_count());
-    for (std::uint32_t t = 0; t < mesh.triangle_count(); ++t)
+    for (const std::uint8_t pass : {opaque, strand})
     {
-        if (!hidden[t])
+        for (std::uint32_t t = 0; t < mesh.triangle_count(); ++t)
         {
-            s.drawn_triangles.push_back(t);
-            indices.insert(indices.end(), mesh.triangles.col(t).data(), mesh.triangles.col(t).data() + 3);
+            if (kind[t] == pass)
+            {
+                s.drawn_triangles.push_back(t);
+                indices.insert(indices.end(), mesh.triangles.col(t).data(), mesh.triangles.col(t).data() + 3);
+            }
+        }
+        if (pass == opaque)
+        {
+            s.opaque_index_count = static_cast<GLsizei>(indices.size());
         }
     }
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, s.index_ebo);

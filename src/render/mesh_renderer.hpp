@@ -47,6 +47,12 @@ struct RenderOptions
     // Mesh parts not drawn (e.g. transparent eye-occlusion shells); the triangle-id buffer still reports
     // indices into the full Mesh::triangles.
     std::vector<std::string> hidden_parts;
+    // Mesh parts drawn translucent, after the rest (hair-strand cards such as eyelashes,
+    // afm::FaceModel::strand_parts): the nearest strand surface's colour covers this fraction of what lies
+    // behind, once per pixel however many cards are layered there. They are left out of the triangle-id
+    // buffer (fine hairs hide no surface point).
+    std::vector<std::string> strand_parts;
+    float strand_opacity = 0.4f; // the players use afm::strand_part_opacity
     Eigen::Vector3f key_light_dir = Eigen::Vector3f(0.4f, 0.5f, 1.0f);   // toward the light, camera space
     Eigen::Vector3f fill_light_dir = Eigen::Vector3f(-0.6f, 0.1f, 0.6f); // toward the light, camera space
     float key_intensity = 0.8f, fill_intensity = 0.35f, ambient = 0.12f, specular = 0.08f;

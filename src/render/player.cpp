@@ -193,6 +193,8 @@ PlayReport play_fap_sequence(const afm::FaceModel& model, const mpeg4::FapSequen
     render_options.supersample = options.supersample;
     render_options.smooth_edges = options.smooth_edges;
     render_options.hidden_parts = model.hidden_parts;
+    render_options.strand_parts = model.strand_parts;
+    render_options.strand_opacity = afm::strand_part_opacity;
     MeshRenderer renderer(render_options);
     renderer.set_mesh(model.neutral);
     set_model_eye_texture(renderer, model);

@@ -1,9 +1,14 @@
 #include "track/iris_locator.hpp"
 
+#include "core/assets.hpp"
+#include "core/error.hpp"
+#include "core/json_file.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <numbers>
 
 namespace facedrive::track
@@ -117,6 +122,64 @@ float parabola_peak(float left, float centre, float right)
 }
 
 } // namespace
+
+IrisLocatorOptions load_iris_locator_options(const std::filesystem::path& path)
+{
+    const std::filesystem::path file = path.empty() ? data_path("track/iris_locator.json") : path;
+    const nlohmann::json doc = read_json_file(file, "iris locator options");
+    IrisLocatorOptions o;
+    const auto check = [&](const char* key, double lo, double hi) -> const nlohmann::json*
+    {
+        if (!doc.contains(key))
+        {
+            return nullptr;
+        }
+        const nlohmann::json& value = doc[key];
+        if (!value.is_number() || value.get<double>() < lo || value.get<double>() > hi)
+        {
+            throw Error(file.string() + ": \"" + key + "\" must be a number in [" + std::to_string(lo) +
+                        ", " + std::to_string(hi) + "]");
+        }
+        return &value;
+    };
+    const auto read = [&](const char* key, float& value, double lo, double hi)
+    {
+        if (const auto* j = check(key, lo, hi))
+        {
+            value = j->get<float>();
+        }
+    };
+    const auto read_int = [&](const char* key, int& value, int lo, int hi)
+    {
+        if (const auto* j = check(key, lo, hi))
+        {
+            if (!j->is_number_integer())
+            {
+                throw Error(file.string() + ": \"" + key + "\" must be a whole number");
+            }
+            value = j->get<int>();
+        }
+    };
+    read_int("patch_width_px", o.patch_width_px, 8, 512);
+    read_int("patch_height_px", o.patch_height_px, 4, 512);
+    read("margin", o.margin, 0, 1);
+    read("gradient_sigma", o.gradient_sigma, -3, 3);
+    read("iris_radius", o.iris_radius, 0.05, 0.5);
+    read("radius_tolerance", o.radius_tolerance, 0, 0.5);
+    read("limbus_band", o.limbus_band, 0.05, 0.9);
+    read("arc_half_angle_deg", o.arc_half_angle_deg, 0, 89);
+    read_int("arc_samples", o.arc_samples, 1, 64);
+    read("ray_half_angle_deg", o.ray_half_angle_deg, 0, 89);
+    read_int("rays", o.rays, 1, 128);
+    read("lid_slack", o.lid_slack, 0, 0.5);
+    read("centre_under_lid", o.centre_under_lid, 0, 2);
+    read("min_edge_alignment", o.min_edge_alignment, 0, 1);
+    read("radius_prior_weight", o.radius_prior_weight, 0, 100);
+    read("min_openness", o.min_openness, 0, 1);
+    read("min_contrast", o.min_contrast, 0, 1);
+    read("max_circle_shift", o.max_circle_shift, 0, 1);
+    return o;
+}
 
 IrisLocator::IrisLocator(const IrisLocatorOptions& options)
     : options_(options), w_(std::max(options.patch_width_px, 8)), h_(std::max(options.patch_height_px, 4))

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -30,6 +31,8 @@ struct EyeOutline
     std::array<Eigen::Vector2f, 2> lower_lid{}; // centre of the lower lid, then its outer half
 };
 
+// Tuning constants (data/track/iris_locator.json; load_iris_locator_options). The defaults here are the
+// values of that file, so a locator built without it behaves the same.
 struct IrisLocatorOptions
 {
     int patch_width_px = 64;          // the eye patch (corner to corner plus margins) is resampled to this
@@ -53,6 +56,10 @@ struct IrisLocatorOptions
     float max_circle_shift = 0.1f;    // circle centre farther than this x eye width from the search
                                       // centre: the fit is rejected and the search centre kept
 };
+
+// Reads data/track/iris_locator.json (or `path`); keys absent keep their defaults. Throws Error naming the
+// file for a bad entry.
+[[nodiscard]] IrisLocatorOptions load_iris_locator_options(const std::filesystem::path& path = {});
 
 // Where one eye's iris is in one frame.
 struct IrisObservation

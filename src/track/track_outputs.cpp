@@ -21,7 +21,7 @@ TrackOutputs::TrackOutputs(const TrackOutputOptions& options, const candide::Mod
     }
     if (options_.irises && fdp != nullptr)
     {
-        eyes_ = std::make_unique<EyeTracker>(*fdp);
+        eyes_ = std::make_unique<EyeTracker>(*fdp, load_iris_locator_options());
     }
 }
 

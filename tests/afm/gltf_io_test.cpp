@@ -60,6 +60,7 @@ void expect_same_model(const FaceModel& a, const FaceModel& b)
     EXPECT_EQ(a.left_eye.centre, b.left_eye.centre);
     EXPECT_EQ(a.right_eye.vertices, b.right_eye.vertices);
     EXPECT_EQ(a.hidden_parts, b.hidden_parts);
+    EXPECT_EQ(a.strand_parts, b.strand_parts);
     EXPECT_EQ(a.neutral.embedded_texture, b.neutral.embedded_texture);
 }
 
@@ -114,6 +115,7 @@ FaceModel two_part_model()
     odd.vertices = {1, 2, 3};
     model.neutral.parts = {odd, even};
     model.hidden_parts = {"odd"};
+    model.strand_parts = {"even"};
     return model;
 }
 

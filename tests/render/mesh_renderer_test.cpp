@@ -210,3 +210,69 @@ TEST(MeshRenderer, ModelMatrixEqualsTransformedPositions)
     renderer.set_model_matrix(Eigen::Matrix4f::Identity());
     EXPECT_GT(cv::norm(renderer.render(), reference, cv::NORM_L1), 1000.0); // the matrix did the turn
 }
+
+// Two layered black cards in front of a sphere, as a strand part (an eyelash fringe): the sphere shows
+// through them at 1 - strand_opacity (once, not once per card), and the triangle-id buffer sees the
+// sphere, not the cards.
+TEST(MeshRenderer, StrandPartsAreTranslucentAndHideNothing)
+{
+    head::Mesh mesh = sphere();
+    const auto sphere_triangles = static_cast<std::uint32_t>(mesh.triangle_count());
+    const auto first = static_cast<std::uint32_t>(mesh.positions.cols());
+    mesh.positions.conservativeResize(3, first + 8);
+    mesh.positions.rightCols(8) << -0.4f, 0.4f, 0.4f, -0.4f, -0.4f, 0.4f, 0.4f, -0.4f, //
+        -0.4f, -0.4f, 0.4f, 0.4f, -0.4f, -0.4f, 0.4f, 0.4f,                            //
+        1.5f, 1.5f, 1.5f, 1.5f, 1.6f, 1.6f, 1.6f, 1.6f;
+    mesh.triangles.conservativeResize(3, sphere_triangles + 4);
+    for (std::uint32_t c = 0; c < 2; ++c)
+    {
+        mesh.triangles.col(sphere_triangles + 2 * c) << first + 4 * c, first + 4 * c + 1, first + 4 * c + 2;
+        mesh.triangles.col(sphere_triangles + 2 * c + 1) << first + 4 * c, first + 4 * c + 2,
+            first + 4 * c + 3;
+    }
+    head::MeshPart ball{"ball", {}, {}, "", Eigen::Vector3f::Constant(0.7f)};
+    head::MeshPart card{"lashes", {}, {}, "", Eigen::Vector3f::Zero()};
+    for (std::uint32_t k = 0; k < 4; ++k)
+    {
+        card.triangles.push_back(sphere_triangles + k);
+    }
+    for (std::uint32_t k = 0; k < 8; ++k)
+    {
+        card.vertices.push_back(first + k);
+    }
+    for (std::uint32_t t = 0; t < sphere_triangles; ++t)
+    {
+        ball.triangles.push_back(t);
+    }
+    for (std::uint32_t v = 0; v < first; ++v)
+    {
+        ball.vertices.push_back(v);
+    }
+    mesh.parts = {ball, card};
+    head::compute_normals(mesh);
+    const auto centre_of = [&](const render::RenderOptions& options)
+    {
+        render::MeshRenderer renderer(options);
+        renderer.set_mesh(mesh);
+        renderer.set_camera(render::frame_face(head::bounds(mesh.positions), 64, 48, 0.8f));
+        const render::RenderBuffers buffers = renderer.render_buffers();
+        return std::pair{static_cast<double>(buffers.color.at<cv::Vec3b>(24, 32)[1]),
+                         buffers.triangle_id.at<int>(24, 32)};
+    };
+    render::RenderOptions options;
+    options.width = 64;
+    options.height = 48;
+    const auto [opaque, opaque_id] = centre_of(options);
+    options.hidden_parts = {"lashes"};
+    const auto [bare, bare_id] = centre_of(options);
+    options.hidden_parts.clear();
+    options.strand_parts = {"lashes"};
+    options.strand_opacity = 0.4f;
+    const auto [strands, strands_id] = centre_of(options);
+    EXPECT_LT(opaque, 25.0); // the black card
+    EXPECT_GT(bare, 100.0);  // the lit sphere
+    EXPECT_NEAR(strands, (1 - 0.4) * bare + 0.4 * opaque, 4.0);
+    EXPECT_GE(static_cast<std::uint32_t>(opaque_id), sphere_triangles);
+    EXPECT_LT(static_cast<std::uint32_t>(strands_id), sphere_triangles);
+    EXPECT_EQ(strands_id, bare_id);
+}

@@ -1,7 +1,10 @@
+#include "core/error.hpp"
 #include "support/allocation_counter.hpp"
 #include "track/iris_locator.hpp"
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -158,4 +161,32 @@ TEST(IrisLocator, LocateDoesNotAllocate)
     const IrisObservation iris = locator.locate(eye.gray_f32, eye.outline);
     EXPECT_TRUE(iris.found);
     EXPECT_EQ(counter.count(), 0u);
+}
+
+// The shipped table is what the locator's defaults say (so a locator built without it behaves the same),
+// and a bad entry names the file.
+TEST(IrisLocator, OptionsLoadFromDataAndBadEntriesNameTheFile)
+{
+    const IrisLocatorOptions file = load_iris_locator_options(), defaults;
+    EXPECT_EQ(file.patch_width_px, defaults.patch_width_px);
+    EXPECT_EQ(file.rays, defaults.rays);
+    EXPECT_FLOAT_EQ(file.iris_radius, defaults.iris_radius);
+    EXPECT_FLOAT_EQ(file.centre_under_lid, defaults.centre_under_lid);
+    EXPECT_FLOAT_EQ(file.min_contrast, defaults.min_contrast);
+    EXPECT_FLOAT_EQ(file.max_circle_shift, defaults.max_circle_shift);
+    const auto path = std::filesystem::temp_directory_path() / "facedrive_iris_bad.json";
+    for (const char* bad : {R"({"iris_radius": 3})", R"({"rays": 2.5})", R"({"margin": "wide"})"})
+    {
+        std::ofstream(path) << bad;
+        try
+        {
+            (void)load_iris_locator_options(path);
+            ADD_FAILURE() << "expected an error for " << bad;
+        }
+        catch (const facedrive::Error& e)
+        {
+            EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+        }
+    }
+    std::filesystem::remove(path);
 }
