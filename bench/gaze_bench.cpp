@@ -370,6 +370,7 @@ std::vector<track::RecordedFrame> read_points(const fs::path& jsonl, const track
                 iris.radius_px = iris.circle_fit ? o["radius"].get<float>() : 0.0f;
                 iris.openness = o["openness"].get<float>();
                 iris.contrast = o["contrast"].get<float>();
+                iris.opening_range = o.value("range", 0.0f);
                 iris.open = o["open"].get<bool>();
                 const track::EyeOutline eye = landmarks.outline(e, f.shape);
                 iris.corners_mid_px = 0.5f * (eye.outer_corner + eye.inner_corner);

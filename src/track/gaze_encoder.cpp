@@ -73,6 +73,8 @@ GazeOptions load_gaze_options(const std::filesystem::path& path)
     read("max_angle_rad", options.max_angle_rad, 0.05f, 1.5f);
     read("closing_contrast_ratio", options.closing_contrast_ratio, 0.0f, 1.0f);
     read("max_vergence_rad", options.max_vergence_rad, 0.01f, 1.5f);
+    read("closing_range_ratio", options.closing_range_ratio, 0.0f, 1.0f);
+    read("lone_eye_contrast_ratio", options.lone_eye_contrast_ratio, 0.0f, 2.0f);
     if (doc.contains("conjugate"))
     {
         if (!doc["conjugate"].is_boolean())
@@ -108,17 +110,19 @@ void GazeEncoder::calibrate(std::span<const IrisPair> irises, std::span<const ca
     for (int e = 0; e < 2; ++e)
     {
         const auto ei = static_cast<std::size_t>(e);
-        std::vector<float> openness, contrast;
+        std::vector<float> openness, contrast, range;
         for (std::size_t f = 0; f < n; ++f)
         {
             if (irises[f][ei].open)
             {
                 openness.push_back(irises[f][ei].openness);
                 contrast.push_back(irises[f][ei].contrast);
+                range.push_back(irises[f][ei].opening_range);
             }
         }
         median_openness_[ei] = openness.empty() ? 0.0f : median(openness);
         median_contrast_[ei] = contrast.empty() ? 0.0f : median(contrast);
+        median_range_[ei] = range.empty() ? 0.0f : median(range);
         held_[ei] = {};
     }
     // Straight ahead from all open frames, then again from the frames whose two eyes agree under it.
@@ -179,7 +183,8 @@ bool GazeEncoder::usable(int e, const IrisObservation& iris) const
 {
     const auto ei = static_cast<std::size_t>(e);
     return iris.open && iris.openness >= options_.closing_openness_ratio * median_openness_[ei] &&
-           iris.contrast >= options_.closing_contrast_ratio * median_contrast_[ei];
+           iris.contrast >= options_.closing_contrast_ratio * median_contrast_[ei] &&
+           iris.opening_range >= options_.closing_range_ratio * median_range_[ei];
 }
 
 bool GazeEncoder::vergence_ok(const EyeGaze& left, const EyeGaze& right) const
@@ -218,6 +223,14 @@ std::array<std::optional<EyeGaze>, 2> GazeEncoder::gazes(const IrisPair& irises,
     if (seen[0] && seen[1] && !vergence_ok(*seen[0], *seen[1]))
     {
         seen = {};
+    }
+    for (std::size_t e = 0; e < 2; ++e)
+    {
+        if (seen[e] && !seen[1 - e] &&
+            irises[e].contrast < options_.lone_eye_contrast_ratio * median_contrast_[e])
+        {
+            seen[e].reset(); // the other eye is closed or closing: this one most likely too
+        }
     }
     return seen;
 }

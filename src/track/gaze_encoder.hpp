@@ -36,9 +36,14 @@ struct GazeOptions
     float closing_openness_ratio = 0.75f;       // lid gap below this x its median: blinking, hold the gaze
     float max_angle_rad = 0.8f;                 // angles are clamped to this
     bool conjugate = true; // both eyes open: both get the mean of their gazes (eyes move together)
-    float closing_contrast_ratio = 0.5f; // iris contrast below this x its median: lid over it, hold
-    float max_vergence_rad = 0.14f;      // the two eyes' gazes differ more than this: one iris estimate is
-                                         // wrong (the eyes turn together), both hold
+    float closing_contrast_ratio = 0.5f;  // iris contrast below this x its median: lid over it, hold
+    float max_vergence_rad = 0.14f;       // the two eyes' gazes differ more than this: one iris estimate is
+                                          // wrong (the eyes turn together), both hold
+    float closing_range_ratio = 0.8f;     // the opening's intensity range (IrisObservation::opening_range)
+                                          // below this x its median: a lid over the eye, hold
+    float lone_eye_contrast_ratio = 0.7f; // one eye closed: the other is used alone only if its iris contrast
+                                          // is at least this x its median (people blink with both eyes;
+                                          // the other lid is closing too)
 };
 
 // Reads data/track/gaze.json (or `path`); throws Error naming the file for a bad entry.
@@ -68,7 +73,9 @@ public:
     [[nodiscard]] std::optional<EyeGaze> gaze(int e, const IrisObservation& iris,
                                               const candide::Pose& pose) const;
     // Both eyes' gazes, each as gaze(); when both are seen but disagree by more than max_vergence_rad
-    // (binocular coordination: the eyes turn together, so one estimate is wrong), neither.
+    // (binocular coordination: the eyes turn together, so one estimate is wrong), neither; when one is
+    // closed, the other only if its iris contrast is near its usual (a blink closes both lids, and the
+    // tracked shape may follow neither).
     [[nodiscard]] std::array<std::optional<EyeGaze>, 2> gazes(const IrisPair& irises,
                                                               const candide::Pose& pose) const;
 
@@ -96,6 +103,7 @@ private:
     std::array<double, 2> radius_{};
     std::array<float, 2> median_openness_{0, 0};
     std::array<float, 2> median_contrast_{0, 0};
+    std::array<float, 2> median_range_{0, 0};
     std::array<EyeGaze, 2> held_{};
 };
 

@@ -260,6 +260,8 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     const LidCurve top = lid_curve(pa, f.to_patch(eye.upper_lid[0]), f.to_patch(eye.upper_lid[1]), pb);
     const LidCurve bottom = lid_curve(pa, f.to_patch(eye.lower_lid[0]), f.to_patch(eye.lower_lid[1]), pb);
     int mask_count = 0;
+    double around_sum = 0;
+    int around_count = 0;
     for (int x = 0; x < w_; ++x)
     {
         const auto xf = static_cast<float>(x);
@@ -278,6 +280,11 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
             const bool in = inside && yf >= t && yf <= bt;
             mask_[static_cast<std::size_t>(y * w_ + x)] = in ? 1 : 0;
             mask_count += in ? 1 : 0;
+            if (!in)
+            {
+                around_sum += smooth_[static_cast<std::size_t>(y * w_ + x)];
+                ++around_count;
+            }
             if (in)
             {
                 lo = std::min(lo, smooth_[static_cast<std::size_t>(y * w_ + x)]);
@@ -292,6 +299,8 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         return out;
     }
     const float range = hi - lo;
+    const double around = around_count > 0 ? around_sum / around_count : 0.0;
+    out.opening_range = around > 0 ? static_cast<float>(range / around) : 0.0f;
     const auto in_opening = [&](float x, float y, float inset)
     {
         const int xi = static_cast<int>(std::lround(x));

@@ -71,6 +71,9 @@ struct IrisObservation
     float radius_px = 0;     // iris radius (0 when the circle fit was rejected)
     float openness = 0;      // lid gap (upper to lower lid centre) / eye width
     float contrast = 0;      // how much brighter the sclera beside the iris is than the iris (0..1)
+    float opening_range = 0; // the opening's intensity range over the mean of the patch around it (skin and
+                             // lashes): an open eye spans a dark pupil to a white sclera, a shut lid only
+                             // skin and a lash line
     bool circle_fit = false; // the limbus circle refined the centre
 };
 

@@ -83,6 +83,8 @@ void append_irises(std::string& line, const IrisPair& irises)
         append_number(line, iris.openness, 3);
         line += ",\"contrast\":";
         append_number(line, iris.contrast, 3);
+        line += ",\"range\":";
+        append_number(line, iris.opening_range, 3);
         line += iris.open ? ",\"open\":true}" : ",\"open\":false}";
     }
     line += '}';

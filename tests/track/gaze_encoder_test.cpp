@@ -40,6 +40,7 @@ IrisObservation seen(const GazeEncoder& gaze, int e, double yaw, double pitch, c
     o.found = o.open = true;
     o.openness = openness;
     o.contrast = 0.5f;
+    o.opening_range = 2.0f;
     o.centre_px = candide::project(pose, iris).cast<float>();
     // The eye's corners where the same head puts them (FDPs 3.7 / 3.11, 3.12 / 3.8 on the neutral face).
     const char* corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
@@ -216,4 +217,33 @@ TEST(GazeEncoder, OptionsLoadFromDataAndBadEntriesNameTheFile)
         EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos);
     }
     std::filesystem::remove(path);
+}
+
+// Lids the tracked shape did not follow (a blink in the image, the shape's lid gap unchanged): the
+// opening's intensity range drops (no white sclera, no dark pupil) and that eye holds; and when one eye is
+// closed, the other is used alone only while its iris contrast is near its usual (a blink closes both).
+TEST(GazeEncoder, ShutLidsTheShapeDidNotFollowHoldBothEyes)
+{
+    GazeEncoder gaze(fixture().fdp, fixture().encoder.neutral_shape());
+    const candide::Pose frontal = pose(0, 0, 0);
+    std::vector<IrisPair> irises(9, IrisPair{seen(gaze, 0, 0, 0, frontal), seen(gaze, 1, 0, 0, frontal)});
+    gaze.calibrate(irises, std::vector<candide::Pose>(irises.size(), frontal));
+    IrisObservation shut = seen(gaze, 0, 0.3, 0.2, frontal);
+    shut.opening_range = 1.2f; // 0.6 x the usual 2.0: skin and a lash line
+    EXPECT_FALSE(gaze.gaze(0, shut, frontal).has_value());
+    shut.opening_range = 1.9f;
+    EXPECT_TRUE(gaze.gaze(0, shut, frontal).has_value());
+
+    IrisObservation closed = seen(gaze, 0, 0.3, 0.2, frontal);
+    closed.open = false;
+    IrisObservation dimmed = seen(gaze, 1, 0.3, 0.2, frontal);
+    dimmed.contrast = 0.3f; // 0.6 x the usual 0.5: its lid is coming down too
+    auto both = gaze.gazes({closed, dimmed}, frontal);
+    EXPECT_FALSE(both[0].has_value());
+    EXPECT_FALSE(both[1].has_value());
+    dimmed.contrast = 0.45f; // clearly open: a wink, or the other eye hidden
+    both = gaze.gazes({closed, dimmed}, frontal);
+    EXPECT_FALSE(both[0].has_value());
+    ASSERT_TRUE(both[1].has_value());
+    EXPECT_NEAR(both[1]->yaw_rad, 0.3, 0.01);
 }
