@@ -190,3 +190,18 @@ TEST(IrisLocator, OptionsLoadFromDataAndBadEntriesNameTheFile)
     }
     std::filesystem::remove(path);
 }
+
+// A lid shut over the eye while the tracked outline stays open (a blink the shape did not follow): the
+// opening shows skin and a lash line, so its intensity range over the patch around it falls well below an
+// open eye's (dark pupil to white sclera); the gaze stage holds on that.
+TEST(IrisLocator, AShutLidTheOutlineDidNotFollowHasALowOpeningRange)
+{
+    IrisLocator locator;
+    const DrawnEye open = draw_eye({122.0f, 90.0f}, 12.0f, 13.0f);
+    DrawnEye shut = draw_eye({122.0f, 90.0f}, 12.0f, 13.0f, false);
+    cv::line(shut.gray_f32, cv::Point(92, 91), cv::Point(148, 91), cv::Scalar(70), 2, cv::LINE_AA);
+    const IrisObservation a = locator.locate(open.gray_f32, open.outline);
+    const IrisObservation b = locator.locate(shut.gray_f32, shut.outline);
+    EXPECT_GT(a.opening_range, 1.0f);
+    EXPECT_LT(b.opening_range, 0.7f * a.opening_range) << "open " << a.opening_range;
+}
