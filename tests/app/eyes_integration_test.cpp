@@ -1,7 +1,8 @@
 // Eyes end to end on the real ICT head: the player's blender turns the eyeballs by FAPs 23-26, the renderer
 // draws the procedural eye texture on them, and the tracker's iris locator finds the iris where the
 // geometry says it is (the iris-plane centre projected by the camera, taking the eyeball as a sphere of its
-// front radius: within 2 px, 4% of the eye width), for several known gazes. Crosses
+// front radius: within 1.5 px, 3% of the eye width; 1.16 px worst when written), for several known gazes,
+// the lashes drawn as the player draws them. Crosses
 // modules (afm, render, track), so it lives with the whole-library tests.
 #include "afm/blend.hpp"
 #include "core/assets.hpp"
@@ -13,6 +14,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <gtest/gtest.h>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -55,6 +57,9 @@ TEST(EyesIntegration, IrisIsFoundWhereTheRenderedIctEyesLook)
     render::RenderOptions options;
     options.width = options.height = size;
     options.hidden_parts = model.hidden_parts;
+    // The lashes as the player draws them (translucent strands, not opaque bands over the lid margins).
+    options.strand_parts = description.parts.at("eyelashes").mesh_parts;
+    options.strand_opacity = afm::strand_part_opacity;
     render::MeshRenderer renderer(options);
     renderer.set_mesh(model.neutral);
     render::set_model_eye_texture(renderer, model);
@@ -72,6 +77,7 @@ TEST(EyesIntegration, IrisIsFoundWhereTheRenderedIctEyesLook)
     Eigen::Matrix3Xf positions;
     track::IrisLocator locator;
     Eigen::Vector2f straight[2];
+    float worst = 0;
     const std::pair<double, double> gazes[] = {{0, 0}, {15, 0}, {-15, 0}, {0, 12}, {0, -12}, {10, -8}};
     for (const auto& [yaw_deg, pitch_deg] : gazes)
     {
@@ -115,7 +121,8 @@ TEST(EyesIntegration, IrisIsFoundWhereTheRenderedIctEyesLook)
             ASSERT_TRUE(iris.found);
             EXPECT_TRUE(iris.open) << "eye " << e << " gaze " << yaw_deg << "," << pitch_deg << ": openness "
                                    << iris.openness << ", contrast " << iris.contrast;
-            EXPECT_LT((iris.centre_px - truth).norm(), 2.0)
+            worst = std::max(worst, (iris.centre_px - truth).norm());
+            EXPECT_LT((iris.centre_px - truth).norm(), 1.5)
                 << "eye " << e << " gaze " << yaw_deg << "," << pitch_deg << ": truth " << truth.transpose()
                 << " found " << iris.centre_px.transpose() << " (eye width "
                 << (outline.outer_corner - outline.inner_corner).norm() << " px)";
@@ -139,6 +146,8 @@ TEST(EyesIntegration, IrisIsFoundWhereTheRenderedIctEyesLook)
             }
         }
     }
+    RecordProperty("worst_error_px", std::to_string(worst));
+    std::printf("worst iris error %.2f px\n", worst);
 }
 
 } // namespace
