@@ -96,8 +96,9 @@ TEST(IrisLocator, FindsTheIrisOfADrawnEyeToSubPixelPrecision)
 // a good part of it: the centre must stay on the iris (a darkness-weighted gradient centre alone lands on
 // a lash line, which has bright sclera on one side along its whole length) and the limbus fit must not
 // take the lid margin for the limbus.
-// DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.6 px, mostly vertically: the
-// pitch bias bench_gaze shows on the rendered ICT head). Enable it with the fix.
+// DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.8 px, mostly vertically, with
+// lash lines darker than the iris; on the rendered ICT head, its lashes drawn as translucent strands,
+// bench_gaze's still-head iris error is 0.3-1.0 px within +-20 degrees). Enable it with the fix.
 TEST(IrisLocator, DISABLED_DarkLashLinesAndCoveredIrisDoNotPullTheCentre)
 {
     IrisLocator locator;
