@@ -98,7 +98,8 @@ TEST(IrisLocator, FindsTheIrisOfADrawnEyeToSubPixelPrecision)
 // take the lid margin for the limbus.
 // DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.8 px, mostly vertically, with
 // lash lines darker than the iris; on the rendered ICT head, its lashes drawn as translucent strands,
-// bench_gaze's still-head iris error is 0.3-1.0 px within +-20 degrees). Enable it with the fix.
+// bench_gaze's still-head median iris error is 0.5-0.85 px per bin within +-20 degrees). Enable it with
+// the fix.
 TEST(IrisLocator, DISABLED_DarkLashLinesAndCoveredIrisDoNotPullTheCentre)
 {
     IrisLocator locator;
