@@ -370,6 +370,7 @@ std::vector<track::RecordedFrame> read_points(const fs::path& jsonl, const track
                 iris.radius_px = iris.circle_fit ? o["radius"].get<float>() : 0.0f;
                 iris.openness = o["openness"].get<float>();
                 iris.contrast = o["contrast"].get<float>();
+                iris.opening_range = o.value("range", 0.0f);
                 iris.open = o["open"].get<bool>();
                 const track::EyeOutline eye = landmarks.outline(e, f.shape);
                 iris.corners_mid_px = 0.5f * (eye.outer_corner + eye.inner_corner);
@@ -561,7 +562,7 @@ void locate_one_eye(benchmark::State& state)
     gray.convertTo(gray_f32, CV_32F);
     const auto landmarks = track::EyeLandmarks::from_fdp_map(candide::load_default_fdp_map());
     const track::EyeOutline outline = landmarks.outline(0, shape);
-    track::IrisLocator locator;
+    track::IrisLocator locator(track::load_iris_locator_options());
     for (auto _ : state)
     {
         benchmark::DoNotOptimize(locator.locate(gray_f32, outline));

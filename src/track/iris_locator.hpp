@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -30,6 +31,8 @@ struct EyeOutline
     std::array<Eigen::Vector2f, 2> lower_lid{}; // centre of the lower lid, then its outer half
 };
 
+// Tuning constants (data/track/iris_locator.json; load_iris_locator_options). The defaults here are the
+// values of that file, so a locator built without it behaves the same.
 struct IrisLocatorOptions
 {
     int patch_width_px = 64;          // the eye patch (corner to corner plus margins) is resampled to this
@@ -54,6 +57,10 @@ struct IrisLocatorOptions
                                       // centre: the fit is rejected and the search centre kept
 };
 
+// Reads data/track/iris_locator.json (or `path`); keys absent keep their defaults. Throws Error naming the
+// file for a bad entry.
+[[nodiscard]] IrisLocatorOptions load_iris_locator_options(const std::filesystem::path& path = {});
+
 // Where one eye's iris is in one frame.
 struct IrisObservation
 {
@@ -64,6 +71,9 @@ struct IrisObservation
     float radius_px = 0;     // iris radius (0 when the circle fit was rejected)
     float openness = 0;      // lid gap (upper to lower lid centre) / eye width
     float contrast = 0;      // how much brighter the sclera beside the iris is than the iris (0..1)
+    float opening_range = 0; // the opening's intensity range over the mean of the patch around it (skin and
+                             // lashes): an open eye spans a dark pupil to a white sclera, a shut lid only
+                             // skin and a lash line
     bool circle_fit = false; // the limbus circle refined the centre
 };
 

@@ -1,7 +1,10 @@
+#include "core/error.hpp"
 #include "support/allocation_counter.hpp"
 #include "track/iris_locator.hpp"
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -93,8 +96,10 @@ TEST(IrisLocator, FindsTheIrisOfADrawnEyeToSubPixelPrecision)
 // a good part of it: the centre must stay on the iris (a darkness-weighted gradient centre alone lands on
 // a lash line, which has bright sclera on one side along its whole length) and the limbus fit must not
 // take the lid margin for the limbus.
-// DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.6 px, mostly vertically: the
-// pitch bias bench_gaze shows on the rendered ICT head). Enable it with the fix.
+// DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.8 px, mostly vertically, with
+// lash lines darker than the iris; on the rendered ICT head, its lashes drawn as translucent strands,
+// bench_gaze's still-head median iris error is 0.5-0.85 px per bin within +-20 degrees). Enable it with
+// the fix.
 TEST(IrisLocator, DISABLED_DarkLashLinesAndCoveredIrisDoNotPullTheCentre)
 {
     IrisLocator locator;
@@ -158,4 +163,47 @@ TEST(IrisLocator, LocateDoesNotAllocate)
     const IrisObservation iris = locator.locate(eye.gray_f32, eye.outline);
     EXPECT_TRUE(iris.found);
     EXPECT_EQ(counter.count(), 0u);
+}
+
+// The shipped table is what the locator's defaults say (so a locator built without it behaves the same),
+// and a bad entry names the file.
+TEST(IrisLocator, OptionsLoadFromDataAndBadEntriesNameTheFile)
+{
+    const IrisLocatorOptions file = load_iris_locator_options(), defaults;
+    EXPECT_EQ(file.patch_width_px, defaults.patch_width_px);
+    EXPECT_EQ(file.rays, defaults.rays);
+    EXPECT_FLOAT_EQ(file.iris_radius, defaults.iris_radius);
+    EXPECT_FLOAT_EQ(file.centre_under_lid, defaults.centre_under_lid);
+    EXPECT_FLOAT_EQ(file.min_contrast, defaults.min_contrast);
+    EXPECT_FLOAT_EQ(file.max_circle_shift, defaults.max_circle_shift);
+    const auto path = std::filesystem::temp_directory_path() / "facedrive_iris_bad.json";
+    for (const char* bad : {R"({"iris_radius": 3})", R"({"rays": 2.5})", R"({"margin": "wide"})"})
+    {
+        std::ofstream(path) << bad;
+        try
+        {
+            (void)load_iris_locator_options(path);
+            ADD_FAILURE() << "expected an error for " << bad;
+        }
+        catch (const facedrive::Error& e)
+        {
+            EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+        }
+    }
+    std::filesystem::remove(path);
+}
+
+// A lid shut over the eye while the tracked outline stays open (a blink the shape did not follow): the
+// opening shows skin and a lash line, so its intensity range over the patch around it falls well below an
+// open eye's (dark pupil to white sclera); the gaze stage holds on that.
+TEST(IrisLocator, AShutLidTheOutlineDidNotFollowHasALowOpeningRange)
+{
+    IrisLocator locator;
+    const DrawnEye open = draw_eye({122.0f, 90.0f}, 12.0f, 13.0f);
+    DrawnEye shut = draw_eye({122.0f, 90.0f}, 12.0f, 13.0f, false);
+    cv::line(shut.gray_f32, cv::Point(92, 91), cv::Point(148, 91), cv::Scalar(70), 2, cv::LINE_AA);
+    const IrisObservation a = locator.locate(open.gray_f32, open.outline);
+    const IrisObservation b = locator.locate(shut.gray_f32, shut.outline);
+    EXPECT_GT(a.opening_range, 1.0f);
+    EXPECT_LT(b.opening_range, 0.7f * a.opening_range) << "open " << a.opening_range;
 }
