@@ -174,6 +174,20 @@ std::vector<OpeningTerm> opening_terms(const candide::FdpMap& fdp_map)
     return terms;
 }
 
+// Candide-3 with its depth (Z of the base shape and of the shape units) scaled by `scale`. Under weak
+// perspective a common depth offset only moves the image translation, so the scale's origin does not matter.
+candide::Model deepened(const candide::Model& model, double scale)
+{
+    candide::Model out = model;
+    const auto s = static_cast<float>(scale);
+    out.vertices.row(2) *= s;
+    for (auto& unit : out.shape_units)
+    {
+        unit.displacements.row(2) *= s;
+    }
+    return out;
+}
+
 } // namespace
 
 struct FapEncoder::Impl
@@ -185,6 +199,9 @@ struct FapEncoder::Impl
     std::vector<int> rigid;
     candide::LandmarkScheme rigid_scheme;
     std::unique_ptr<candide::LandmarkFitter> pose_fitter; // pose only, shape held at neutral_sigma
+    candide::Model yaw_model;                             // Candide deepened by options.yaw_depth_scale
+    std::unique_ptr<candide::LandmarkFitter> yaw_fitter;  // the same pose fit on yaw_model; null at scale 1
+    Eigen::Vector3d neutral_yaw_rotation = Eigen::Vector3d::Zero(); // the neutral's pose in yaw_fitter
     Eigen::VectorXd neutral_sigma;
     Eigen::Matrix3Xf rigid_reference; // base + S sigma: what the pose fit projects
     Eigen::Matrix3Xf neutral;         // the neutral shape (model frame)
@@ -200,7 +217,8 @@ struct FapEncoder::Impl
 
     Impl(const candide::Model& m, const candide::FdpMap& map, const FapEncoderOptions& o)
         : model(&m), fdp_map(map), options(o), deformation(m), rigid(rigid_vertices(m)),
-          rigid_scheme(vertex_scheme(m.vertex_count(), rigid)), filter(o.filter_options)
+          rigid_scheme(vertex_scheme(m.vertex_count(), rigid)), yaw_model(deepened(m, o.yaw_depth_scale)),
+          filter(o.filter_options)
     {
         if (rigid.size() < 6)
         {
@@ -217,7 +235,7 @@ struct FapEncoder::Impl
             }
         }
         set_shape(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.shape_units.size())));
-        set_neutral_face(deformation.base().cast<float>(), Eigen::Vector3d::Zero());
+        set_neutral_face(deformation.base().cast<float>(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
     }
 
     // Shape units fitted to one frame (pose and expression units free, so they do not bend the shape).
@@ -251,13 +269,19 @@ struct FapEncoder::Impl
         fit.max_iterations = 50;
         fit.tolerance = 1e-12;
         pose_fitter = std::make_unique<candide::LandmarkFitter>(*model, rigid_scheme, fit);
+        if (options.yaw_depth_scale != 1.0)
+        {
+            yaw_fitter = std::make_unique<candide::LandmarkFitter>(yaw_model, rigid_scheme, fit);
+        }
     }
 
     // The neutral face in the model frame and its head rotation; FAPUs are measured on it.
-    void set_neutral_face(const Eigen::Matrix3Xf& neutral_shape, const Eigen::Vector3d& rotation)
+    void set_neutral_face(const Eigen::Matrix3Xf& neutral_shape, const Eigen::Vector3d& rotation,
+                          const Eigen::Vector3d& yaw_rotation)
     {
         neutral = neutral_shape;
         neutral_rotation = rotation;
+        neutral_yaw_rotation = yaw_rotation;
         fapu = mpeg4::measure_fapu(fdp_map.positions(neutral));
         neutral_points.clear();
         for (const auto* p : fap_points)
@@ -301,7 +325,9 @@ void FapEncoder::set_neutral(const Eigen::Matrix2Xf& shape_2d)
     s.set_shape(s.fit_person_shape(shape_2d));
     // The neutral's pose as every frame's: from the rigid vertices with the person's shape.
     const candide::FitResult pose = s.pose_fitter->fit(shape_2d);
-    s.set_neutral_face(lift(shape_2d, pose.pose, s.rigid_reference), pose.pose.rotation_rad);
+    const Eigen::Vector3d yaw_rotation =
+        s.yaw_fitter ? s.yaw_fitter->fit(shape_2d).pose.rotation_rad : pose.pose.rotation_rad;
+    s.set_neutral_face(lift(shape_2d, pose.pose, s.rigid_reference), pose.pose.rotation_rad, yaw_rotation);
 }
 
 SequenceNeutralSummary FapEncoder::set_neutral_from_sequence(std::span<const Eigen::Matrix2Xf> shapes,
@@ -340,12 +366,14 @@ SequenceNeutralSummary FapEncoder::set_neutral_from_sequence(std::span<const Eig
     // Every frame without its pose, in the model frame, and how open its mouth is.
     std::vector<Eigen::Matrix3Xf> lifted(n);
     std::vector<Eigen::Vector3d> rotations(n);
+    std::vector<Eigen::Vector3d> yaw_rotations(n);
     std::vector<float> opening(n, 0.0f);
     const std::vector<OpeningTerm> terms = opening_terms(s.fdp_map);
     for (std::size_t f = 0; f < n; ++f)
     {
         const candide::Pose pose = s.pose_fitter->fit(shapes[f]).pose;
         rotations[f] = pose.rotation_rad;
+        yaw_rotations[f] = s.yaw_fitter ? s.yaw_fitter->fit(shapes[f]).pose.rotation_rad : pose.rotation_rad;
         lifted[f] = lift(shapes[f], pose, s.rigid_reference);
         for (const auto& term : terms)
         {
@@ -391,17 +419,21 @@ SequenceNeutralSummary FapEncoder::set_neutral_from_sequence(std::span<const Eig
             neutral(c, v) = median_in_place(buffer);
         }
     }
-    Eigen::Vector3d rotation;
     std::vector<double> angles(n);
-    for (int k = 0; k < 3; ++k)
+    const auto median_rotation = [&](const std::vector<Eigen::Vector3d>& of)
     {
-        for (std::size_t f = 0; f < n; ++f)
+        Eigen::Vector3d rotation;
+        for (int k = 0; k < 3; ++k)
         {
-            angles[f] = rotations[f](k);
+            for (std::size_t f = 0; f < n; ++f)
+            {
+                angles[f] = of[f](k);
+            }
+            rotation(k) = median_in_place(angles);
         }
-        rotation(k) = median_in_place(angles);
-    }
-    s.set_neutral_face(neutral, rotation);
+        return rotation;
+    };
+    s.set_neutral_face(neutral, median_rotation(rotations), median_rotation(yaw_rotations));
     return summary;
 }
 
@@ -431,9 +463,20 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
     {
         // The rotation relative to the neutral's head pose (R = R0 R_rel: the neutral's pose is the camera's
         // view of the head at rest), as the player's angles (docs/head-pose.md), in AU (1e-5 rad).
-        const Eigen::Vector3d angles =
+        Eigen::Vector3d angles =
             candide::mpeg4_head_angles(candide::rotation_matrix(s.neutral_rotation).transpose() *
                                        candide::rotation_matrix(fit.pose.rotation_rad));
+        if (s.yaw_fitter)
+        {
+            // Yaw from the deepened fit (FapEncoderOptions::yaw_depth_scale), pitch and roll from Candide's.
+            candide::Pose yaw_pose = fit.pose;
+            const Eigen::Matrix2Xd& fitted = s.yaw_fitter->fit_points(shape_2d, yaw_pose);
+            (void)fitted;
+            angles.y() =
+                candide::mpeg4_head_angles(candide::rotation_matrix(s.neutral_yaw_rotation).transpose() *
+                                           candide::rotation_matrix(yaw_pose.rotation_rad))
+                    .y();
+        }
         for (int k = 0; k < 3; ++k)
         {
             s.filter_values(static_cast<Eigen::Index>(n) + k) = static_cast<float>(angles(k) / 1e-5);

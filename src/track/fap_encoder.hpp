@@ -31,6 +31,14 @@ struct FapEncoderOptions
     // One Euro filter over the FAP values (off by default: files meant for analysis keep raw values).
     bool filter = false;
     OneEuroOptions filter_options{1.0, 0.02, 1.0}; // beta per FAP unit/s
+    // Head yaw (FAP 49) is read from a second rigid pose fit to Candide-3 with its depth (model Z) scaled by
+    // this factor; pitch, roll, the lift and every other FAP keep Candide's own depth. Candide's nose tip
+    // stands 0.34 outer-eye-corner distances in front of the outer eye corners, the rendered heads'
+    // 0.52-0.54, and the tracked nose follows the person's sideways (a strong edge against the cheek), so at
+    // depth 1 the yaw reads about 1.75 times too large; the tracked shape's vertical nose motion follows
+    // Candide's depth (pitch reads right at 1). Measured in docs/pose-benchmark.md ("Session 7, second
+    // step"); 1 turns the second fit off.
+    double yaw_depth_scale = 1.75;
 };
 
 // `--neutral auto`: the neutral estimated from a whole tracked sequence (set_neutral_from_sequence).

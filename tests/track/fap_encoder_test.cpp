@@ -223,6 +223,7 @@ TEST(FapEncoderIntegration, OutlineDoesNotPullThePose)
     const Scene s;
     FapEncoderOptions options;
     options.round_to_integers = false;
+    options.yaw_depth_scale = 1.0; // the turned face is Candide itself, at Candide's depth
     FapEncoder encoder(s.model, s.fdp, options);
     const std::array<double, mpeg4::fap_count> none{};
     const Eigen::Matrix3Xd face =
@@ -403,4 +404,38 @@ TEST(FapEncoderIntegration, FilterKeepsAStillFaceStill)
 }
 
 } // namespace
+// FapEncoderOptions::yaw_depth_scale: a head whose depth is 1.5 times Candide's, turned by 0.3 rad, reads
+// its yaw with the matching scale, and larger with Candide's own depth (the nose's sideways shift is put
+// down to a larger turn of a flatter face); pitch and roll come from Candide's fit either way.
+TEST(FapEncoderIntegration, YawDepthScaleReadsADeeperHeadsTurn)
+{
+    const Scene s;
+    const std::array<double, mpeg4::fap_count> none{};
+    Eigen::Matrix3Xd face = shape_from_faps(s, none, Eigen::VectorXd::Zero(s.deformation.shape_unit_count()));
+    face.row(2) *= 1.5;
+    candide::Pose frontal;
+    frontal.scale_px = 200;
+    frontal.translation_px = Eigen::Vector2d(320, 240);
+    candide::Pose turned = frontal;
+    turned.rotation_rad = Eigen::Vector3d(0.1, 0.3, 0.05);
+    const Eigen::Matrix2Xf rest = candide::project(frontal, face).cast<float>();
+    const Eigen::Matrix2Xf shape = candide::project(turned, face).cast<float>();
+    const auto read = [&](double yaw_depth_scale)
+    {
+        FapEncoderOptions options;
+        options.round_to_integers = false;
+        options.yaw_depth_scale = yaw_depth_scale;
+        FapEncoder encoder(s.model, s.fdp, options);
+        encoder.set_neutral(rest);
+        return encoder.encode(shape, 1);
+    };
+    const mpeg4::FapFrame deep = read(1.5);
+    const mpeg4::FapFrame flat = read(1.0);
+    const double true_yaw = candide::mpeg4_head_angles(candide::rotation_matrix(turned.rotation_rad)).y();
+    EXPECT_NEAR(deep.value(mpeg4::FapId{49}) * 1e-5, true_yaw, 0.005);
+    EXPECT_GT(flat.value(mpeg4::FapId{49}) * 1e-5, true_yaw + 0.05);
+    EXPECT_DOUBLE_EQ(deep.value(mpeg4::FapId{48}), flat.value(mpeg4::FapId{48}));
+    EXPECT_DOUBLE_EQ(deep.value(mpeg4::FapId{50}), flat.value(mpeg4::FapId{50}));
+}
+
 } // namespace facedrive::track
