@@ -163,7 +163,8 @@ TEST(PoseClip, IntegrationTrackedTurnKeepsEveryFrameAndItsSigns)
         // session-6 merges (new anatomy targets, encoder and renderer; not traced to one of them), 9.8
         // when --auto training also refined the mesh (why ibug68 keeps Candide-3's own mesh). The +-20 bins
         // hold one frame each (the 15-degree turning points), so their median is one frame's error. With
-        // the turned views (session 7): yaw 2.0-5.4 (+20 worst), pitch 0.8-4.7, roll <= 0.4 degrees.
+        // the turned views (session 7): yaw 2.0-5.4 (+20 worst), pitch 0.8-4.7, roll <= 0.4 degrees; with
+        // yaw read at FapEncoderOptions::yaw_depth_scale 1.75: yaw 0.1-1.3.
         EXPECT_LT(b.angle_error_median_deg(axis), 6.5) << b.segment << " bin " << b.centre_deg;
         EXPECT_LT(b.fp_error_median, 0.08) << b.segment << " bin " << b.centre_deg;
     }
