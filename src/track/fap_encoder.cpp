@@ -220,6 +220,11 @@ struct FapEncoder::Impl
           rigid_scheme(vertex_scheme(m.vertex_count(), rigid)), yaw_model(deepened(m, o.yaw_depth_scale)),
           filter(o.filter_options)
     {
+        if (!(o.yaw_depth_scale > 0) || !std::isfinite(o.yaw_depth_scale))
+        {
+            throw Error("FAP encoder: yaw_depth_scale must be a positive number, got " +
+                        std::to_string(o.yaw_depth_scale));
+        }
         if (rigid.size() < 6)
         {
             throw Error("FAP encoder: the Candide model has only " + std::to_string(rigid.size()) +
@@ -469,9 +474,8 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
         if (s.yaw_fitter)
         {
             // Yaw from the deepened fit (FapEncoderOptions::yaw_depth_scale), pitch and roll from Candide's.
-            candide::Pose yaw_pose = fit.pose;
-            const Eigen::Matrix2Xd& fitted = s.yaw_fitter->fit_points(shape_2d, yaw_pose);
-            (void)fitted;
+            candide::Pose yaw_pose;
+            static_cast<void>(s.yaw_fitter->fit_points(shape_2d, yaw_pose)); // the pose is what is wanted
             angles.y() =
                 candide::mpeg4_head_angles(candide::rotation_matrix(s.neutral_yaw_rotation).transpose() *
                                            candide::rotation_matrix(yaw_pose.rotation_rad))

@@ -438,4 +438,12 @@ TEST(FapEncoderIntegration, YawDepthScaleReadsADeeperHeadsTurn)
     EXPECT_DOUBLE_EQ(deep.value(mpeg4::FapId{50}), flat.value(mpeg4::FapId{50}));
 }
 
+TEST(FapEncoderIntegration, NonPositiveYawDepthScaleIsAnError)
+{
+    const Scene s;
+    FapEncoderOptions options;
+    options.yaw_depth_scale = 0;
+    EXPECT_THROW(FapEncoder(s.model, s.fdp, options), Error);
+}
+
 } // namespace facedrive::track
