@@ -9,7 +9,8 @@
 // without head rotation; a blink must not move the reported gaze. The generator is fixed (seed 22), so
 // every run renders the same frames. Outputs under $FACEDRIVE_GAZE_BENCH_OUT (default
 // /tmp/facedrive_gaze_bench): truth.fap, frames.mp4, model.aam, track.jsonl, track.fap, overlay.mp4.
-// Then the Google Benchmark case: IrisLocator::locate on one eye of a rendered frame.
+// Then the Google Benchmark case: IrisLocator::locate on one eye of a rendered frame
+// (FACEDRIVE_GAZE_BENCH_REUSE=1: on the frames of an earlier run, without rendering, training and tracking).
 #include "aam/model_file.hpp"
 #include "afm/blend.hpp"
 #include "afm/gltf_io.hpp"
@@ -40,6 +41,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <random>
+#include <string_view>
 
 namespace
 {
@@ -574,7 +576,13 @@ BENCHMARK(locate_one_eye)->Unit(benchmark::kMicrosecond)->Repetitions(5)->Report
 
 int main(int argc, char** argv)
 {
-    run_ground_truth();
+    // FACEDRIVE_GAZE_BENCH_REUSE=1 times the locator on the frames of an earlier run
+    // (FACEDRIVE_GAZE_BENCH_OUT) without rendering, training and tracking again.
+    const char* reuse = std::getenv("FACEDRIVE_GAZE_BENCH_REUSE");
+    if (reuse == nullptr || std::string_view(reuse) != "1")
+    {
+        run_ground_truth();
+    }
     benchmark::Initialize(&argc, argv);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

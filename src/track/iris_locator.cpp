@@ -36,7 +36,16 @@ struct IrisLocator::Frame2
 namespace
 {
 
-float sample(const float* data, int w, int h, float x, float y)
+// std::lround without the library call (it is on the search's innermost path, twice per limbus sample):
+// the same result for every float in int range, since x - trunc(x) is exact there.
+[[gnu::always_inline]] inline int round_half_away(float x)
+{
+    const float t = std::trunc(x);
+    const int i = static_cast<int>(t);
+    return i + static_cast<int>(x - t >= 0.5f) - static_cast<int>(t - x >= 0.5f);
+}
+
+[[gnu::always_inline]] inline float sample(const float* data, int w, int h, float x, float y)
 {
     x = std::clamp(x, 0.0f, static_cast<float>(w - 1));
     y = std::clamp(y, 0.0f, static_cast<float>(h - 1));
@@ -303,7 +312,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     out.opening_range = around > 0 ? static_cast<float>(range / around) : 0.0f;
     const auto in_opening = [&](float x, float y, float inset)
     {
-        const int xi = static_cast<int>(std::lround(x));
+        const int xi = round_half_away(x);
         if (xi < 0 || xi >= w_)
         {
             return false;
@@ -367,6 +376,8 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         strong_gy_[k] = gy_[i];
     }
 
+    const auto darkness = [&](int cx, int cy)
+    { return (hi - smooth_[static_cast<std::size_t>(cy * w_ + cx)]) / range; };
     // Timm & Barth objective at a candidate centre (patch pixel).
     const auto objective = [&](int cx, int cy)
     {
@@ -385,8 +396,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         {
             acc += strong_term_[k];
         }
-        const float darkness = (hi - smooth_[static_cast<std::size_t>(cy * w_ + cx)]) / range;
-        return darkness * acc / static_cast<float>(gradient_index_.size());
+        return darkness(cx, cy) * acc / static_cast<float>(gradient_index_.size());
     };
     // Daugman's integro-differential idea on the lateral arcs only (the lids cover the top and bottom of
     // the limbus, and their edges are the strongest gradients near it): how much brighter the sclera
@@ -442,9 +452,22 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
     const float r_prior = options_.iris_radius * eye_width; // patch pixels
     const std::array<float, 3> radii = {(1 - options_.radius_tolerance) * r_prior, r_prior,
                                         (1 + options_.radius_tolerance) * r_prior};
-    // The candidate's score: Timm & Barth's objective times the lateral limbus contrast of its best radius.
-    const auto score = [&](int x, int y, float* radius)
+    // Bounds that let the search skip a candidate which cannot beat the best so far, without changing what it
+    // finds: each Timm & Barth term is at most 1 (unit gradients), so the objective is at most the darkness;
+    // a limbus contrast, a mean of differences of patch samples, is at most the patch's range. The margin
+    // covers the rounding of terms computed as 1.
+    const auto [patch_min, patch_max] = std::minmax_element(smooth_.begin(), smooth_.end());
+    const float patch_range = *patch_max - *patch_min;
+    constexpr float bound_margin = 1.001f;
+    // The candidate's score: Timm & Barth's objective times the lateral limbus contrast of its best radius;
+    // 0 when it cannot exceed `to_beat`.
+    const auto score = [&](int x, int y, float to_beat, float* radius)
     {
+        const float dark = darkness(x, y);
+        if (dark * patch_range * bound_margin <= to_beat)
+        {
+            return 0.0f;
+        }
         float best_contrast = 0, best_r = r_prior;
         for (const float r : radii)
         {
@@ -459,7 +482,11 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
         {
             *radius = best_r;
         }
-        return best_contrast > 0 ? objective(x, y) * best_contrast : 0.0f;
+        if (best_contrast <= 0 || dark * best_contrast * bound_margin <= to_beat)
+        {
+            return 0.0f;
+        }
+        return objective(x, y) * best_contrast;
     };
     int best_x = -1, best_y = -1;
     float best = 0, best_r = r_prior;
@@ -472,7 +499,7 @@ IrisObservation IrisLocator::locate(const cv::Mat& gray_f32, const EyeOutline& e
             return;
         }
         float r = r_prior;
-        const float value = score(x, y, &r);
+        const float value = score(x, y, best, &r);
         if (value > best)
         {
             best = value;
