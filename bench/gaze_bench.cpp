@@ -486,6 +486,29 @@ void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_s
     report(truth, estimates_of(oracle, truth.size()));
 }
 
+// The rendered head's own eye geometry, against the gaze encoder's eye model (data/track/gaze.json): how far
+// each eyeball's centre of rotation lies behind the midpoint of its eye corners (FDPs 3.7/3.11, 3.12/3.8),
+// and how far in front of it the limbus plane's centre lies, both in eye widths (corner to corner, x-y).
+void print_eye_geometry(const afm::FaceModel& model)
+{
+    const char* const corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
+    const afm::EyeRig* rigs[2] = {&model.left_eye, &model.right_eye};
+    for (int e = 0; e < 2; ++e)
+    {
+        const auto outer = model.fdp_positions.find(corners[e][0]);
+        const auto inner = model.fdp_positions.find(corners[e][1]);
+        if (outer == model.fdp_positions.end() || inner == model.fdp_positions.end() ||
+            rigs[e]->vertices.empty())
+        {
+            continue;
+        }
+        const Eigen::Vector3f mid = 0.5f * (outer->second + inner->second);
+        const float width = (outer->second - inner->second).head<2>().norm();
+        std::printf("head eye %d: eyeball centre %.3f eye widths behind the corners' midpoint\n", e,
+                    (mid.z() - rigs[e]->centre.z()) / width);
+    }
+}
+
 fs::path out_dir()
 {
     const char* env = std::getenv("FACEDRIVE_GAZE_BENCH_OUT");
@@ -503,6 +526,7 @@ void run_ground_truth()
     mpeg4::write_fap_file(out / "truth.fap", sequence);
     const fs::path frames = out / "frames.mp4";
     afm::FaceModel model = load_or_build_head();
+    print_eye_geometry(model);
     render::add_procedural_eyes(model);
     if (!fs::exists(frames))
     {

@@ -61,6 +61,13 @@ Eigen::Matrix3d rotation_matrix(const Eigen::Vector3d& r)
     return rz(r.z(), false) * ry(r.y(), false) * rx(r.x(), false);
 }
 
+Eigen::Vector3d rotation_angles(const Eigen::Matrix3d& m)
+{
+    // Rz(c) Ry(b) Rx(a): row 2 is (-sin b, cos b sin a, cos b cos a), column 0 (cos c cos b, sin c cos b, .).
+    const double yaw = std::asin(std::clamp(-m(2, 0), -1.0, 1.0));
+    return {std::atan2(m(2, 1), m(2, 2)), yaw, std::atan2(m(1, 0), m(0, 0))};
+}
+
 Eigen::Matrix3d rotation_matrix_derivative(const Eigen::Vector3d& r, int k)
 {
     return rz(r.z(), k == 2) * ry(r.y(), k == 1) * rx(r.x(), k == 0);

@@ -23,6 +23,8 @@ struct Pose
 inline constexpr int pose_param_count = 6;
 
 [[nodiscard]] Eigen::Matrix3d rotation_matrix(const Eigen::Vector3d& rotation_rad);
+// The pose's angles of a rotation matrix (the inverse of rotation_matrix; yaw in [-pi/2, pi/2]).
+[[nodiscard]] Eigen::Vector3d rotation_angles(const Eigen::Matrix3d& rotation);
 
 // d(R)/d(angle k) for k = 0 (pitch), 1 (yaw), 2 (roll).
 [[nodiscard]] Eigen::Matrix3d rotation_matrix_derivative(const Eigen::Vector3d& rotation_rad, int k);

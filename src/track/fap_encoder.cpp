@@ -212,6 +212,7 @@ struct FapEncoder::Impl
     std::vector<const candide::SurfacePoint*> fap_points; // feature point per entry of faps
     std::vector<Eigen::Vector3f> neutral_points;          // feature point positions on the neutral
     candide::Pose pose;
+    candide::Pose head_pose; // pose with the rotation FAPs 48-50 report (last_head_pose)
     OneEuroFilter filter;
     Eigen::ArrayXf filter_values;
 
@@ -448,6 +449,7 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
     s.check_shape(shape_2d, "frame " + std::to_string(frame_number));
     const candide::FitResult fit = s.pose_fitter->fit(shape_2d);
     s.pose = fit.pose;
+    s.head_pose = fit.pose;
     const Eigen::Matrix3Xf lifted = lift(shape_2d, fit.pose, s.rigid_reference);
 
     mpeg4::FapFrame frame;
@@ -485,6 +487,8 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
         {
             s.filter_values(static_cast<Eigen::Index>(n) + k) = static_cast<float>(angles(k) / 1e-5);
         }
+        s.head_pose.rotation_rad = candide::rotation_angles(candide::rotation_matrix(s.neutral_rotation) *
+                                                            candide::mpeg4_head_rotation(angles));
     }
     if (s.options.filter)
     {
@@ -518,6 +522,11 @@ const mpeg4::FapuSet& FapEncoder::fapu() const noexcept
 const candide::Pose& FapEncoder::last_pose() const noexcept
 {
     return impl_->pose;
+}
+
+const candide::Pose& FapEncoder::last_head_pose() const noexcept
+{
+    return impl_->head_pose;
 }
 
 const Eigen::Matrix3Xf& FapEncoder::neutral_shape() const noexcept

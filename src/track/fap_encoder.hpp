@@ -90,7 +90,11 @@ public:
     // The FAPs this encoder computes from a 2D shape (motion in the image plane, feature point on Candide).
     [[nodiscard]] const std::bitset<mpeg4::fap_count>& observable_faps() const noexcept;
     [[nodiscard]] const mpeg4::FapuSet& fapu() const noexcept;
-    [[nodiscard]] const candide::Pose& last_pose() const noexcept;        // pose of the last encoded frame
+    [[nodiscard]] const candide::Pose& last_pose() const noexcept; // pose of the last encoded frame
+    // The last frame's pose with the head rotation FAPs 48-50 report (the neutral's rotation composed with
+    // them, so yaw from the deepened fit, FapEncoderOptions::yaw_depth_scale) in Candide's own frame;
+    // last_pose() without head_rotation or at yaw_depth_scale 1. The gaze encoder removes this rotation.
+    [[nodiscard]] const candide::Pose& last_head_pose() const noexcept;
     [[nodiscard]] const Eigen::Matrix3Xf& neutral_shape() const noexcept; // 3 x 113, model frame
 
     // The tracked shape with the pose of `pose` removed, lifted into the model frame around `reference`

@@ -181,7 +181,7 @@ mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, c
             continue;
         }
         held = encoder.encode(f.shape, f.index);
-        poses[k] = encoder.last_pose();
+        poses[k] = encoder.last_head_pose();
         sequence.frames.push_back(held);
     }
     if (options.gaze && std::any_of(frames.begin(), frames.end(), [](const auto& f) { return f.has_irises; }))

@@ -69,6 +69,7 @@ GazeOptions load_gaze_options(const std::filesystem::path& path)
         value = doc[key].get<float>();
     };
     read("eyeball_radius_per_eye_width", options.eyeball_radius_per_eye_width, 0.1f, 2.0f);
+    read("eyeball_depth_per_eye_width", options.eyeball_depth_per_eye_width, -1.0f, 1.0f);
     read("closing_openness_ratio", options.closing_openness_ratio, 0.0f, 1.0f);
     read("max_angle_rad", options.max_angle_rad, 0.05f, 1.5f);
     read("closing_contrast_ratio", options.closing_contrast_ratio, 0.0f, 1.0f);
@@ -97,10 +98,13 @@ GazeEncoder::GazeEncoder(const candide::FdpMap& fdp_map, const Eigen::Matrix3Xf&
         const Eigen::Vector3d iris = point(fdp_map, neutral_model, iris_names[e]);
         // The eye width as seen from the front (the palpebral fissure is measured so; the outer corner lies
         // deeper than the inner, so the 3D distance is longer).
-        const double r = options_.eyeball_radius_per_eye_width * (outer - inner).head<2>().norm();
-        radius_[static_cast<std::size_t>(e)] = r;
-        centre_[static_cast<std::size_t>(e)] = Eigen::Vector3d(iris.x(), iris.y(), iris.z() - r);
-        corners_mid_[static_cast<std::size_t>(e)] = 0.5 * (outer + inner);
+        const double width = (outer - inner).head<2>().norm();
+        radius_[static_cast<std::size_t>(e)] = options_.eyeball_radius_per_eye_width * width;
+        // x, y: the iris point's until calibrate(); depth: behind the corners (GazeOptions).
+        const Eigen::Vector3d mid = 0.5 * (outer + inner);
+        centre_[static_cast<std::size_t>(e)] =
+            Eigen::Vector3d(iris.x(), iris.y(), mid.z() - options_.eyeball_depth_per_eye_width * width);
+        corners_mid_[static_cast<std::size_t>(e)] = mid;
     }
 }
 

@@ -1,9 +1,10 @@
 // Gaze as MPEG-4 FAPs 23-26 (yaw_l_eyeball, yaw_r_eyeball, pitch_l_eyeball, pitch_r_eyeball; AU = 1e-5 rad;
 // MPEG4_FBA.md 0: yaw > 0 turns the gaze to the face's own left, about +Y; pitch > 0 turns it down, about +X)
 // from the irises the iris locator found, with a simple 3D eye model in the Candide model frame: each
-// eyeball is a sphere of radius k x eye width (corner to corner on the neutral face) whose centre lies that
-// radius behind the neutral iris (Candide's iris point, FDP 3.5 / 3.6). The frame's head pose (the FAP
-// encoder's weak-perspective fit) is removed by solving for the gaze in the head frame: the iris seen at u
+// eyeball is a sphere of radius k x eye width (corner to corner on the neutral face) whose centre lies a
+// fixed fraction of the eye width behind the midpoint of the eye corners (GazeOptions). The frame's head
+// pose (the FAP encoder's weak-perspective fit, with the head rotation FAPs 48-50 report:
+// FapEncoder::last_head_pose) is removed by solving for the gaze in the head frame: the iris seen at u
 // is s [R_head (c + r g)]_xy + t, so [R_head g]_xy = ((u - t)/s - [R_head c]_xy) / r, its z the visible
 // root, g = R_head^T of that, and then yaw = atan2(g_x, g_z), pitch = asin(-g_y) (the player's eye
 // rotation R_yaw R_pitch applied to +Z). Straight ahead is calibrated on the sequence: the eyeball centre's
@@ -44,6 +45,10 @@ struct GazeOptions
     float lone_eye_contrast_ratio = 0.7f; // one eye closed: the other is used alone only if its iris contrast
                                           // is at least this x its median (people blink with both eyes;
                                           // the other lid is closing too)
+    // The eyeball centre lies this x the eye width behind the tracked eye corners' midpoint (depth, model Z):
+    // the corners the tracked shape gives move with a turning head like points this close to the eyeball's
+    // centre, nearer than the anatomical corners (bench_gaze; data/track/gaze.json says why).
+    float eyeball_depth_per_eye_width = 0.09f;
 };
 
 // Reads data/track/gaze.json (or `path`); throws Error naming the file for a bad entry.

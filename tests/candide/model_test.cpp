@@ -229,6 +229,16 @@ TEST(CandideModelIntegration, FuzzTruncatedAndCorruptedCopies)
 } // namespace
 } // namespace facedrive::candide
 
+TEST(PoseAngles, RoundTripThroughTheMatrix)
+{
+    for (const Eigen::Vector3d& a : {Eigen::Vector3d(0.3, -0.7, 0.4), Eigen::Vector3d(-0.5, 0.6, -0.5),
+                                     Eigen::Vector3d(0, 0.8, 0), Eigen::Vector3d(0.2, 0, -0.3)})
+    {
+        EXPECT_LT((facedrive::candide::rotation_angles(facedrive::candide::rotation_matrix(a)) - a).norm(),
+                  1e-12);
+    }
+}
+
 TEST(HeadAngles, PlayerOrderRoundTripsThroughTheMatrix)
 {
     using facedrive::candide::mpeg4_head_angles;
