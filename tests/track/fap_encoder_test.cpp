@@ -438,6 +438,54 @@ TEST(FapEncoderIntegration, YawDepthScaleReadsADeeperHeadsTurn)
     EXPECT_DOUBLE_EQ(deep.value(mpeg4::FapId{50}), flat.value(mpeg4::FapId{50}));
 }
 
+// last_head_pose(): the rotation FAPs 48-50 report, composed with the neutral's (so the deepened fit's yaw),
+// with last_pose()'s scale and translation; without the second fit it is last_pose().
+TEST(FapEncoderIntegration, HeadPoseCarriesTheReportedRotation)
+{
+    const Scene s;
+    const std::array<double, mpeg4::fap_count> none{};
+    Eigen::Matrix3Xd face = shape_from_faps(s, none, Eigen::VectorXd::Zero(s.deformation.shape_unit_count()));
+    face.row(2) *= 1.5;
+    candide::Pose frontal;
+    frontal.scale_px = 200;
+    frontal.translation_px = Eigen::Vector2d(320, 240);
+    candide::Pose turned = frontal;
+    turned.rotation_rad = Eigen::Vector3d(0.1, 0.3, 0.05);
+    const Eigen::Matrix2Xf rest = candide::project(frontal, face).cast<float>();
+    const Eigen::Matrix2Xf shape = candide::project(turned, face).cast<float>();
+    for (const double scale : {1.5, 1.0})
+    {
+        FapEncoderOptions options;
+        options.round_to_integers = false;
+        options.yaw_depth_scale = scale;
+        FapEncoder encoder(s.model, s.fdp, options);
+        encoder.set_neutral(rest);
+        const mpeg4::FapFrame frame = encoder.encode(shape, 1);
+        FapEncoder neutral_pose(s.model, s.fdp, options);
+        neutral_pose.set_neutral(rest);
+        (void)neutral_pose.encode(rest, 0);
+        const Eigen::Matrix3d r0 = candide::rotation_matrix(neutral_pose.last_head_pose().rotation_rad);
+        const Eigen::Vector3d reported = candide::mpeg4_head_angles(
+            r0.transpose() * candide::rotation_matrix(encoder.last_head_pose().rotation_rad));
+        for (int k = 0; k < 3; ++k)
+        {
+            EXPECT_NEAR(reported(k), frame.value(mpeg4::FapId{48 + k}) * 1e-5, 1e-6) << "scale " << scale;
+        }
+        EXPECT_DOUBLE_EQ(encoder.last_head_pose().scale_px, encoder.last_pose().scale_px);
+        EXPECT_EQ(encoder.last_head_pose().translation_px, encoder.last_pose().translation_px);
+        if (scale == 1.0)
+        {
+            EXPECT_LT((encoder.last_head_pose().rotation_rad - encoder.last_pose().rotation_rad).norm(),
+                      1e-12);
+        }
+        else
+        {
+            EXPECT_GT((encoder.last_head_pose().rotation_rad - encoder.last_pose().rotation_rad).norm(),
+                      0.05);
+        }
+    }
+}
+
 TEST(FapEncoderIntegration, NonPositiveYawDepthScaleIsAnError)
 {
     const Scene s;

@@ -219,6 +219,34 @@ TEST(GazeEncoder, OptionsLoadFromDataAndBadEntriesNameTheFile)
     std::filesystem::remove(path);
 }
 
+// GazeOptions::eyeball_depth_per_eye_width places the eyeball centre that far (in eye widths, as seen from
+// the front) behind the eye corners' midpoint; the radius is separate.
+TEST(GazeEncoder, EyeballCentreLiesTheConfiguredDepthBehindTheCorners)
+{
+    const Eigen::Matrix3Xf& neutral = fixture().encoder.neutral_shape();
+    const char* corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
+    for (const float depth : {0.09f, 0.3f})
+    {
+        GazeOptions options;
+        options.eyeball_depth_per_eye_width = depth;
+        const GazeEncoder gaze(fixture().fdp, neutral, options);
+        for (int e = 0; e < 2; ++e)
+        {
+            const Eigen::Vector3d outer = fixture().fdp.position_3d(corners[e][0], neutral)->cast<double>();
+            const Eigen::Vector3d inner = fixture().fdp.position_3d(corners[e][1], neutral)->cast<double>();
+            const double width = (outer - inner).head<2>().norm();
+            EXPECT_NEAR(gaze.eyeball_centre(e).z(), 0.5 * (outer + inner).z() - depth * width, 1e-6);
+            EXPECT_NEAR(gaze.eyeball_radius(e), options.eyeball_radius_per_eye_width * width, 1e-6);
+        }
+    }
+    const auto path = std::filesystem::temp_directory_path() / "facedrive_gaze_depth.json";
+    std::ofstream(path) << R"({"eyeball_depth_per_eye_width": 0.2})";
+    EXPECT_FLOAT_EQ(load_gaze_options(path).eyeball_depth_per_eye_width, 0.2f);
+    std::ofstream(path) << R"({"eyeball_depth_per_eye_width": 3})";
+    EXPECT_THROW((void)load_gaze_options(path), Error);
+    std::filesystem::remove(path);
+}
+
 // Lids the tracked shape did not follow (a blink in the image, the shape's lid gap unchanged): the
 // opening's intensity range drops (no white sclera, no dark pupil) and that eye holds; and when one eye is
 // closed, the other is used alone only while its iris contrast is near its usual (a blink closes both).
