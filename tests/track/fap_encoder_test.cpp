@@ -404,22 +404,39 @@ TEST(FapEncoderIntegration, FilterKeepsAStillFaceStill)
 }
 
 } // namespace
-// FapEncoderOptions::yaw_depth_scale: a head whose depth is 1.5 times Candide's, turned by 0.3 rad, reads
-// its yaw with the matching scale, and larger with Candide's own depth (the nose's sideways shift is put
-// down to a larger turn of a flatter face); pitch and roll come from Candide's fit either way.
-TEST(FapEncoderIntegration, YawDepthScaleReadsADeeperHeadsTurn)
+
+// A head 1.5 times as deep as Candide at rest (frontal) and turned by `turned`.
+struct DeepHeadViews
 {
-    const Scene s;
+    candide::Pose turned;
+    Eigen::Matrix2Xf rest, shape;
+};
+
+DeepHeadViews deep_head_views(const Scene& s)
+{
     const std::array<double, mpeg4::fap_count> none{};
     Eigen::Matrix3Xd face = shape_from_faps(s, none, Eigen::VectorXd::Zero(s.deformation.shape_unit_count()));
     face.row(2) *= 1.5;
     candide::Pose frontal;
     frontal.scale_px = 200;
     frontal.translation_px = Eigen::Vector2d(320, 240);
-    candide::Pose turned = frontal;
-    turned.rotation_rad = Eigen::Vector3d(0.1, 0.3, 0.05);
-    const Eigen::Matrix2Xf rest = candide::project(frontal, face).cast<float>();
-    const Eigen::Matrix2Xf shape = candide::project(turned, face).cast<float>();
+    DeepHeadViews v;
+    v.turned = frontal;
+    v.turned.rotation_rad = Eigen::Vector3d(0.1, 0.3, 0.05);
+    v.rest = candide::project(frontal, face).cast<float>();
+    v.shape = candide::project(v.turned, face).cast<float>();
+    return v;
+}
+
+// FapEncoderOptions::yaw_depth_scale: a head whose depth is 1.5 times Candide's, turned by 0.3 rad, reads
+// its yaw with the matching scale, and larger with Candide's own depth (the nose's sideways shift is put
+// down to a larger turn of a flatter face); pitch and roll come from Candide's fit either way.
+TEST(FapEncoderIntegration, YawDepthScaleReadsADeeperHeadsTurn)
+{
+    const Scene s;
+    const DeepHeadViews views = deep_head_views(s);
+    const candide::Pose& turned = views.turned;
+    const Eigen::Matrix2Xf &rest = views.rest, &shape = views.shape;
     const auto read = [&](double yaw_depth_scale)
     {
         FapEncoderOptions options;
@@ -443,16 +460,8 @@ TEST(FapEncoderIntegration, YawDepthScaleReadsADeeperHeadsTurn)
 TEST(FapEncoderIntegration, HeadPoseCarriesTheReportedRotation)
 {
     const Scene s;
-    const std::array<double, mpeg4::fap_count> none{};
-    Eigen::Matrix3Xd face = shape_from_faps(s, none, Eigen::VectorXd::Zero(s.deformation.shape_unit_count()));
-    face.row(2) *= 1.5;
-    candide::Pose frontal;
-    frontal.scale_px = 200;
-    frontal.translation_px = Eigen::Vector2d(320, 240);
-    candide::Pose turned = frontal;
-    turned.rotation_rad = Eigen::Vector3d(0.1, 0.3, 0.05);
-    const Eigen::Matrix2Xf rest = candide::project(frontal, face).cast<float>();
-    const Eigen::Matrix2Xf shape = candide::project(turned, face).cast<float>();
+    const DeepHeadViews views = deep_head_views(s);
+    const Eigen::Matrix2Xf &rest = views.rest, &shape = views.shape;
     for (const double scale : {1.5, 1.0})
     {
         FapEncoderOptions options;
