@@ -133,4 +133,20 @@ nlohmann::json read_json_file(const std::filesystem::path& file, std::string_vie
     return parse_json(text, file, 1, limits);
 }
 
+const nlohmann::json* number_in_range(const nlohmann::json& doc, const char* key, double lo, double hi,
+                                      const std::filesystem::path& file)
+{
+    const auto it = doc.find(key);
+    if (it == doc.end())
+    {
+        return nullptr;
+    }
+    if (!it->is_number() || it->get<double>() < lo || it->get<double>() > hi)
+    {
+        throw Error(file.string() + ": \"" + key + "\" must be a number in [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "]");
+    }
+    return &*it;
+}
+
 } // namespace facedrive

@@ -29,4 +29,9 @@ struct JsonLimits
 [[nodiscard]] nlohmann::json parse_json(std::string_view text, const std::filesystem::path& source,
                                         std::size_t first_line = 1, const JsonLimits& limits = {});
 
+// The value at `key` of object `doc` read from `file`, checked to be a number in [lo, hi]; nullptr when the
+// key is absent (the option keeps its default). Throws Error "FILE: "KEY" must be a number in [LO, HI]".
+[[nodiscard]] const nlohmann::json* number_in_range(const nlohmann::json& doc, const char* key, double lo,
+                                                    double hi, const std::filesystem::path& file);
+
 } // namespace facedrive

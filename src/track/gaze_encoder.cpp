@@ -57,16 +57,10 @@ GazeOptions load_gaze_options(const std::filesystem::path& path)
     GazeOptions options;
     const auto read = [&](const char* key, float& value, float lo, float hi)
     {
-        if (!doc.contains(key))
+        if (const auto* j = number_in_range(doc, key, lo, hi, file))
         {
-            return;
+            value = j->get<float>();
         }
-        if (!doc[key].is_number() || doc[key].get<double>() < lo || doc[key].get<double>() > hi)
-        {
-            throw Error(file.string() + ": \"" + key + "\" must be a number in [" + std::to_string(lo) +
-                        ", " + std::to_string(hi) + "]");
-        }
-        value = doc[key].get<float>();
     };
     read("eyeball_radius_per_eye_width", options.eyeball_radius_per_eye_width, 0.1f, 2.0f);
     read("eyeball_depth_per_eye_width", options.eyeball_depth_per_eye_width, -1.0f, 1.0f);

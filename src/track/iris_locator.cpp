@@ -137,20 +137,8 @@ IrisLocatorOptions load_iris_locator_options(const std::filesystem::path& path)
     const std::filesystem::path file = path.empty() ? data_path("track/iris_locator.json") : path;
     const nlohmann::json doc = read_json_file(file, "iris locator options");
     IrisLocatorOptions o;
-    const auto check = [&](const char* key, double lo, double hi) -> const nlohmann::json*
-    {
-        if (!doc.contains(key))
-        {
-            return nullptr;
-        }
-        const nlohmann::json& value = doc[key];
-        if (!value.is_number() || value.get<double>() < lo || value.get<double>() > hi)
-        {
-            throw Error(file.string() + ": \"" + key + "\" must be a number in [" + std::to_string(lo) +
-                        ", " + std::to_string(hi) + "]");
-        }
-        return &value;
-    };
+    const auto check = [&](const char* key, double lo, double hi)
+    { return number_in_range(doc, key, lo, hi, file); };
     const auto read = [&](const char* key, float& value, double lo, double hi)
     {
         if (const auto* j = check(key, lo, hi))
