@@ -203,8 +203,14 @@ struct SceneReader
 bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
                         const unsigned char* bytes, int size, void*)
 {
-    image->image.assign(bytes, bytes + size); // keep the encoded bytes; the renderer decodes them
     image->width = image->height = -1;
+    if (image->bufferView >= 0)
+    {
+        // tinygltf hands over a buffer view's bytes without checking that the view fits its buffer: they are
+        // copied after loading through head::view_bytes, which does.
+        return true;
+    }
+    image->image.assign(bytes, bytes + size); // keep the encoded bytes; the renderer decodes them
     return true;
 }
 
@@ -271,6 +277,16 @@ Mesh parse_gltf(std::span<const unsigned char> bytes, const std::filesystem::pat
     if (!ok)
     {
         throw Error(path.string() + ": not a valid glTF 2.0 file: " + (error.empty() ? warning : error));
+    }
+    for (std::size_t i = 0; i < model.images.size(); ++i)
+    {
+        tinygltf::Image& image = model.images[i];
+        if (image.bufferView >= 0)
+        {
+            const auto view =
+                view_bytes(model, image.bufferView, path.string() + ": image " + std::to_string(i));
+            image.image.assign(view.begin(), view.end());
+        }
     }
     const GltfContext ctx{model, path};
     SceneReader reader{ctx, {}, {}, {}, true, true, {}, {}, {}};
