@@ -11,55 +11,6 @@
 
 namespace facedrive::aam
 {
-namespace
-{
-
-// align_similarity without temporaries (the hot path must not allocate).
-Similarity align_no_alloc(const Eigen::Matrix2Xf& from, const Eigen::Matrix2Xf& to)
-{
-    const Eigen::Index n = from.cols();
-    double fx = 0, fy = 0, tx = 0, ty = 0;
-    for (Eigen::Index i = 0; i < n; ++i)
-    {
-        fx += from(0, i);
-        fy += from(1, i);
-        tx += to(0, i);
-        ty += to(1, i);
-    }
-    fx /= static_cast<double>(n);
-    fy /= static_cast<double>(n);
-    tx /= static_cast<double>(n);
-    ty /= static_cast<double>(n);
-    double sxx = 0, c = 0, s = 0;
-    for (Eigen::Index i = 0; i < n; ++i)
-    {
-        const double ax = from(0, i) - fx;
-        const double ay = from(1, i) - fy;
-        const double bx = to(0, i) - tx;
-        const double by = to(1, i) - ty;
-        sxx += ax * ax + ay * ay;
-        c += ax * bx + ay * by;
-        s += ax * by - ay * bx;
-    }
-    c = sxx > 0 ? c / sxx : 1;
-    s = sxx > 0 ? s / sxx : 0;
-    return Similarity{static_cast<float>(c - 1), static_cast<float>(s),
-                      static_cast<float>(tx - (c * fx - s * fy)), static_cast<float>(ty - (s * fx + c * fy))};
-}
-
-void apply_into(const Similarity& t, const Eigen::Matrix2Xf& in, Eigen::Matrix2Xf& out)
-{
-    const float c = 1 + t.a;
-    for (Eigen::Index i = 0; i < in.cols(); ++i)
-    {
-        const float x = in(0, i);
-        const float y = in(1, i);
-        out(0, i) = c * x - t.b * y + t.tx;
-        out(1, i) = t.b * x + c * y + t.ty;
-    }
-}
-
-} // namespace
 
 // Constant per-level data derived from the model plus this level's scratch buffers.
 struct LevelState
@@ -154,8 +105,8 @@ LevelState make_level_state(const AamLevel& level)
 void project_onto_model(const ShapeModel& model, LevelState& s, const Eigen::Matrix2Xf& shape,
                         float clamp_sigmas, Similarity& pose, Eigen::Matrix2Xf& out)
 {
-    pose = align_no_alloc(model.mean, shape);
-    apply_into(pose.inverse(), shape, s.local);
+    pose = align_similarity(model.mean, shape);
+    pose.inverse().apply_into(shape, s.local);
     s.local -= model.mean;
     const Eigen::Map<const Eigen::VectorXf> local(s.local.data(), s.local.size());
     s.p.noalias() = model.modes.transpose() * local;
@@ -166,7 +117,7 @@ void project_onto_model(const ShapeModel& model, LevelState& s, const Eigen::Mat
     Eigen::Map<Eigen::VectorXf> flat(s.local.data(), s.local.size());
     flat.noalias() = model.modes * s.p;
     s.local += model.mean;
-    apply_into(pose, s.local, out);
+    pose.apply_into(s.local, out);
 }
 
 // Warps and forms the normalised residual (warped - mean) / sd - A0. Returns false for a flat patch.
@@ -269,15 +220,15 @@ void PoicFitter::shape_into(const FitParams& params, Eigen::Matrix2Xf& out) cons
             shape.modes.leftCols(k) * params.shape.head(k);
     }
     out.resize(2, local.cols());
-    apply_into(params.pose, local, out);
+    params.pose.apply_into(local, out);
 }
 
 void PoicFitter::params_into(const Eigen::Matrix2Xf& shape, FitParams& out) const
 {
     const ShapeModel& model = model_->levels.front().shape;
     Eigen::Matrix2Xf& local = work_->local;
-    out.pose = align_no_alloc(model.mean, shape);
-    apply_into(out.pose.inverse(), shape, local);
+    out.pose = align_similarity(model.mean, shape);
+    out.pose.inverse().apply_into(shape, local);
     local -= model.mean;
     out.shape.resize(model.mode_count());
     out.shape.noalias() =
@@ -384,12 +335,12 @@ void PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape, 
         }
     }
     w.shape_image = start_shape;
-    const float start_scale = align_no_alloc(model_->levels.front().shape.mean, start_shape).scale();
+    const float start_scale = align_similarity(model_->levels.front().shape.mean, start_shape).scale();
     {
         const int octaves = octaves_for_size(image.size());
         const cv::Rect2f face = bounds(start_shape);
         const int first_octave = choose_octave(
-            align_no_alloc(model_->levels[static_cast<std::size_t>(coarsest)].shape.mean, start_shape)
+            align_similarity(model_->levels[static_cast<std::size_t>(coarsest)].shape.mean, start_shape)
                 .scale(),
             octaves);
         const float margin = region_margin_px(face, first_octave);
@@ -415,11 +366,11 @@ void PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape, 
                             ? 10
                             : options.max_iterations[std::min(cap_index, options.max_iterations.size() - 1)];
         // Sample from the octave matching this level's frame; work in that octave's pixels.
-        const int octave =
-            choose_octave(align_no_alloc(level.shape.mean, w.shape_image).scale(), w.pyramid.octave_count());
+        const int octave = choose_octave(align_similarity(level.shape.mean, w.shape_image).scale(),
+                                         w.pyramid.octave_count());
         const Similarity to_octave = octave_transform(octave);
         const float octave_px = std::ldexp(1.0f, octave);
-        apply_into(to_octave, w.shape_image, s.next);
+        to_octave.apply_into(w.shape_image, s.next);
         Similarity pose;
         project_onto_model(level.shape, s, s.next, options.clamp_sigmas, pose, w.shape_octave);
         converged_last = false;
@@ -463,7 +414,7 @@ void PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape, 
                 break;
             }
         }
-        apply_into(to_octave.inverse(), w.shape_octave, w.shape_image);
+        to_octave.inverse().apply_into(w.shape_octave, w.shape_image);
         if (result.status == FitStatus::Diverged)
         {
             break;
@@ -480,8 +431,8 @@ void PoicFitter::fit(const cv::Mat& image, const Eigen::Matrix2Xf& start_shape, 
     const AamLevel& fine = model_->levels.front();
     LevelState& s = w.levels.front();
     const int octave =
-        choose_octave(align_no_alloc(fine.shape.mean, w.shape_image).scale(), w.pyramid.octave_count());
-    apply_into(octave_transform(octave), w.shape_image, w.shape_octave);
+        choose_octave(align_similarity(fine.shape.mean, w.shape_image).scale(), w.pyramid.octave_count());
+    octave_transform(octave).apply_into(w.shape_image, w.shape_octave);
     if (result.status != FitStatus::Diverged &&
         residual_at(fine, s, sampled_octave(w.pyramid, octave, w.shape_octave), w.shape_octave))
     {

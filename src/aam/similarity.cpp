@@ -52,27 +52,50 @@ Similarity Similarity::operator*(const Similarity& o) const
     return Similarity{c - 1, s, t.x(), t.y()};
 }
 
+void Similarity::apply_into(const Eigen::Matrix2Xf& points, Eigen::Matrix2Xf& out) const
+{
+    const float c = 1 + a;
+    for (Eigen::Index i = 0; i < points.cols(); ++i)
+    {
+        const float x = points(0, i);
+        const float y = points(1, i);
+        out(0, i) = c * x - b * y + tx;
+        out(1, i) = b * x + c * y + ty;
+    }
+}
+
+// Plain loops in double rather than Eigen reductions: the tracker calls this every iteration, and the loops
+// make it obvious that nothing is allocated (tests/aam/similarity_test.cpp counts).
 Similarity align_similarity(const Eigen::Matrix2Xf& from, const Eigen::Matrix2Xf& to)
 {
-    const Eigen::Vector2d mf = from.cast<double>().rowwise().mean();
-    const Eigen::Vector2d mt = to.cast<double>().rowwise().mean();
-    double sxx = 0;
-    double num_c = 0;
-    double num_s = 0;
-    for (Eigen::Index i = 0; i < from.cols(); ++i)
+    const Eigen::Index n = from.cols();
+    double fx = 0, fy = 0, tx = 0, ty = 0;
+    for (Eigen::Index i = 0; i < n; ++i)
     {
-        const Eigen::Vector2d f = from.col(i).cast<double>() - mf;
-        const Eigen::Vector2d t = to.col(i).cast<double>() - mt;
-        sxx += f.squaredNorm();
-        num_c += f.x() * t.x() + f.y() * t.y();
-        num_s += f.x() * t.y() - f.y() * t.x();
+        fx += from(0, i);
+        fy += from(1, i);
+        tx += to(0, i);
+        ty += to(1, i);
     }
-    const double c = sxx > 0 ? num_c / sxx : 1.0;
-    const double s = sxx > 0 ? num_s / sxx : 0.0;
-    const double tx = mt.x() - (c * mf.x() - s * mf.y());
-    const double ty = mt.y() - (s * mf.x() + c * mf.y());
-    return Similarity{static_cast<float>(c - 1), static_cast<float>(s), static_cast<float>(tx),
-                      static_cast<float>(ty)};
+    fx /= static_cast<double>(n);
+    fy /= static_cast<double>(n);
+    tx /= static_cast<double>(n);
+    ty /= static_cast<double>(n);
+    double sxx = 0, c = 0, s = 0;
+    for (Eigen::Index i = 0; i < n; ++i)
+    {
+        const double ax = from(0, i) - fx;
+        const double ay = from(1, i) - fy;
+        const double bx = to(0, i) - tx;
+        const double by = to(1, i) - ty;
+        sxx += ax * ax + ay * ay;
+        c += ax * bx + ay * by;
+        s += ax * by - ay * bx;
+    }
+    c = sxx > 0 ? c / sxx : 1;
+    s = sxx > 0 ? s / sxx : 0;
+    return Similarity{static_cast<float>(c - 1), static_cast<float>(s),
+                      static_cast<float>(tx - (c * fx - s * fy)), static_cast<float>(ty - (s * fx + c * fy))};
 }
 
 } // namespace facedrive::aam

@@ -3,6 +3,7 @@
 #include "afm/playback_rules.hpp"
 #include "mpeg4/fap_table.hpp"
 #include "mpeg4/fapu.hpp"
+#include "mpeg4/rotation_faps.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -52,16 +53,11 @@ void add_combination(const std::vector<FapCombination>& list, int index, double 
     }
 }
 
-// The rotation of a rotation FAP's value (axis and sign from the FAP table).
-Eigen::Quaternionf fap_rotation(int fap, double value)
+// The rotation of a rotation FAP's value in angle units (axis and sign from the FAP table).
+Eigen::Quaternionf fap_rotation(int fap, double value_au)
 {
-    const Eigen::Vector3d v = mpeg4::fap_displacement(mpeg4::FapId{fap}, value, mpeg4::FapuSet{});
-    const double angle = v.norm();
-    if (angle == 0.0)
-    {
-        return Eigen::Quaternionf::Identity();
-    }
-    return Eigen::Quaternionf(Eigen::AngleAxisf(static_cast<float>(angle), (v / angle).cast<float>()));
+    const double angle_rad = value_au * mpeg4::FapuSet{}.unit_size(mpeg4::FapuKind::AU);
+    return Eigen::Quaternionf(mpeg4::fap_rotation(mpeg4::FapId{fap}, angle_rad).cast<float>());
 }
 
 void axpy(float* __restrict dst, const float* __restrict src, float w, std::uint32_t n)
@@ -86,19 +82,9 @@ void normalize_columns(Eigen::Matrix3Xf& m, Eigen::Index first, Eigen::Index cou
 
 Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au)
 {
-    // The product order is the playback rules' (the player and the web page follow the same table).
-    const auto rules = rigid_rotations();
-    const auto head = std::find_if(rules.begin(), rules.end(),
-                                   [](const RigidRotation& r) { return r.part == RigidPart::Head; });
-    Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
-    for (const int fap : head->faps)
-    {
-        if (fap != 0)
-        {
-            q = q * fap_rotation(fap, fap == head_pitch ? pitch_au : fap == head_yaw ? yaw_au : roll_au);
-        }
-    }
-    return q;
+    const double au_rad = mpeg4::FapuSet{}.unit_size(mpeg4::FapuKind::AU);
+    return Eigen::Quaternionf(
+        mpeg4::head_rotation(Eigen::Vector3d(pitch_au, yaw_au, roll_au) * au_rad).cast<float>());
 }
 
 FapBlender::FapBlender(const FaceModel& model, BlendOptions options)

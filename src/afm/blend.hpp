@@ -98,8 +98,8 @@ private:
     std::vector<double> values_;                // scratch: effective FAP values, index = FAP number
 };
 
-// The head rotation of FAPs 48-50 (values in AU, 1e-5 rad) in the face frame, composed in the order of
-// rigid_rotations() (playback_rules.hpp): R = R_yaw * R_pitch * R_roll.
+// The head rotation of FAPs 48-50 (values in AU, 1e-5 rad) in the face frame, composed in the standard's
+// order (mpeg4::head_rotation, which rigid_rotations() in playback_rules.hpp also follows).
 [[nodiscard]] Eigen::Quaternionf head_rotation(double pitch_au, double yaw_au, double roll_au);
 
 // The reference blend: every target, every vertex, no packing (for tests and the benchmark's baseline).

@@ -1,5 +1,7 @@
 #include "afm/playback_rules.hpp"
 
+#include "mpeg4/rotation_faps.hpp"
+
 namespace facedrive::afm
 {
 
@@ -13,10 +15,11 @@ std::span<const LipPairFill> lip_pair_fills()
 
 std::span<const RigidRotation, 3> rigid_rotations()
 {
-    // Head: R_yaw * R_pitch * R_roll; eye: R_yaw * R_pitch (docs/afm-format.md).
-    static constexpr RigidRotation rotations[] = {{RigidPart::Head, "head", {49, 48, 50}},
-                                                  {RigidPart::LeftEye, "left_eye", {23, 25, 0}},
-                                                  {RigidPart::RightEye, "right_eye", {24, 26, 0}}};
+    // The orders are the standard's (mpeg4/rotation_faps.hpp; docs/afm-format.md).
+    static constexpr RigidRotation rotations[] = {
+        {RigidPart::Head, "head", mpeg4::head_rotation_order},
+        {RigidPart::LeftEye, "left_eye", mpeg4::left_eye_rotation_order},
+        {RigidPart::RightEye, "right_eye", mpeg4::right_eye_rotation_order}};
     return std::span<const RigidRotation, 3>(rotations);
 }
 

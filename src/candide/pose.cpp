@@ -73,18 +73,6 @@ Eigen::Matrix3d rotation_matrix_derivative(const Eigen::Vector3d& r, int k)
     return rz(r.z(), k == 2) * ry(r.y(), k == 1) * rx(r.x(), k == 0);
 }
 
-Eigen::Matrix3d mpeg4_head_rotation(const Eigen::Vector3d& r)
-{
-    return ry(r.y(), false) * rx(r.x(), false) * rz(r.z(), false);
-}
-
-Eigen::Vector3d mpeg4_head_angles(const Eigen::Matrix3d& m)
-{
-    // Ry(b) Rx(a) Rz(c): row 1 is (cos a sin c, cos a cos c, -sin a), column 2 (sin b cos a, ., cos b cos a).
-    const double pitch = std::asin(std::clamp(-m(1, 2), -1.0, 1.0));
-    return {pitch, std::atan2(m(0, 2), m(2, 2)), std::atan2(m(1, 0), m(1, 1))};
-}
-
 Eigen::Vector2d project(const Pose& pose, const Eigen::Vector3d& point)
 {
     const Eigen::Vector3d p = rotation_matrix(pose.rotation_rad) * point;

@@ -29,11 +29,7 @@ inline constexpr int pose_param_count = 6;
 // d(R)/d(angle k) for k = 0 (pitch), 1 (yaw), 2 (roll).
 [[nodiscard]] Eigen::Matrix3d rotation_matrix_derivative(const Eigen::Vector3d& rotation_rad, int k);
 
-// MPEG-4 head angles (FAPs 48-50; docs/head-pose.md): the player turns the head by
-// R = R_yaw(+Y) * R_pitch(+X) * R_roll(+Z) (afm/blend.hpp), an order different from the pose's own, so
-// angles are converted through the rotation matrix. (pitch, yaw, roll) in radians; pitch in [-pi/2, pi/2].
-[[nodiscard]] Eigen::Matrix3d mpeg4_head_rotation(const Eigen::Vector3d& pitch_yaw_roll_rad);
-[[nodiscard]] Eigen::Vector3d mpeg4_head_angles(const Eigen::Matrix3d& rotation);
+// FAPs 48-50 compose their rotation in another order: mpeg4/rotation_faps.hpp.
 
 // Image point of model point p: u = tx + s (R p).x, v = ty - s (R p).y.
 [[nodiscard]] Eigen::Vector2d project(const Pose& pose, const Eigen::Vector3d& point);

@@ -4,6 +4,7 @@
 #include "core/assets.hpp"
 #include "core/error.hpp"
 #include "core/json_file.hpp"
+#include "mpeg4/rotation_faps.hpp"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -50,8 +51,7 @@ std::vector<Eigen::Matrix2Xf> turned_shapes(const std::vector<candide::FitResult
         {
             // The head turned in the camera's frame about the model origin, then projected as the fit was.
             const Eigen::Matrix3d r =
-                candide::mpeg4_head_rotation(Eigen::Vector3d(offset.x(), offset.y(), 0) * (M_PI / 180.0)) *
-                fitted;
+                mpeg4::head_rotation(Eigen::Vector3d(offset.x(), offset.y(), 0) * (M_PI / 180.0)) * fitted;
             const Eigen::Matrix3Xd turned = r * points;
             Eigen::Matrix2Xf shape(2, points.cols());
             for (Eigen::Index i = 0; i < points.cols(); ++i)

@@ -9,6 +9,7 @@
 #include "head/head_description.hpp"
 #include "head/mesh_geometry.hpp"
 #include "mpeg4/fap_file.hpp"
+#include "mpeg4/rotation_faps.hpp"
 #include "render/camera.hpp"
 #include "render/mesh_renderer.hpp"
 #include "video/video_sink.hpp"
@@ -294,7 +295,7 @@ PoseClipTruth make_pose_clip(const std::filesystem::path& head_path, const std::
                 expression_pose.head_rotation = Eigen::Quaternionf::Identity();
                 blender->apply(expression_pose, deformed);
             }
-            const Eigen::Quaternionf q(candide::mpeg4_head_rotation(frames[f].second * deg).cast<float>());
+            const Eigen::Quaternionf q(mpeg4::head_rotation(frames[f].second * deg).cast<float>());
             const Eigen::Matrix3f r = q.toRotationMatrix();
             for (Eigen::Index v = 0; v < deformed.cols(); ++v)
             {

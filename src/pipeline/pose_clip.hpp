@@ -5,7 +5,7 @@
 // a short frontal-ish part for training (small random head motion) and the sweep, each with the true
 // angles and the projected feature points (FDPs) of every frame. Everything random comes from one seed.
 //
-// Angles follow the MPEG-4 player's convention (candide::mpeg4_head_rotation, docs/head-pose.md): in the face
+// Angles follow the MPEG-4 player's convention (mpeg4::head_rotation, docs/head-pose.md): in the face
 // frame
 // (+X the face's left, +Y up, +Z gaze), R = R_yaw(+Y) * R_pitch(+X) * R_roll(+Z) about FDP 7.1 (the top of
 // the spine; midway between the ear lobes when the head has no 7.1); pitch > 0 turns the face down, yaw > 0

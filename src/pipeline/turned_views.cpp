@@ -1,6 +1,7 @@
 #include "pipeline/turned_views.hpp"
 
 #include "candide/pose.hpp"
+#include "mpeg4/rotation_faps.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -60,9 +61,9 @@ Eigen::VectorXf candide_depth_px(const candide::FitResult& fit)
 
 CameraShape turn(const CameraShape& shape, const Eigen::Vector2d& pitch_yaw_deg)
 {
-    const Eigen::Matrix3f r = candide::mpeg4_head_rotation(
-                                  Eigen::Vector3d(pitch_yaw_deg.x(), pitch_yaw_deg.y(), 0) * (M_PI / 180.0))
-                                  .cast<float>();
+    const Eigen::Matrix3f r =
+        mpeg4::head_rotation(Eigen::Vector3d(pitch_yaw_deg.x(), pitch_yaw_deg.y(), 0) * (M_PI / 180.0))
+            .cast<float>();
     return CameraShape{r * shape.points, shape.origin_px};
 }
 

@@ -4,6 +4,7 @@
 #include "candide/fit.hpp"
 #include "core/error.hpp"
 #include "mpeg4/fapu.hpp"
+#include "mpeg4/rotation_faps.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -471,16 +472,16 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
         // The rotation relative to the neutral's head pose (R = R0 R_rel: the neutral's pose is the camera's
         // view of the head at rest), as the player's angles (docs/head-pose.md), in AU (1e-5 rad).
         Eigen::Vector3d angles =
-            candide::mpeg4_head_angles(candide::rotation_matrix(s.neutral_rotation).transpose() *
-                                       candide::rotation_matrix(fit.pose.rotation_rad));
+            mpeg4::head_rotation_angles(candide::rotation_matrix(s.neutral_rotation).transpose() *
+                                        candide::rotation_matrix(fit.pose.rotation_rad));
         if (s.yaw_fitter)
         {
             // Yaw from the deepened fit (FapEncoderOptions::yaw_depth_scale), pitch and roll from Candide's.
             candide::Pose yaw_pose;
             static_cast<void>(s.yaw_fitter->fit_points(shape_2d, yaw_pose)); // the pose is what is wanted
             angles.y() =
-                candide::mpeg4_head_angles(candide::rotation_matrix(s.neutral_yaw_rotation).transpose() *
-                                           candide::rotation_matrix(yaw_pose.rotation_rad))
+                mpeg4::head_rotation_angles(candide::rotation_matrix(s.neutral_yaw_rotation).transpose() *
+                                            candide::rotation_matrix(yaw_pose.rotation_rad))
                     .y();
         }
         for (int k = 0; k < 3; ++k)
@@ -488,7 +489,7 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
             s.filter_values(static_cast<Eigen::Index>(n) + k) = static_cast<float>(angles(k) / 1e-5);
         }
         s.head_pose.rotation_rad = candide::rotation_angles(candide::rotation_matrix(s.neutral_rotation) *
-                                                            candide::mpeg4_head_rotation(angles));
+                                                            mpeg4::head_rotation(angles));
     }
     if (s.options.filter)
     {

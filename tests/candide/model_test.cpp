@@ -238,19 +238,3 @@ TEST(PoseAngles, RoundTripThroughTheMatrix)
                   1e-12);
     }
 }
-
-TEST(HeadAngles, PlayerOrderRoundTripsThroughTheMatrix)
-{
-    using facedrive::candide::mpeg4_head_angles;
-    using facedrive::candide::mpeg4_head_rotation;
-    for (const Eigen::Vector3d& a : {Eigen::Vector3d(0.3, -0.7, 0.4), Eigen::Vector3d(-0.5, 0.6, -0.5),
-                                     Eigen::Vector3d(0, 0.8, 0), Eigen::Vector3d(0.2, 0, -0.3)})
-    {
-        EXPECT_LT((mpeg4_head_angles(mpeg4_head_rotation(a)) - a).norm(), 1e-12);
-    }
-    // Yaw > 0 turns the gaze (+Z) toward the face's left (+X); pitch > 0 turns it down; roll > 0 tips +Y
-    // toward the face's right (-X).
-    EXPECT_GT((mpeg4_head_rotation({0, 0.3, 0}) * Eigen::Vector3d::UnitZ()).x(), 0.2);
-    EXPECT_LT((mpeg4_head_rotation({0.3, 0, 0}) * Eigen::Vector3d::UnitZ()).y(), -0.2);
-    EXPECT_LT((mpeg4_head_rotation({0, 0, 0.3}) * Eigen::Vector3d::UnitY()).x(), -0.2);
-}

@@ -15,6 +15,7 @@
 #include "candide/model.hpp"
 #include "core/error.hpp"
 #include "mpeg4/fapu.hpp"
+#include "mpeg4/rotation_faps.hpp"
 #include "track/fap_encoder.hpp"
 
 #include <gtest/gtest.h>
@@ -448,7 +449,7 @@ TEST(FapEncoderIntegration, YawDepthScaleReadsADeeperHeadsTurn)
     };
     const mpeg4::FapFrame deep = read(1.5);
     const mpeg4::FapFrame flat = read(1.0);
-    const double true_yaw = candide::mpeg4_head_angles(candide::rotation_matrix(turned.rotation_rad)).y();
+    const double true_yaw = mpeg4::head_rotation_angles(candide::rotation_matrix(turned.rotation_rad)).y();
     EXPECT_NEAR(deep.value(mpeg4::FapId{49}) * 1e-5, true_yaw, 0.005);
     EXPECT_GT(flat.value(mpeg4::FapId{49}) * 1e-5, true_yaw + 0.05);
     EXPECT_DOUBLE_EQ(deep.value(mpeg4::FapId{48}), flat.value(mpeg4::FapId{48}));
@@ -474,7 +475,7 @@ TEST(FapEncoderIntegration, HeadPoseCarriesTheReportedRotation)
         neutral_pose.set_neutral(rest);
         (void)neutral_pose.encode(rest, 0);
         const Eigen::Matrix3d r0 = candide::rotation_matrix(neutral_pose.last_head_pose().rotation_rad);
-        const Eigen::Vector3d reported = candide::mpeg4_head_angles(
+        const Eigen::Vector3d reported = mpeg4::head_rotation_angles(
             r0.transpose() * candide::rotation_matrix(encoder.last_head_pose().rotation_rad));
         for (int k = 0; k < 3; ++k)
         {
