@@ -4,8 +4,10 @@
 // Lambert + a little Blinn-Phong), the diffuse texture modulating when present, else the part colour.
 // Anti-aliasing by supersampling (render at `supersample` x size, area-downsample: for the usual factor 2
 // on the GPU, one linear blit whose samples fall midway between four pixels, so only the final image is
-// read back). Per frame nothing is allocated: vertex buffers are overwritten in place, uniform locations
-// are looked up once, images are reused (render(cv::Mat&)).
+// read back). Per frame this code allocates nothing: vertex buffers are overwritten in place, uniform
+// locations are looked up once, images are reused (render(cv::Mat&)). The GL driver does allocate inside its
+// calls (Mesa's llvmpipe: about 45 blocks, 1.8 MB, per frame of a 64x48 test sphere, traced under gdb), so a
+// counting-allocator test cannot tell this module's allocations from the driver's.
 #pragma once
 
 #include "head/mesh.hpp"
