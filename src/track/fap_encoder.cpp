@@ -216,6 +216,7 @@ struct FapEncoder::Impl
     candide::Pose head_pose; // pose with the rotation FAPs 48-50 report (last_head_pose)
     OneEuroFilter filter;
     Eigen::ArrayXf filter_values;
+    Eigen::Matrix3Xf lifted; // scratch: the frame's shape lifted into the model frame
 
     Impl(const candide::Model& m, const candide::FdpMap& map, const FapEncoderOptions& o)
         : model(&m), fdp_map(map), options(o), deformation(m), rigid(rigid_vertices(m)),
@@ -312,17 +313,26 @@ FapEncoder& FapEncoder::operator=(FapEncoder&&) noexcept = default;
 Eigen::Matrix3Xf FapEncoder::lift(const Eigen::Matrix2Xf& shape_2d, const candide::Pose& pose,
                                   const Eigen::Matrix3Xf& reference)
 {
-    const Eigen::Matrix3Xd reference_d = reference.cast<double>();
-    const Eigen::Matrix2Xd projected = candide::project(pose, reference_d);
+    Eigen::Matrix3Xf out;
+    lift_into(shape_2d, pose, reference, out);
+    return out;
+}
+
+void FapEncoder::lift_into(const Eigen::Matrix2Xf& shape_2d, const candide::Pose& pose,
+                           const Eigen::Matrix3Xf& reference, Eigen::Matrix3Xf& out)
+{
     const Eigen::Matrix3d rt = candide::rotation_matrix(pose.rotation_rad).transpose();
-    Eigen::Matrix3Xf out(3, reference.cols());
+    if (out.cols() != reference.cols())
+    {
+        out.resize(3, reference.cols());
+    }
     for (Eigen::Index v = 0; v < reference.cols(); ++v)
     {
-        const Eigen::Vector2d d = shape_2d.col(v).cast<double>() - projected.col(v);
+        const Eigen::Vector3d point = reference.col(v).cast<double>();
+        const Eigen::Vector2d d = shape_2d.col(v).cast<double>() - candide::project(pose, point);
         const Eigen::Vector3d in_view(d.x() / pose.scale_px, -d.y() / pose.scale_px, 0.0);
         out.col(v) = reference.col(v) + (rt * in_view).cast<float>();
     }
-    return out;
 }
 
 void FapEncoder::set_neutral(const Eigen::Matrix2Xf& shape_2d)
@@ -447,11 +457,16 @@ SequenceNeutralSummary FapEncoder::set_neutral_from_sequence(std::span<const Eig
 mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_number)
 {
     Impl& s = *impl_;
-    s.check_shape(shape_2d, "frame " + std::to_string(frame_number));
-    const candide::FitResult fit = s.pose_fitter->fit(shape_2d);
-    s.pose = fit.pose;
-    s.head_pose = fit.pose;
-    const Eigen::Matrix3Xf lifted = lift(shape_2d, fit.pose, s.rigid_reference);
+    if (shape_2d.cols() != s.model->vertex_count())
+    {
+        s.check_shape(shape_2d,
+                      "frame " + std::to_string(frame_number)); // throws; no message built per frame
+    }
+    // Only the pose is needed, and fit_points gives it without building a FitResult (nothing allocated).
+    static_cast<void>(s.pose_fitter->fit_points(shape_2d, s.pose));
+    s.head_pose = s.pose;
+    lift_into(shape_2d, s.pose, s.rigid_reference, s.lifted);
+    const Eigen::Matrix3Xf& lifted = s.lifted;
 
     mpeg4::FapFrame frame;
     frame.frame_number = frame_number;
@@ -473,7 +488,7 @@ mpeg4::FapFrame FapEncoder::encode(const Eigen::Matrix2Xf& shape_2d, int frame_n
         // view of the head at rest), as the player's angles (docs/head-pose.md), in AU (1e-5 rad).
         Eigen::Vector3d angles =
             mpeg4::head_rotation_angles(candide::rotation_matrix(s.neutral_rotation).transpose() *
-                                        candide::rotation_matrix(fit.pose.rotation_rad));
+                                        candide::rotation_matrix(s.pose.rotation_rad));
         if (s.yaw_fitter)
         {
             // Yaw from the deepened fit (FapEncoderOptions::yaw_depth_scale), pitch and roll from Candide's.

@@ -101,6 +101,9 @@ public:
     // (the 3D shape whose projection the pose fit matched): reference + R^T [du, -dv, 0] / scale.
     [[nodiscard]] static Eigen::Matrix3Xf lift(const Eigen::Matrix2Xf& shape_2d, const candide::Pose& pose,
                                                const Eigen::Matrix3Xf& reference);
+    // The same into `out` (resized when its size differs; then nothing is allocated).
+    static void lift_into(const Eigen::Matrix2Xf& shape_2d, const candide::Pose& pose,
+                          const Eigen::Matrix3Xf& reference, Eigen::Matrix3Xf& out);
 
 private:
     struct Impl;

@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "mpeg4/fapu.hpp"
 #include "mpeg4/rotation_faps.hpp"
+#include "support/allocation_counter.hpp"
 #include "track/fap_encoder.hpp"
 
 #include <gtest/gtest.h>
@@ -502,6 +503,35 @@ TEST(FapEncoderIntegration, NonPositiveYawDepthScaleIsAnError)
     FapEncoderOptions options;
     options.yaw_depth_scale = 0;
     EXPECT_THROW(FapEncoder(s.model, s.fdp, options), Error);
+}
+
+TEST(FapEncoderIntegration, EncodeAllocatesNothingPerFrame)
+{
+    // The tracker encodes every frame: the pose fits (Candide's and the deepened one for yaw), the lift,
+    // the head rotation and the One Euro filter run in the encoder's own storage.
+    FACEDRIVE_REQUIRE_ALLOCATION_COUNTING();
+    const Scene s;
+    FapEncoderOptions options;
+    options.filter = true;
+    FapEncoder encoder(s.model, s.fdp, options);
+    std::mt19937 rng(7);
+    const Eigen::VectorXd sigma = Eigen::VectorXd::Zero(s.deformation.shape_unit_count());
+    std::vector<Eigen::Matrix2Xf> shapes;
+    for (int f = 0; f < 4; ++f)
+    {
+        candide::Pose pose = random_in_plane_pose(rng);
+        pose.rotation_rad += Eigen::Vector3d(0.1 * f, -0.15 * f, 0);
+        shapes.push_back(
+            candide::project(pose, shape_from_faps(s, random_faps(encoder, rng), sigma)).cast<float>());
+    }
+    encoder.set_neutral(shapes[0]);
+    static_cast<void>(encoder.encode(shapes[0], 0)); // first frame: the filter's state
+    const facedrive::testing::AllocationCounter counter;
+    for (int f = 1; f < 4; ++f)
+    {
+        static_cast<void>(encoder.encode(shapes[static_cast<std::size_t>(f)], f));
+    }
+    EXPECT_EQ(counter.count(), 0u);
 }
 
 } // namespace facedrive::track
