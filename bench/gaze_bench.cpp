@@ -24,7 +24,9 @@
 #include "render/player.hpp"
 #include "render/procedural_eyes.hpp"
 #include "track/eye_tracker.hpp"
+#include "track/fap_encoder.hpp"
 #include "track/fap_stream.hpp"
+#include "track/gaze_encoder.hpp"
 #include "track/track_outputs.hpp"
 #include "track/track_run.hpp"
 
@@ -60,13 +62,25 @@ struct Truth
 };
 
 // The generated stream and its truth, frame by frame.
+// The generator's variation: FACEDRIVE_GAZE_BENCH_SEED (22) and FACEDRIVE_GAZE_BENCH_HEAD_YAW (the turning
+// head's yaw amplitude, 15 degrees), so that a result can be checked on fixations and a head motion that
+// were not used to choose the method.
+double env_number(const char* name, double fallback)
+{
+    const char* env = std::getenv(name);
+    return env != nullptr && *env != '\0' ? std::atof(env) : fallback;
+}
+
 void make_truth(mpeg4::FapSequence& sequence, std::vector<Truth>& truth)
 {
-    std::mt19937 random(22);
+    const auto seed = static_cast<unsigned>(env_number("FACEDRIVE_GAZE_BENCH_SEED", 22));
+    const double head_yaw_deg = env_number("FACEDRIVE_GAZE_BENCH_HEAD_YAW", 15);
+    std::mt19937 random(seed);
     std::uniform_real_distribution<double> angle(-25.0, 25.0);
     sequence.name = "gaze_truth";
     sequence.frame_rate = 25;
-    sequence.comments = {"facedrive bench_gaze: eyes looking at known places (seed 22)"};
+    sequence.comments = {"facedrive bench_gaze: eyes looking at known places (seed " + std::to_string(seed) +
+                         ", head yaw amplitude " + std::to_string(head_yaw_deg) + " degrees)"};
     int fixation = 0;
     auto add = [&](double yaw, double pitch, bool head, double blink_amount, int fix)
     {
@@ -84,7 +98,7 @@ void make_truth(mpeg4::FapSequence& sequence, std::vector<Truth>& truth)
         f.set(mpeg4::FapId{48},
               head ? std::round(8 * degree * std::sin(2 * std::numbers::pi * t / 3.1) / au) : 0);
         f.set(mpeg4::FapId{49},
-              head ? std::round(15 * degree * std::sin(2 * std::numbers::pi * t / 4.3) / au) : 0);
+              head ? std::round(head_yaw_deg * degree * std::sin(2 * std::numbers::pi * t / 4.3) / au) : 0);
         f.set(mpeg4::FapId{50},
               head ? std::round(5 * degree * std::sin(2 * std::numbers::pi * t / 5.7) / au) : 0);
         // Both upper lids down by one IRISD0 (the neutral lid gap) close the eye; the lower lids rise a
@@ -334,6 +348,36 @@ std::vector<std::array<Eigen::Vector2f, 2>> true_iris_px(const afm::FaceModel& m
     return out;
 }
 
+// Where each eye's corner midpoint (FDPs 3.7/3.11, 3.12/3.8 of the head, as rendered: the lids do not move
+// the corners) is in every rendered frame, in image pixels.
+std::vector<std::array<Eigen::Vector2f, 2>> true_corners_px(const afm::FaceModel& model,
+                                                            const mpeg4::FapSequence& sequence)
+{
+    const render::Camera camera = render::player_camera(model, frame_px, frame_px);
+    const char* const corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
+    std::array<Eigen::Vector3f, 2> mid{};
+    for (int e = 0; e < 2; ++e)
+    {
+        mid[static_cast<std::size_t>(e)] =
+            0.5f * (model.fdp_positions.at(corners[e][0]) + model.fdp_positions.at(corners[e][1]));
+    }
+    afm::FapBlender blender(model);
+    afm::FramePose pose;
+    std::vector<std::array<Eigen::Vector2f, 2>> out;
+    for (const auto& frame : sequence.frames)
+    {
+        blender.pose(frame, pose);
+        const Eigen::Affine3f head = blender.head_transform(pose);
+        std::array<Eigen::Vector2f, 2> px{};
+        for (std::size_t e = 0; e < 2; ++e)
+        {
+            px[e] = camera.project(head * mid[e], frame_px, frame_px).head<2>();
+        }
+        out.push_back(px);
+    }
+    return out;
+}
+
 // The tracked frames back from the points JSONL (shape and irises), as the FAP stream encoder takes them.
 std::vector<track::RecordedFrame> read_points(const fs::path& jsonl, const track::EyeLandmarks& landmarks)
 {
@@ -387,8 +431,202 @@ std::vector<track::RecordedFrame> read_points(const fs::path& jsonl, const track
 // and across the corner line; signed medians show a bias), (2) the gaze the stream encoder gives when fed
 // the TRUE iris centres (eye model and head-pose removal alone), (3) the head pose the FAP encoder
 // reports (FAPs 48-50) against the rendered head rotation.
+// `pose` with its scale and translation refitted (linear least squares) so that the head-fixed `reference`
+// (model frame) turned by `pose.rotation_rad` projects onto the tracked `shape` at `vertices`: a placement of
+// the eye by the whole head that agrees with the reported rotation, against which the tracked corners'
+// slide is measured (diagnose_anchor).
+candide::Pose anchor_head_pose(const Eigen::Matrix2Xf& shape, const std::vector<int>& vertices,
+                               const Eigen::Matrix3Xf& reference, const candide::Pose& pose)
+{
+    // View frame (y up): p = s m + t with m = [R X]_xy.
+    const Eigen::Matrix<double, 2, 3> top = candide::rotation_matrix(pose.rotation_rad).topRows<2>();
+    Eigen::Vector2d p_mean = Eigen::Vector2d::Zero(), m_mean = Eigen::Vector2d::Zero();
+    for (const int v : vertices)
+    {
+        p_mean += Eigen::Vector2d(shape(0, v), -shape(1, v)) / static_cast<double>(vertices.size());
+        m_mean += top * reference.col(v).cast<double>() / static_cast<double>(vertices.size());
+    }
+    double num = 0, den = 0;
+    for (const int v : vertices)
+    {
+        const Eigen::Vector2d p = Eigen::Vector2d(shape(0, v), -shape(1, v)) - p_mean;
+        const Eigen::Vector2d m = top * reference.col(v).cast<double>() - m_mean;
+        num += m.dot(p);
+        den += m.squaredNorm();
+    }
+    candide::Pose out = pose;
+    if (den > 0 && num > 0)
+    {
+        out.scale_px = num / den;
+        const Eigen::Vector2d t = p_mean - out.scale_px * m_mean;
+        out.translation_px = Eigen::Vector2d(t.x(), -t.y());
+    }
+    return out;
+}
+
+double slope(const std::vector<double>& x, const std::vector<double>& y)
+{
+    double mx = 0, my = 0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+    {
+        mx += x[i] / static_cast<double>(x.size());
+        my += y[i] / static_cast<double>(x.size());
+    }
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+    {
+        num += (x[i] - mx) * (y[i] - my);
+        den += (x[i] - mx) * (x[i] - mx);
+    }
+    return den > 0 ? num / den : std::nan("");
+}
+
+// How well each way of placing the eye in the frame finds the eye corners' midpoint, head turning: the
+// tracked shape's own corners (what the gaze encoder anchors the eye on), and the head-fixed neutral corners
+// under the frame's head pose (anchor_head_pose). Pixels; the slope of the x error on the head's yaw (and of
+// y on its pitch) shows an error that follows the turn.
+void diagnose_anchor(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_sequence,
+                     const std::vector<std::array<Eigen::Vector2f, 2>>& corner_truth,
+                     const std::vector<track::RecordedFrame>& frames, const track::TrackingModels& models,
+                     const track::EyeLandmarks& landmarks)
+{
+    track::FapEncoder encoder(models.candide, models.fdp_map);
+    std::vector<Eigen::Matrix2Xf> shapes;
+    for (const auto& f : frames)
+    {
+        if (f.shape.cols() > 0)
+        {
+            shapes.push_back(f.shape);
+        }
+    }
+    (void)encoder.set_neutral_from_sequence(shapes);
+    const char* const corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
+    {
+        const Eigen::Matrix3Xf& neutral = encoder.neutral_shape();
+        std::array<Eigen::Vector3d, 2> mid{};
+        for (std::size_t e = 0; e < 2; ++e)
+        {
+            mid[e] = 0.5 * (models.fdp_map.position_3d(corners[e][0], neutral)->cast<double>() +
+                            models.fdp_map.position_3d(corners[e][1], neutral)->cast<double>());
+        }
+        std::vector<double> yaw, pitch, err[2], ex[2], ey[2];
+        for (std::size_t k = 0; k < truth.size() && k < frames.size(); ++k)
+        {
+            if (frames[k].shape.cols() == 0)
+            {
+                continue;
+            }
+            (void)encoder.encode(frames[k].shape, static_cast<int>(k));
+            if (truth[k].blink || !truth[k].head_moving)
+            {
+                continue;
+            }
+            const candide::Pose pose =
+                anchor_head_pose(frames[k].shape, encoder.pose_vertices(), neutral, encoder.last_head_pose());
+            const Eigen::Matrix3d r = candide::rotation_matrix(pose.rotation_rad);
+            for (std::size_t e = 0; e < 2; ++e)
+            {
+                const track::EyeOutline eye = landmarks.outline(static_cast<int>(e), frames[k].shape);
+                const Eigen::Vector2d tracked = (0.5f * (eye.outer_corner + eye.inner_corner)).cast<double>();
+                const Eigen::Vector3d m = r * mid[e];
+                const Eigen::Vector2d anchored(pose.scale_px * m.x() + pose.translation_px.x(),
+                                               -pose.scale_px * m.y() + pose.translation_px.y());
+                const Eigen::Vector2d t = corner_truth[k][e].cast<double>();
+                yaw.push_back(truth_sequence.frames[k].value(mpeg4::FapId{49}) * au / degree);
+                pitch.push_back(truth_sequence.frames[k].value(mpeg4::FapId{48}) * au / degree);
+                for (int a = 0; a < 2; ++a)
+                {
+                    const Eigen::Vector2d d = (a == 0 ? tracked : anchored) - t;
+                    err[a].push_back(d.norm());
+                    ex[a].push_back(d.x());
+                    ey[a].push_back(d.y());
+                }
+            }
+        }
+        for (int a = 0; a < 2; ++a)
+        {
+            const auto spread = [](const std::vector<double>& v)
+            {
+                const double m = median(v);
+                std::vector<double> d;
+                for (const double x : v)
+                {
+                    d.push_back(std::abs(x - m));
+                }
+                return median(d);
+            };
+            std::printf(
+                "corner midpoint, turning head, %-17s: |err| median %.2f px (x, y about their medians "
+                "%.2f, %.2f); x err %.3f px per degree of head yaw, y err %.3f px per degree of head "
+                "pitch\n",
+                a == 0 ? "tracked corners" : "head pose anchor", median(err[a]), spread(ex[a]), spread(ey[a]),
+                slope(yaw, ex[a]), slope(pitch, ey[a]));
+        }
+    }
+}
+
+// The gaze from the tracked irises and shape with the TRUE head rotation in place of the one FAPs 48-50
+// report (the neutral's rotation composed with the rendered head's): what the head-pose read-out costs the
+// gaze. Straight ahead calibrated as the stream encoder does; a closed or blinking eye holds, without the
+// stream encoder's hold of the neighbouring frames.
+std::vector<Estimate> gaze_with_true_rotation(const mpeg4::FapSequence& truth_sequence,
+                                              const std::vector<track::RecordedFrame>& frames,
+                                              const track::TrackingModels& models)
+{
+    track::FapEncoder encoder(models.candide, models.fdp_map); // unfiltered: 48-50 are this frame's
+    std::vector<Eigen::Matrix2Xf> shapes;
+    for (const auto& f : frames)
+    {
+        if (f.shape.cols() > 0)
+        {
+            shapes.push_back(f.shape);
+        }
+    }
+    (void)encoder.set_neutral_from_sequence(shapes);
+    const track::GazeOptions options = track::load_gaze_options();
+    const auto angles = [](const mpeg4::FapFrame& f) -> Eigen::Vector3d
+    {
+        return au * Eigen::Vector3d(f.value(mpeg4::FapId{48}), f.value(mpeg4::FapId{49}),
+                                    f.value(mpeg4::FapId{50}));
+    };
+    std::vector<candide::Pose> poses(frames.size());
+    std::vector<track::IrisPair> irises;
+    std::vector<candide::Pose> calibration_poses;
+    for (std::size_t k = 0; k < frames.size() && k < truth_sequence.frames.size(); ++k)
+    {
+        if (frames[k].shape.cols() == 0)
+        {
+            continue;
+        }
+        const mpeg4::FapFrame reported = encoder.encode(frames[k].shape, static_cast<int>(k));
+        candide::Pose pose = encoder.last_head_pose();
+        const Eigen::Matrix3d neutral_rotation = candide::rotation_matrix(pose.rotation_rad) *
+                                                 candide::mpeg4_head_rotation(angles(reported)).transpose();
+        pose.rotation_rad = candide::rotation_angles(
+            neutral_rotation * candide::mpeg4_head_rotation(angles(truth_sequence.frames[k])));
+        poses[k] = pose;
+        irises.push_back(frames[k].irises);
+        calibration_poses.push_back(poses[k]);
+    }
+    track::GazeEncoder gaze(models.fdp_map, encoder.neutral_shape(), options);
+    gaze.calibrate(irises, calibration_poses);
+    mpeg4::FapSequence out;
+    for (std::size_t k = 0; k < frames.size(); ++k)
+    {
+        mpeg4::FapFrame f;
+        f.frame_number = static_cast<int>(k);
+        if (frames[k].shape.cols() > 0)
+        {
+            (void)gaze.encode(frames[k].irises, poses[k], f);
+            out.frames.push_back(f);
+        }
+    }
+    return estimates_of(out, frames.size());
+}
+
 void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_sequence,
-              const std::vector<std::array<Eigen::Vector2f, 2>>& iris_truth, const fs::path& out)
+              const std::vector<std::array<Eigen::Vector2f, 2>>& iris_truth,
+              const std::vector<std::array<Eigen::Vector2f, 2>>& corner_truth, const fs::path& out)
 {
     const track::TrackingModels models = track::load_tracking_models(out / "model.aam");
     const auto landmarks = track::EyeLandmarks::from_fdp_map(models.fdp_map);
@@ -452,6 +690,7 @@ void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_s
                         median(pose_err[2]));
         }
     }
+    diagnose_anchor(truth, truth_sequence, corner_truth, frames, models, landmarks);
     const std::vector<track::RecordedFrame> as_tracked = frames;
     // The gaze from the true iris centres, through the same stream encoder (calibration, eye model, pose).
     for (std::size_t k = 0; k < frames.size() && k < iris_truth.size(); ++k)
@@ -486,6 +725,12 @@ void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_s
                                truth.size()));
     std::printf("\ndiagnosis: gaze from the TRUE iris centres (eye model and head-pose removal alone)\n");
     report(truth, estimates_of(oracle, truth.size()));
+    std::printf(
+        "\ndiagnosis: gaze from the tracked irises with the TRUE head rotation (what the reported head "
+        "pose costs)\n");
+    std::vector<Estimate> with_true_rotation = gaze_with_true_rotation(truth_sequence, as_tracked, models);
+    with_true_rotation.resize(truth.size());
+    report(truth, with_true_rotation);
 }
 
 // The rendered head's own eye geometry, against the gaze encoder's eye model (data/track/gaze.json): how far
@@ -557,7 +802,7 @@ void run_ground_truth()
         std::printf("tracked %zu frames (%zu lost)\n", summary.frames, summary.lost);
         report(truth, read_estimates(out / "track.fap", truth.size()));
     }
-    diagnose(truth, sequence, true_iris_px(model, sequence), out);
+    diagnose(truth, sequence, true_iris_px(model, sequence), true_corners_px(model, sequence), out);
 }
 
 // One eye of the first rendered frame, located repeatedly.

@@ -529,6 +529,11 @@ const candide::Pose& FapEncoder::last_head_pose() const noexcept
     return impl_->head_pose;
 }
 
+const std::vector<int>& FapEncoder::pose_vertices() const noexcept
+{
+    return impl_->rigid;
+}
+
 const Eigen::Matrix3Xf& FapEncoder::neutral_shape() const noexcept
 {
     return impl_->neutral;

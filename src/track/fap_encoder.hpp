@@ -96,6 +96,8 @@ public:
     // last_pose() without head_rotation or at yaw_depth_scale 1. The gaze encoder removes this rotation.
     [[nodiscard]] const candide::Pose& last_head_pose() const noexcept;
     [[nodiscard]] const Eigen::Matrix3Xf& neutral_shape() const noexcept; // 3 x 113, model frame
+    // The vertices the head pose is fitted to (no animation unit moves them, not on the outline).
+    [[nodiscard]] const std::vector<int>& pose_vertices() const noexcept;
 
     // The tracked shape with the pose of `pose` removed, lifted into the model frame around `reference`
     // (the 3D shape whose projection the pose fit matched): reference + R^T [du, -dv, 0] / scale.

@@ -1,6 +1,7 @@
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "core/error.hpp"
+#include "support/allocation_counter.hpp"
 #include "track/fap_encoder.hpp"
 #include "track/gaze_encoder.hpp"
 
@@ -274,4 +275,26 @@ TEST(GazeEncoder, ShutLidsTheShapeDidNotFollowHoldBothEyes)
     EXPECT_FALSE(both[0].has_value());
     ASSERT_TRUE(both[1].has_value());
     EXPECT_NEAR(both[1]->yaw_rad, 0.3, 0.01);
+}
+
+// The per-frame gaze path (both eyes' gazes with the head rotation removed, FAPs 23-26 onto the frame)
+// allocates nothing.
+TEST(GazeEncoder, PerFrameGazeAllocatesNothing)
+{
+    FACEDRIVE_REQUIRE_ALLOCATION_COUNTING();
+    const Eigen::Matrix3Xf& neutral = fixture().encoder.neutral_shape();
+    GazeEncoder gaze(fixture().fdp, neutral);
+    const candide::Pose head = pose(0.05, -0.2, 0.03);
+    const IrisPair irises{seen(gaze, 0, 0.1, 0.05, head), seen(gaze, 1, 0.1, 0.05, head)};
+    gaze.calibrate(std::vector<IrisPair>(5, irises), std::vector<candide::Pose>(5, head));
+    mpeg4::FapFrame frame;
+    int held = 0;
+    facedrive::testing::AllocationCounter counter;
+    for (int k = 0; k < 10; ++k)
+    {
+        held += gaze.encode(irises, head, frame);
+    }
+    EXPECT_EQ(counter.count(), 0u) << counter.bytes() << " bytes";
+    EXPECT_EQ(held, 0);
+    EXPECT_TRUE(frame.has(mpeg4::FapId{23}));
 }
