@@ -6,11 +6,13 @@
 // into a video (so the tracker follows them frame to frame, as a webcam clip), a person-specific AAM is
 // trained on it automatically (as `train --video --auto`), the video is tracked (`track --fap`), and FAPs
 // 23-26 are compared with the truth per bin of gaze eccentricity, with and
-// without head rotation; a blink must not move the reported gaze. The generator is fixed (seed 22), so
-// every run renders the same frames. Outputs under $FACEDRIVE_GAZE_BENCH_OUT (default
-// /tmp/facedrive_gaze_bench): truth.fap, frames.mp4, model.aam, track.jsonl, track.fap, overlay.mp4.
-// Then the Google Benchmark case: IrisLocator::locate on one eye of a rendered frame
-// (FACEDRIVE_GAZE_BENCH_REUSE=1: on the frames of an earlier run, without rendering, training and tracking).
+// without head rotation; a blink must not move the reported gaze. The generator is fixed (seed 22, head yaw
+// +-15 degrees; FACEDRIVE_GAZE_BENCH_SEED and FACEDRIVE_GAZE_BENCH_HEAD_YAW choose another clip to check a
+// result off the one it was chosen on), so every run renders the same frames. Outputs under
+// $FACEDRIVE_GAZE_BENCH_OUT (default /tmp/facedrive_gaze_bench): truth.fap, frames.mp4, model.aam,
+// track.jsonl, track.fap, overlay.mp4. Then the Google Benchmark case: IrisLocator::locate on one eye of a
+// rendered frame (FACEDRIVE_GAZE_BENCH_REUSE=1: on the frames of an earlier run, without rendering, training
+// and tracking).
 #include "aam/model_file.hpp"
 #include "afm/blend.hpp"
 #include "afm/gltf_io.hpp"

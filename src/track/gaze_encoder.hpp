@@ -45,10 +45,9 @@ struct GazeOptions
     float lone_eye_contrast_ratio = 0.7f; // one eye closed: the other is used alone only if its iris contrast
                                           // is at least this x its median (people blink with both eyes;
                                           // the other lid is closing too)
-    // The eyeball centre lies this x the eye width behind the tracked eye corners' midpoint (depth, model Z):
-    // the corners the tracked shape gives move with a turning head like points this close to the eyeball's
-    // centre, nearer than the anatomical corners (bench_gaze; data/track/gaze.json says why).
-    float eyeball_depth_per_eye_width = 0.09f;
+    // The eyeball centre lies this x the eye width behind the tracked eye corners' midpoint (depth, model Z;
+    // anatomical: data/track/gaze.json says where it comes from).
+    float eyeball_depth_per_eye_width = 0.24f;
 };
 
 // Reads data/track/gaze.json (or `path`); throws Error naming the file for a bad entry.
