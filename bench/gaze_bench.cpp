@@ -306,6 +306,30 @@ void report(const std::vector<Truth>& truth, const std::vector<Estimate>& estima
 
 constexpr int frame_px = 480; // rendered frame width and height
 
+// Each rendered frame's image position (pixels) of one point per eye, which `place` gives in world
+// coordinates from the frame's pose and head transform (eye e: 0 the face's left).
+template <typename Place>
+std::vector<std::array<Eigen::Vector2f, 2>> eye_points_px(const afm::FaceModel& model,
+                                                          const mpeg4::FapSequence& sequence, Place place)
+{
+    const render::Camera camera = render::player_camera(model, frame_px, frame_px);
+    afm::FapBlender blender(model);
+    afm::FramePose pose;
+    std::vector<std::array<Eigen::Vector2f, 2>> out;
+    for (const auto& frame : sequence.frames)
+    {
+        blender.pose(frame, pose);
+        const Eigen::Affine3f head = blender.head_transform(pose);
+        std::array<Eigen::Vector2f, 2> px{};
+        for (std::size_t e = 0; e < 2; ++e)
+        {
+            px[e] = camera.project(place(pose, head, e), frame_px, frame_px).template head<2>();
+        }
+        out.push_back(px);
+    }
+    return out;
+}
+
 // Where each eye's iris centre (the centre of the limbus circle: the iris plane's centre on the eye's axis)
 // truly is in every rendered frame, in image pixels: the eye rig's front pole turned by the frame's eye
 // rotation about the rig centre, pulled in to the limbus plane (render/procedural_eyes.hpp's limbus
@@ -313,7 +337,6 @@ constexpr int frame_px = 480; // rendered frame width and height
 std::vector<std::array<Eigen::Vector2f, 2>> true_iris_px(const afm::FaceModel& model,
                                                          const mpeg4::FapSequence& sequence)
 {
-    const render::Camera camera = render::player_camera(model, frame_px, frame_px);
     const double limbus_cos = std::cos(render::ProceduralEyeOptions{}.iris_angle_deg * degree);
     const afm::EyeRig* rigs[2] = {&model.left_eye, &model.right_eye};
     std::array<Eigen::Vector3f, 2> axis{}; // limbus-plane centre - rig centre, neutral
@@ -331,23 +354,13 @@ std::vector<std::array<Eigen::Vector2f, 2>> true_iris_px(const afm::FaceModel& m
             }
         }
     }
-    afm::FapBlender blender(model);
-    afm::FramePose pose;
-    std::vector<std::array<Eigen::Vector2f, 2>> out;
-    for (const auto& frame : sequence.frames)
-    {
-        blender.pose(frame, pose);
-        const Eigen::Affine3f head = blender.head_transform(pose);
-        std::array<Eigen::Vector2f, 2> px{};
-        for (int e = 0; e < 2; ++e)
-        {
-            const Eigen::Quaternionf& q = e == 0 ? pose.left_eye_rotation : pose.right_eye_rotation;
-            const Eigen::Vector3f world = head * (rigs[e]->centre + q * axis[static_cast<std::size_t>(e)]);
-            px[static_cast<std::size_t>(e)] = camera.project(world, frame_px, frame_px).head<2>();
-        }
-        out.push_back(px);
-    }
-    return out;
+    return eye_points_px(model, sequence,
+                         [&](const afm::FramePose& pose, const Eigen::Affine3f& head, std::size_t e)
+                         {
+                             const Eigen::Quaternionf& q =
+                                 e == 0 ? pose.left_eye_rotation : pose.right_eye_rotation;
+                             return Eigen::Vector3f(head * (rigs[e]->centre + q * axis[e]));
+                         });
 }
 
 // Where each eye's corner midpoint (FDPs 3.7/3.11, 3.12/3.8 of the head, as rendered: the lids do not move
@@ -355,7 +368,6 @@ std::vector<std::array<Eigen::Vector2f, 2>> true_iris_px(const afm::FaceModel& m
 std::vector<std::array<Eigen::Vector2f, 2>> true_corners_px(const afm::FaceModel& model,
                                                             const mpeg4::FapSequence& sequence)
 {
-    const render::Camera camera = render::player_camera(model, frame_px, frame_px);
     const char* const corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
     std::array<Eigen::Vector3f, 2> mid{};
     for (int e = 0; e < 2; ++e)
@@ -363,21 +375,9 @@ std::vector<std::array<Eigen::Vector2f, 2>> true_corners_px(const afm::FaceModel
         mid[static_cast<std::size_t>(e)] =
             0.5f * (model.fdp_positions.at(corners[e][0]) + model.fdp_positions.at(corners[e][1]));
     }
-    afm::FapBlender blender(model);
-    afm::FramePose pose;
-    std::vector<std::array<Eigen::Vector2f, 2>> out;
-    for (const auto& frame : sequence.frames)
-    {
-        blender.pose(frame, pose);
-        const Eigen::Affine3f head = blender.head_transform(pose);
-        std::array<Eigen::Vector2f, 2> px{};
-        for (std::size_t e = 0; e < 2; ++e)
-        {
-            px[e] = camera.project(head * mid[e], frame_px, frame_px).head<2>();
-        }
-        out.push_back(px);
-    }
-    return out;
+    return eye_points_px(model, sequence,
+                         [&](const afm::FramePose&, const Eigen::Affine3f& head, std::size_t e)
+                         { return Eigen::Vector3f(head * mid[e]); });
 }
 
 // The tracked frames back from the points JSONL (shape and irises), as the FAP stream encoder takes them.
