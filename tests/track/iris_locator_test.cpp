@@ -96,10 +96,14 @@ TEST(IrisLocator, FindsTheIrisOfADrawnEyeToSubPixelPrecision)
 // a good part of it: the centre must stay on the iris (a darkness-weighted gradient centre alone lands on
 // a lash line, which has bright sclera on one side along its whole length) and the limbus fit must not
 // take the lid margin for the limbus.
-// DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.8 px, mostly vertically, with
-// lash lines darker than the iris; on the rendered ICT head, its lashes drawn as translucent strands,
-// bench_gaze's still-head median iris error is 0.5-0.85 px per bin within +-20 degrees). Enable it with
-// the fix.
+// DISABLED: the open part of issue 22 (5 of these 15 cases miss by 1.3-4.9 px, mostly vertically, with
+// lash lines darker than the iris: iris at (113, 87) found 4.6 px higher, (120, 87) 1.9 px lower, (113, 90)
+// 1.3 px lower, (113, 93.5) and (120, 93.5) 2.2 and 4.0 px higher). The centre's height is pinned only by the
+// limbus beside it (arcs within 20 degrees, rays within 50 degrees of the corner line), where a vertical
+// shift changes the radial distance only by its sine, so a lash line darker than the iris next to it can
+// outweigh that (not verified term by term). On the rendered ICT head, its lashes drawn as translucent
+// strands, bench_gaze's still-head median iris error is 0.5-0.9 px per bin within +-20 degrees. Enable it
+// with the fix.
 TEST(IrisLocator, DISABLED_DarkLashLinesAndCoveredIrisDoNotPullTheCentre)
 {
     IrisLocator locator;
