@@ -729,7 +729,7 @@ void diagnose(const std::vector<Truth>& truth, const mpeg4::FapSequence& truth_s
     report(truth, estimates_of(oracle, truth.size()));
     std::printf(
         "\ndiagnosis: gaze from the tracked irises with the TRUE head rotation (what the reported head "
-        "pose costs)\n");
+        "pose costs; a blink's neighbour frames are not held here, so its blink figures do not count)\n");
     std::vector<Estimate> with_true_rotation = gaze_with_true_rotation(truth_sequence, as_tracked, models);
     with_true_rotation.resize(truth.size());
     report(truth, with_true_rotation);
