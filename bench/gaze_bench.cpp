@@ -22,6 +22,7 @@
 #include "core/assets.hpp"
 #include "head/head_description.hpp"
 #include "mpeg4/fap_file.hpp"
+#include "mpeg4/rotation_faps.hpp"
 #include "pipeline/training_pipeline.hpp"
 #include "render/player.hpp"
 #include "render/procedural_eyes.hpp"
@@ -602,10 +603,10 @@ std::vector<Estimate> gaze_with_true_rotation(const mpeg4::FapSequence& truth_se
         }
         const mpeg4::FapFrame reported = encoder.encode(frames[k].shape, static_cast<int>(k));
         candide::Pose pose = encoder.last_head_pose();
-        const Eigen::Matrix3d neutral_rotation = candide::rotation_matrix(pose.rotation_rad) *
-                                                 candide::mpeg4_head_rotation(angles(reported)).transpose();
-        pose.rotation_rad = candide::rotation_angles(
-            neutral_rotation * candide::mpeg4_head_rotation(angles(truth_sequence.frames[k])));
+        const Eigen::Matrix3d neutral_rotation =
+            candide::rotation_matrix(pose.rotation_rad) * mpeg4::head_rotation(angles(reported)).transpose();
+        pose.rotation_rad = candide::rotation_angles(neutral_rotation *
+                                                     mpeg4::head_rotation(angles(truth_sequence.frames[k])));
         poses[k] = pose;
         irises.push_back(frames[k].irises);
         calibration_poses.push_back(poses[k]);
