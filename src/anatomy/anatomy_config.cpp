@@ -444,7 +444,8 @@ std::vector<std::vector<int>> read_decoupled_groups(const std::filesystem::path&
     return out;
 }
 
-// fap_targets.json "held_points": [{"moved_by": [...], "hold": [...]}, ...]: translation FAPs 3..68.
+// fap_targets.json "held_points": [{"moved_by": [...], "hold": [...], "hold_smoothly": [...],
+// "smooth_radius_mw0": r}, ...]: translation FAPs 3..68.
 std::vector<AnatomyConfig::HeldPoints> read_held_points(const std::filesystem::path& path)
 {
     const Reader r{path};
@@ -452,9 +453,14 @@ std::vector<AnatomyConfig::HeldPoints> read_held_points(const std::filesystem::p
     std::vector<AnatomyConfig::HeldPoints> out;
     for (const auto& rule : j.value("held_points", json::array()))
     {
-        AnatomyConfig::HeldPoints held{rule.at("moved_by").get<std::vector<int>>(),
-                                       rule.at("hold").get<std::vector<int>>()};
-        for (const auto* list : {&held.moved_by, &held.hold})
+        AnatomyConfig::HeldPoints held{
+            rule.at("moved_by").get<std::vector<int>>(), rule.value("hold", std::vector<int>{}),
+            rule.value("hold_smoothly", std::vector<int>{}), rule.value("smooth_radius_mw0", 0.0)};
+        if (!held.hold_smoothly.empty() && !(held.smooth_radius_mw0 > 0 && held.smooth_radius_mw0 <= 2))
+        {
+            r.fail("held_points", "smooth_radius_mw0 must be in (0, 2] mouth widths with hold_smoothly");
+        }
+        for (const auto* list : {&held.moved_by, &held.hold, &held.hold_smoothly})
         {
             for (const int fap : *list)
             {

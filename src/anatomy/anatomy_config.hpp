@@ -137,10 +137,13 @@ struct AnatomyConfig
     // FAPs whose targets overlap (the lower lip's six): decoupled so that each moves only its own feature
     // point (target_decoupling.hpp).
     std::vector<std::vector<int>> decoupled_groups;
-    // Feature points held still in other FAPs' targets, rule by rule in this order (hold_feature_points).
+    // Feature points held still in other FAPs' targets, rule by rule in this order (hold_feature_points,
+    // then hold_feature_points_smoothly for `hold_smoothly`, with a support of `smooth_radius_mw0` mouth
+    // widths).
     struct HeldPoints
     {
-        std::vector<int> moved_by, hold;
+        std::vector<int> moved_by, hold, hold_smoothly;
+        double smooth_radius_mw0 = 0;
     };
     std::vector<HeldPoints> held_points;
     std::vector<afm::FapCombination> visemes, expressions;

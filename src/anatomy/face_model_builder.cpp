@@ -205,6 +205,10 @@ afm::FaceModel build_face_model(const AnatomyInput& input, head::Mesh face_mesh,
             auto held =
                 hold_feature_points(model.targets, rule.moved_by, rule.hold, feature_points, tissue.fapu);
             held_points.insert(held_points.end(), held.begin(), held.end());
+            held = hold_feature_points_smoothly(
+                model.targets, rule.moved_by, rule.hold_smoothly, model.neutral.positions,
+                static_cast<float>(rule.smooth_radius_mw0 * tissue.fapu.mw0), feature_points, tissue.fapu);
+            held_points.insert(held_points.end(), held.begin(), held.end());
         }
     }
     for (auto& target : model.targets)

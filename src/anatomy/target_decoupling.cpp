@@ -292,4 +292,124 @@ std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>&
     return out;
 }
 
+namespace
+{
+
+// Wendland's C2 function of r = distance / support: positive definite in 3D, 1 at 0, 0 from 1 on.
+float wendland_c2(float r)
+{
+    if (r >= 1.0f)
+    {
+        return 0.0f;
+    }
+    const float s = 1.0f - r;
+    return s * s * s * s * (4.0f * r + 1.0f);
+}
+
+// The largest value the held FAPs read in `target`, per unit of the target's own FAP.
+double largest_held_value(const afm::MorphTarget& target, const std::vector<int>& held,
+                          const std::map<int, FeaturePoint>& points, const mpeg4::FapuSet& fapu)
+{
+    double largest = 0;
+    for (const int fap : held)
+    {
+        largest = std::max(largest, std::abs(value_at(target.position_deltas, fap, points.at(fap), fapu)));
+    }
+    return largest / std::abs(target.reference_value);
+}
+
+} // namespace
+
+std::vector<HeldPointsReport>
+hold_feature_points_smoothly(std::vector<afm::MorphTarget>& targets, const std::vector<int>& moving_faps,
+                             const std::vector<int>& held_faps, const Eigen::Matrix3Xf& neutral, float radius,
+                             const std::map<int, FeaturePoint>& feature_points, const mpeg4::FapuSet& fapu)
+{
+    // Centres, one per vertex (two FAPs read at one vertex count once): the held points, where the fade is
+    // 1, then the moving FAPs' own points, where it is 0 so that each target still moves its own point by
+    // its value.
+    std::vector<int> held;
+    std::vector<Eigen::Index> centres;
+    const auto add_centre = [&](Eigen::Index vertex)
+    {
+        if (std::find(centres.begin(), centres.end(), vertex) == centres.end())
+        {
+            centres.push_back(vertex);
+        }
+    };
+    for (const int fap : held_faps)
+    {
+        if (feature_points.contains(fap) &&
+            std::find(moving_faps.begin(), moving_faps.end(), fap) == moving_faps.end())
+        {
+            held.push_back(fap);
+            add_centre(feature_points.at(fap).vertex);
+        }
+    }
+    const std::size_t held_centres = centres.size();
+    for (const int fap : moving_faps)
+    {
+        if (feature_points.contains(fap))
+        {
+            add_centre(feature_points.at(fap).vertex);
+        }
+    }
+    std::vector<HeldPointsReport> out;
+    const auto n = static_cast<Eigen::Index>(centres.size());
+    if (held_centres == 0 || !(radius > 0))
+    {
+        return out;
+    }
+    // b = sum_j a_j phi(|x - c_j| / radius), 1 at the held centres and 0 at the kept ones. Centres a tenth
+    // of the support apart with the same value (a corner's inner and outer points) make the system nearly
+    // singular, but the solution stays smooth (about 1/2 each); the ridge only guards an exact tie.
+    Eigen::MatrixXd gram(n, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+    {
+        for (Eigen::Index j = 0; j < n; ++j)
+        {
+            gram(i, j) = wendland_c2((neutral.col(centres[static_cast<std::size_t>(i)]) -
+                                      neutral.col(centres[static_cast<std::size_t>(j)]))
+                                         .norm() /
+                                     radius);
+        }
+    }
+    gram.diagonal().array() += 1e-9;
+    Eigen::VectorXd value = Eigen::VectorXd::Zero(n);
+    value.head(static_cast<Eigen::Index>(held_centres)).setOnes();
+    const Eigen::VectorXd amplitude = gram.ldlt().solve(value);
+    if (!amplitude.allFinite())
+    {
+        return out;
+    }
+    Eigen::VectorXf keep = Eigen::VectorXf::Ones(neutral.cols());
+    for (Eigen::Index v = 0; v < neutral.cols(); ++v)
+    {
+        double b = 0;
+        for (Eigen::Index j = 0; j < n; ++j)
+        {
+            b += amplitude(j) *
+                 wendland_c2((neutral.col(v) - neutral.col(centres[static_cast<std::size_t>(j)])).norm() /
+                             radius);
+        }
+        keep(v) = static_cast<float>(1.0 - std::clamp(b, 0.0, 1.0));
+    }
+    for (auto& target : targets)
+    {
+        if (std::find(moving_faps.begin(), moving_faps.end(), target.fap) == moving_faps.end())
+        {
+            continue;
+        }
+        HeldPointsReport report;
+        report.fap = target.fap;
+        report.reference_value = target.reference_value;
+        report.held_faps = held;
+        report.largest_before = largest_held_value(target, held, feature_points, fapu);
+        target.position_deltas = target.position_deltas.array().rowwise() * keep.transpose().array();
+        report.largest_after = largest_held_value(target, held, feature_points, fapu);
+        out.push_back(std::move(report));
+    }
+    return out;
+}
+
 } // namespace facedrive::anatomy

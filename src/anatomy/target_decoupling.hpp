@@ -76,4 +76,21 @@ std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>&
                                                   const std::map<int, FeaturePoint>& feature_points,
                                                   const mpeg4::FapuSet& fapu);
 
+// The same hold spread smoothly, for feature points that no target can hold without creasing the skin: the
+// mouth corners. Each corner has two FAPs at nearly the same place (inner 2.4 and outer 8.3, a tenth of the
+// mouth width apart) read along two axes, and their targets (the corner raised, lowered, stretched) are
+// shares of one field; subtracting them from the jaw's target to pin the corners needed weights of 5 to 10
+// times their reference values in opposite directions, which folded 55-91 of Lee Perry-Smith's 2,838 mouth
+// triangles. Instead the moving target's own motion is faded out around the held points: each vertex x keeps
+// (1 - b(x)) of its displacement, where b is the compactly supported radial interpolant (Wendland C2,
+// support `radius`) that is 1 at every held feature point and 0 beyond `radius` of all of them (clamped to
+// [0, 1]). A fade of the target's own field cannot turn a triangle over where the field itself does not,
+// unless its gradient times the displacement does; the support sets that. Run after hold_feature_points
+// (whose held points keep their residual near zero under the fade). Returns, per moving target, the
+// largest value a held FAP read before and after, per unit of the target's own FAP.
+std::vector<HeldPointsReport>
+hold_feature_points_smoothly(std::vector<afm::MorphTarget>& targets, const std::vector<int>& moving_faps,
+                             const std::vector<int>& held_faps, const Eigen::Matrix3Xf& neutral, float radius,
+                             const std::map<int, FeaturePoint>& feature_points, const mpeg4::FapuSet& fapu);
+
 } // namespace facedrive::anatomy

@@ -2,8 +2,7 @@
 // synthesis with no per-mesh code. Per target: the feature point reaches its reference value within 10%, the
 // solver converged below its residual threshold, nothing is NaN, and few triangles turn over (creases); left/
 // right pairs reach the same value. The worst lip frames of real streams (1.5 times the tracked franck.webm
-// extremes) fold at most 1% of the triangles around the mouth; a disabled test (open: issue 17) also holds
-// their stretch to 1% with the jaw open.
+// extremes) fold and stretch at most 1% of the triangles around the mouth, with the jaw open too.
 #include "afm/blend.hpp"
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/face_model_builder.hpp"
@@ -101,8 +100,7 @@ LipDamage lip_damage(const afm::FaceModel& model, const std::map<int, double>& v
 // FAP 5 = -644 (issue 17), so the whole lower lip at -966, alone, with the jaw open, and with a smile. A
 // hanging flap folds the lip over: no frame may fold more than 1% of the triangles around the mouth, and
 // the lip alone may not stretch more than 1% of them fourfold. With the jaw open too the stretch is checked
-// only when `stretch_with_jaw` (the open test below: the jaw target alone stretches the inner mouth's
-// triangles at the commissures that much).
+// when `stretch_with_jaw` (the second test below).
 void check_worst_lip_frames(const afm::FaceModel& model, bool stretch_with_jaw)
 {
     std::map<int, double> lower{{5, -966}, {10, -966}, {11, -966}, {52, -966}, {57, -966}, {58, -966}};
@@ -212,7 +210,8 @@ afm::FaceModel lip_model(const char* head)
 
 // The lower lip at 1.5 times the tracked franck stream's extreme holds together on both heads (issue 17:
 // before the lower lip's targets shared one field, 259 of Lee Perry-Smith's 2,838 triangles around the mouth
-// folded and 122 stretched; now 17 and 28).
+// folded and 122 stretched; 17 and 28 with the lip's own targets dragging the corners, 3 and 0 since they
+// fade out around them).
 TEST(AnatomySharedHeads, WorstLipFramesOfRealStreamsDoNotFold)
 {
     for (const char* head : {"leeperrysmith.head.json", "ict.head.json"})
@@ -222,11 +221,12 @@ TEST(AnatomySharedHeads, WorstLipFramesOfRealStreamsDoNotFold)
     }
 }
 
-// Open (issue 17): with the jaw open at 768 as well, 48 of Lee Perry-Smith's 2,838 triangles around the mouth
-// stretch fourfold, and 45 with the smile (90 before the jaw's target held the lips, which put the lower lip
-// at the jaw's drop plus its own value; ICT: 169 of 12,403 then, under 1% now); enable with
-// --gtest_also_run_disabled_tests once they do not.
-TEST(AnatomySharedHeads, DISABLED_WorstLipFramesWithTheJawOpenDoNotStretch)
+// With the jaw open at 768 as well, 48 of Lee Perry-Smith's 2,838 triangles around the mouth stretched
+// fourfold, and 45 with the smile (90 before the jaw's target held the lips): slivers at the commissures,
+// where the lower lip's and the jaw's fields dragged the corners down while the upper lip stayed. Since the
+// lip and jaw targets fade out around the corners (hold_feature_points_smoothly), 3 and 3 (ICT: 0 of
+// 12,403).
+TEST(AnatomySharedHeads, WorstLipFramesWithTheJawOpenDoNotStretch)
 {
     for (const char* head : {"leeperrysmith.head.json", "ict.head.json"})
     {

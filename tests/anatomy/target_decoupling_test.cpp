@@ -1,6 +1,7 @@
 // Decoupling of overlapping targets: each target moves its own feature point most and its neighbours' little,
 // and the group moving together moves every feature point by the group's value, not several times over. The
-// jaw's target holds the lips: a stream's lip values move the lips once (MPEG-4 open_jaw does not open them).
+// jaw's target holds the lips: a stream's lip values move the lips once (MPEG-4 open_jaw does not open them),
+// and the lip and jaw targets fade out around the mouth corners, which their own FAPs move.
 #include "anatomy/anatomy_config.hpp"
 #include "anatomy/target_decoupling.hpp"
 #include "core/error.hpp"
@@ -201,10 +202,102 @@ TEST(AnatomyJawHoldsLips, WithoutJawTargetsNothingChanges)
 TEST(AnatomyJawHoldsLips, TheShippedRulesHoldTheUpperLipFromTheLowerAndBothLipsFromTheJaw)
 {
     const auto config = load_anatomy_config();
-    ASSERT_EQ(config.held_points.size(), 2u);
-    EXPECT_EQ(config.held_points[0].moved_by, (std::vector<int>{5, 10, 11, 52, 57, 58}));
-    EXPECT_EQ(config.held_points[1].moved_by, std::vector<int>{3}); // last: over the final lip targets
-    EXPECT_EQ(config.held_points[1].hold.size(), 12u);
+    ASSERT_EQ(config.held_points.size(), 3u);
+    const std::vector<int> corners{6, 7, 12, 13, 53, 54, 59, 60};
+    EXPECT_EQ(config.held_points[0].moved_by, (std::vector<int>{4, 8, 9, 51, 55, 56}));
+    EXPECT_EQ(config.held_points[1].moved_by, (std::vector<int>{5, 10, 11, 52, 57, 58}));
+    EXPECT_EQ(config.held_points[2].moved_by, std::vector<int>{3}); // last: over the final lip targets
+    EXPECT_EQ(config.held_points[2].hold.size(), 12u);
+    for (const auto& rule : config.held_points)
+    {
+        EXPECT_EQ(rule.hold_smoothly, corners); // every lip and jaw target leaves the corners to their FAPs
+        EXPECT_GT(rule.smooth_radius_mw0, 0.0);
+    }
+}
+
+// The row with the jaw target and a "corner" (FAP 12, vertex 20) held smoothly by the jaw (kept at its own
+// point, the chin, FAP 3 at vertex 75), with a support of 1 row unit (20 vertices).
+struct SmoothHold
+{
+    Row row;
+    afm::MorphTarget carried;
+};
+
+SmoothHold smooth_hold()
+{
+    SmoothHold h{make_row(), {}};
+    Row& r = h.row;
+    r.points[12] = FeaturePoint{r.neutral.col(20), 20};
+    r.points[3] = FeaturePoint{r.neutral.col(75), 75};
+    r.targets.push_back(jaw_target(r));
+    h.carried = r.targets.back();
+    return h;
+}
+
+TEST(AnatomyJawHoldsCorners, TheCornerStaysTheChinDropsAndNothingMovesAgainstTheJaw)
+{
+    SmoothHold h = smooth_hold();
+    Row& r = h.row;
+    const auto reports =
+        hold_feature_points_smoothly(r.targets, {3}, {12}, r.neutral, 1.0f, r.points, r.fapu);
+    ASSERT_EQ(reports.size(), 1u);
+    EXPECT_EQ(reports[0].held_faps, std::vector<int>{12});
+    EXPECT_GT(reports[0].largest_before, 0.1); // -75 at the corner for 512 at the chin
+    EXPECT_LT(reports[0].largest_after, 1e-6);
+    const auto& jaw = r.targets.back();
+    EXPECT_NEAR(jaw.position_deltas(1, 20), 0.0f, 1e-3f);                          // held
+    EXPECT_FLOAT_EQ(jaw.position_deltas(1, 75), h.carried.position_deltas(1, 75)); // kept
+    for (Eigen::Index v = 0; v < r.neutral.cols(); ++v)
+    {
+        // A fade of the jaw's own motion: each vertex keeps a share in [0, 1] of it, never the opposite.
+        const float before = h.carried.position_deltas(1, v), after = jaw.position_deltas(1, v);
+        EXPECT_LE(std::abs(after), std::abs(before) + 1e-4f) << v;
+        EXPECT_GE(after * before, 0.0f) << v;
+        if (std::abs(v - 20) >= 20)
+        {
+            EXPECT_EQ(after, before) << v; // beyond the support
+        }
+    }
+    // Smooth: the fade adds at most the carried motion times the Wendland function's steepest slope (2.11
+    // per support) to the step between neighbours (0.05 row units apart): a fade with a seam would add the
+    // whole motion in one step.
+    float step_before = 0, step_after = 0, largest = 0;
+    for (Eigen::Index v = 1; v < r.neutral.cols(); ++v)
+    {
+        step_before = std::max(
+            step_before, std::abs(h.carried.position_deltas(1, v) - h.carried.position_deltas(1, v - 1)));
+        step_after =
+            std::max(step_after, std::abs(jaw.position_deltas(1, v) - jaw.position_deltas(1, v - 1)));
+        largest = std::max(largest, v < 40 ? std::abs(h.carried.position_deltas(1, v)) : 0.0f);
+    }
+    EXPECT_GT(step_after, step_before);
+    EXPECT_LT(step_after, step_before + 2.11f * 0.05f * largest);
+    // Other targets are untouched.
+    Row plain = make_row();
+    for (std::size_t k = 0; k < plain.targets.size(); ++k)
+    {
+        EXPECT_EQ(r.targets[k].position_deltas, plain.targets[k].position_deltas);
+    }
+}
+
+TEST(AnatomyJawHoldsCorners, AHeldPointInsideTheSupportOfTheKeptOneStillHoldsBoth)
+{
+    SmoothHold h = smooth_hold();
+    Row& r = h.row;
+    r.points[12] = FeaturePoint{r.neutral.col(65), 65}; // half the support from the chin
+    hold_feature_points_smoothly(r.targets, {3}, {12}, r.neutral, 1.0f, r.points, r.fapu);
+    const auto& jaw = r.targets.back();
+    EXPECT_NEAR(jaw.position_deltas(1, 65), 0.0f, 1e-2f);
+    EXPECT_NEAR(jaw.position_deltas(1, 75), h.carried.position_deltas(1, 75), 1e-2f);
+}
+
+TEST(AnatomyJawHoldsCorners, NoHeldPointWithAFeaturePointChangesNothing)
+{
+    SmoothHold h = smooth_hold();
+    Row& r = h.row;
+    EXPECT_TRUE(
+        hold_feature_points_smoothly(r.targets, {3}, {13}, r.neutral, 1.0f, r.points, r.fapu).empty());
+    EXPECT_EQ(r.targets.back().position_deltas, h.carried.position_deltas);
 }
 
 TEST(AnatomyJawHoldsLips, ARuleNamingARotationFapIsRefusedWithTheFile)
@@ -225,6 +318,28 @@ TEST(AnatomyJawHoldsLips, ARuleNamingARotationFapIsRefusedWithTheFile)
     {
         EXPECT_NE(std::string(e.what()).find("fap_targets.json"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("48"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove_all(dir);
+}
+
+TEST(AnatomyJawHoldsLips, ASmoothHoldWithoutARadiusIsRefusedWithTheFile)
+{
+    const auto dir = std::filesystem::temp_directory_path() / "facedrive_held_points_radius_test";
+    std::filesystem::remove_all(dir);
+    std::filesystem::copy(default_anatomy_data_dir(), dir);
+    nlohmann::json targets;
+    std::ifstream(dir / "fap_targets.json") >> targets;
+    targets["held_points"] = nlohmann::json::parse(R"([{"moved_by": [3], "hold_smoothly": [12]}])");
+    std::ofstream(dir / "fap_targets.json") << targets.dump();
+    try
+    {
+        (void)load_anatomy_config(dir);
+        ADD_FAILURE() << "hold_smoothly without smooth_radius_mw0 accepted";
+    }
+    catch (const Error& e)
+    {
+        EXPECT_NE(std::string(e.what()).find("fap_targets.json"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("smooth_radius_mw0"), std::string::npos) << e.what();
     }
     std::filesystem::remove_all(dir);
 }
