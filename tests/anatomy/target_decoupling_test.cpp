@@ -202,15 +202,15 @@ TEST(AnatomyJawHoldsLips, WithoutJawTargetsNothingChanges)
 TEST(AnatomyJawHoldsLips, TheShippedRulesHoldTheUpperLipFromTheLowerAndBothLipsFromTheJaw)
 {
     const auto config = load_anatomy_config();
-    ASSERT_EQ(config.held_points.size(), 3u);
+    ASSERT_EQ(config.held_points.size(), 2u);
     const std::vector<int> corners{6, 7, 12, 13, 53, 54, 59, 60};
-    EXPECT_EQ(config.held_points[0].moved_by, (std::vector<int>{4, 8, 9, 51, 55, 56}));
-    EXPECT_EQ(config.held_points[1].moved_by, (std::vector<int>{5, 10, 11, 52, 57, 58}));
-    EXPECT_EQ(config.held_points[2].moved_by, std::vector<int>{3}); // last: over the final lip targets
-    EXPECT_EQ(config.held_points[2].hold.size(), 12u);
+    EXPECT_EQ(config.held_points[0].moved_by, (std::vector<int>{5, 10, 11, 52, 57, 58}));
+    EXPECT_EQ(config.held_points[1].moved_by, std::vector<int>{3}); // last: over the final lip targets
+    EXPECT_EQ(config.held_points[1].hold.size(), 12u);
     for (const auto& rule : config.held_points)
     {
-        EXPECT_EQ(rule.hold_smoothly, corners); // every lip and jaw target leaves the corners to their FAPs
+        // The lower lip and the jaw leave the corners to their own FAPs.
+        EXPECT_EQ(rule.hold_smoothly, corners);
         EXPECT_GT(rule.smooth_radius_mw0, 0.0);
     }
 }
