@@ -208,15 +208,16 @@ std::size_t following_target(const std::vector<afm::MorphTarget>& targets, int f
     return found;
 }
 
-double largest_lip_value(const afm::MorphTarget& jaw, const std::vector<int>& lips,
-                         const std::map<int, FeaturePoint>& points, const mpeg4::FapuSet& fapu)
+// The largest value the held FAPs read in `target`, per unit of the target's own FAP.
+double largest_held_value(const afm::MorphTarget& target, const std::vector<int>& held,
+                          const std::map<int, FeaturePoint>& points, const mpeg4::FapuSet& fapu)
 {
     double largest = 0;
-    for (const int fap : lips)
+    for (const int fap : held)
     {
-        largest = std::max(largest, std::abs(value_at(jaw.position_deltas, fap, points.at(fap), fapu)));
+        largest = std::max(largest, std::abs(value_at(target.position_deltas, fap, points.at(fap), fapu)));
     }
-    return largest / std::abs(jaw.reference_value);
+    return largest / std::abs(target.reference_value);
 }
 
 } // namespace
@@ -255,7 +256,7 @@ std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>&
         report.fap = jaw.fap;
         report.reference_value = jaw.reference_value;
         report.held_faps = lips;
-        report.largest_before = largest_lip_value(jaw, lips, feature_points, fapu);
+        report.largest_before = largest_held_value(jaw, lips, feature_points, fapu);
         for (Eigen::Index f = 0; f < n; ++f)
         {
             const int fap = lips[static_cast<std::size_t>(f)];
@@ -286,7 +287,7 @@ std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>&
             jaw.position_deltas += static_cast<float>(weights(g)) *
                                    targets[holders[static_cast<std::size_t>(g)]].position_deltas;
         }
-        report.largest_after = largest_lip_value(jaw, lips, feature_points, fapu);
+        report.largest_after = largest_held_value(jaw, lips, feature_points, fapu);
         out.push_back(std::move(report));
     }
     return out;
@@ -304,18 +305,6 @@ float wendland_c2(float r)
     }
     const float s = 1.0f - r;
     return s * s * s * s * (4.0f * r + 1.0f);
-}
-
-// The largest value the held FAPs read in `target`, per unit of the target's own FAP.
-double largest_held_value(const afm::MorphTarget& target, const std::vector<int>& held,
-                          const std::map<int, FeaturePoint>& points, const mpeg4::FapuSet& fapu)
-{
-    double largest = 0;
-    for (const int fap : held)
-    {
-        largest = std::max(largest, std::abs(value_at(target.position_deltas, fap, points.at(fap), fapu)));
-    }
-    return largest / std::abs(target.reference_value);
 }
 
 } // namespace
