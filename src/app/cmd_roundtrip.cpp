@@ -28,7 +28,9 @@ struct RoundtripArgs
     std::vector<std::string> streams;
     std::string out = "out/roundtrip";
     int train_frames = 40;
-    std::string shape_variance; // forwarded to train when set
+    // Forwarded to train. Not train's 0.95: a played stream varies in little but the mouth and the pose, and
+    // 4 modes carry the jaw but the lips at a tenth of their motion (docs/afm-format.md).
+    std::string shape_variance = "0.99";
     int max_lag = 5;
     double moving_std = 20;
     bool force = false;
@@ -132,9 +134,11 @@ const Registration registration{Subcommand{
         app.add_option("--frames", args->train_frames, "training frames chosen from each video")
             ->capture_default_str();
         app.add_option(
-            "--shape-variance", args->shape_variance,
-            "train's --shape-variance for the automatic AAM (default: train's own; its 4 shape modes "
-            "on a played stream hold the jaw but little of the lips: docs/afm-format.md)");
+               "--shape-variance", args->shape_variance,
+               "train's --shape-variance for the automatic AAM (train's own default 0.95 keeps 4 shape "
+               "modes on a played stream, which carry the jaw but the lips at a tenth of their motion: "
+               "docs/afm-format.md)")
+            ->capture_default_str();
         app.add_option("--max-lag", args->max_lag, "lags tried, in frames either way")->capture_default_str();
         app.add_option("--moving-std", args->moving_std,
                        "FAP units: a FAP moves when its played std reaches this")
