@@ -97,11 +97,10 @@ LipDamage lip_damage(const afm::FaceModel& model, const std::map<int, double>& v
 }
 
 // The worst frames of real streams, 1.5 times over: the tracked franck.webm stream lowers the lower lip to
-// FAP 5 = -644 (issue 17), so the whole lower lip at -966, alone, with the jaw open, and with a smile. A
-// hanging flap folds the lip over: no frame may fold more than 1% of the triangles around the mouth, and
-// the lip alone may not stretch more than 1% of them fourfold. With the jaw open too the stretch is checked
-// when `stretch_with_jaw` (the second test below).
-void check_worst_lip_frames(const afm::FaceModel& model, bool stretch_with_jaw)
+// FAP 5 = -644 (issue 17), so the whole lower lip at -966, alone, with the jaw open (768), and with a smile
+// too. A hanging flap folds the lip over, a torn one stretches it: no frame may fold more than 1% of the
+// triangles around the mouth, nor stretch more than 1% of them fourfold.
+void check_worst_lip_frames(const afm::FaceModel& model)
 {
     std::map<int, double> lower{{5, -966}, {10, -966}, {11, -966}, {52, -966}, {57, -966}, {58, -966}};
     std::map<int, double> open = lower, smile;
@@ -116,17 +115,10 @@ void check_worst_lip_frames(const afm::FaceModel& model, bool stretch_with_jaw)
         const LipDamage d = lip_damage(model, *frame);
         const bool jaw = frame->count(3) != 0;
         ASSERT_GT(d.triangles, 50);
-        if (!stretch_with_jaw)
-        {
-            EXPECT_LE(d.folded, static_cast<int>(0.01 * d.triangles))
-                << d.folded << " of " << d.triangles << " lip triangles fold (open_jaw " << jaw << ")";
-        }
-        if (!jaw || stretch_with_jaw)
-        {
-            EXPECT_LE(d.stretched, static_cast<int>(0.01 * d.triangles))
-                << d.stretched << " of " << d.triangles << " lip triangles stretch 4x (open_jaw " << jaw
-                << ")";
-        }
+        EXPECT_LE(d.folded, static_cast<int>(0.01 * d.triangles))
+            << d.folded << " of " << d.triangles << " lip triangles fold (open_jaw " << jaw << ")";
+        EXPECT_LE(d.stretched, static_cast<int>(0.01 * d.triangles))
+            << d.stretched << " of " << d.triangles << " lip triangles stretch 4x (open_jaw " << jaw << ")";
     }
 }
 
@@ -208,30 +200,19 @@ afm::FaceModel lip_model(const char* head)
     return build_face_model(description, head::load_head_mesh(description), load_anatomy_config(), options);
 }
 
-// The lower lip at 1.5 times the tracked franck stream's extreme holds together on both heads (issue 17:
-// before the lower lip's targets shared one field, 259 of Lee Perry-Smith's 2,838 triangles around the mouth
-// folded and 122 stretched; 17 and 28 with the lip's own targets dragging the corners, 3 and 0 since they
-// fade out around them).
-TEST(AnatomySharedHeads, WorstLipFramesOfRealStreamsDoNotFold)
+// The lower lip at 1.5 times the tracked franck stream's extreme holds together on both heads, alone and
+// with the jaw open (issue 17). Lee Perry-Smith's 2,838 triangles around the mouth, the lip alone: 259
+// folded and 122 stretched before the lower lip's targets shared one field, then 17 and 28, now 3 and 0.
+// With the jaw open (and the smile): 48 (45) stretched when the jaw's and the lower lip's fields dragged the
+// corners down while the upper lip stayed (slivers at the commissures; 90 before the jaw's target held the
+// lips), 3 (3) since those targets fade out around the corners (hold_feature_points_smoothly), with 6 (7)
+// folded. ICT: 0 of 12,403 stretched in every frame, at most 72 folded (the lip alone).
+TEST(AnatomySharedHeads, WorstLipFramesOfRealStreamsNeitherFoldNorStretch)
 {
     for (const char* head : {"leeperrysmith.head.json", "ict.head.json"})
     {
         SCOPED_TRACE(head);
-        check_worst_lip_frames(lip_model(head), false);
-    }
-}
-
-// With the jaw open at 768 as well, 48 of Lee Perry-Smith's 2,838 triangles around the mouth stretched
-// fourfold, and 45 with the smile (90 before the jaw's target held the lips): slivers at the commissures,
-// where the lower lip's and the jaw's fields dragged the corners down while the upper lip stayed. Since the
-// lip and jaw targets fade out around the corners (hold_feature_points_smoothly), 3 and 3 (ICT: 0 of
-// 12,403).
-TEST(AnatomySharedHeads, WorstLipFramesWithTheJawOpenDoNotStretch)
-{
-    for (const char* head : {"leeperrysmith.head.json", "ict.head.json"})
-    {
-        SCOPED_TRACE(head);
-        check_worst_lip_frames(lip_model(head), true);
+        check_worst_lip_frames(lip_model(head));
     }
 }
 } // namespace
