@@ -220,6 +220,23 @@ double largest_held_value(const afm::MorphTarget& target, const std::vector<int>
     return largest / std::abs(target.reference_value);
 }
 
+// A report on `target` holding `held`, with the values before the hold.
+HeldPointsReport report_before(const afm::MorphTarget& target, const std::vector<int>& held,
+                               const std::map<int, FeaturePoint>& points, const mpeg4::FapuSet& fapu)
+{
+    HeldPointsReport report;
+    report.fap = target.fap;
+    report.reference_value = target.reference_value;
+    report.held_faps = held;
+    report.largest_before = largest_held_value(target, held, points, fapu);
+    return report;
+}
+
+bool is_moving(const afm::MorphTarget& target, const std::vector<int>& moving_faps)
+{
+    return std::find(moving_faps.begin(), moving_faps.end(), target.fap) != moving_faps.end();
+}
+
 } // namespace
 
 std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>& targets,
@@ -248,15 +265,11 @@ std::vector<HeldPointsReport> hold_feature_points(std::vector<afm::MorphTarget>&
     Eigen::MatrixXd response(n, n);
     for (auto& jaw : targets)
     {
-        if (std::find(moving_faps.begin(), moving_faps.end(), jaw.fap) == moving_faps.end())
+        if (!is_moving(jaw, moving_faps))
         {
             continue;
         }
-        HeldPointsReport report;
-        report.fap = jaw.fap;
-        report.reference_value = jaw.reference_value;
-        report.held_faps = lips;
-        report.largest_before = largest_held_value(jaw, lips, feature_points, fapu);
+        HeldPointsReport report = report_before(jaw, lips, feature_points, fapu);
         for (Eigen::Index f = 0; f < n; ++f)
         {
             const int fap = lips[static_cast<std::size_t>(f)];
@@ -385,15 +398,11 @@ hold_feature_points_smoothly(std::vector<afm::MorphTarget>& targets, const std::
     }
     for (auto& target : targets)
     {
-        if (std::find(moving_faps.begin(), moving_faps.end(), target.fap) == moving_faps.end())
+        if (!is_moving(target, moving_faps))
         {
             continue;
         }
-        HeldPointsReport report;
-        report.fap = target.fap;
-        report.reference_value = target.reference_value;
-        report.held_faps = held;
-        report.largest_before = largest_held_value(target, held, feature_points, fapu);
+        HeldPointsReport report = report_before(target, held, feature_points, fapu);
         target.position_deltas = target.position_deltas.array().rowwise() * keep.transpose().array();
         report.largest_after = largest_held_value(target, held, feature_points, fapu);
         out.push_back(std::move(report));
