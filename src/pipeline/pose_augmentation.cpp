@@ -1,5 +1,6 @@
 #include "pipeline/pose_augmentation.hpp"
 
+#include "candide/face_depth.hpp"
 #include "candide/pose.hpp"
 #include "core/assets.hpp"
 #include "core/error.hpp"
@@ -34,6 +35,7 @@ PoseAugmentationOptions load_pose_augmentation_options(const std::filesystem::pa
         }
         options.pitch_yaw_deg.emplace_back(pair[0].get<double>(), pair[1].get<double>());
     }
+    options.depth_scale = candide::load_face_depth_scale();
     return options;
 }
 
@@ -45,7 +47,8 @@ std::vector<Eigen::Matrix2Xf> turned_shapes(const std::vector<candide::FitResult
     for (const candide::FitResult& fit : fits)
     {
         const Eigen::Matrix3d fitted = candide::rotation_matrix(fit.pose.rotation_rad);
-        const Eigen::Matrix3Xd points = fit.shape_3d.cast<double>();
+        Eigen::Matrix3Xd points = fit.shape_3d.cast<double>();
+        points.row(2) *= options.depth_scale;
         for (const Eigen::Vector2d& offset : options.pitch_yaw_deg)
         {
             // The head turned in the camera's frame about the model origin, then projected as the fit was.

@@ -21,10 +21,13 @@ struct PoseAugmentationOptions
     // Out-of-plane offsets (pitch, yaw) in degrees (MPEG-4 signs, docs/head-pose.md) applied to every
     // training fit; roll is in the image plane, which the shape model's similarity already covers.
     std::vector<Eigen::Vector2d> pitch_yaw_deg;
+    // The face's depth against Candide-3's (data/candide/face_depth.json): a fit is deepened by it before it
+    // is turned, so a view labelled with an angle shows what a real head shows at that angle.
+    double depth_scale = 1.0;
 };
 
-// Reads the offsets from data/pipeline/pose_augmentation.json (or `path`); throws Error naming the file
-// for a bad entry.
+// Reads the offsets from data/pipeline/pose_augmentation.json (or `path`) and the depth from
+// data/candide/face_depth.json; throws Error naming the file for a bad entry.
 [[nodiscard]] PoseAugmentationOptions load_pose_augmentation_options(const std::filesystem::path& path = {});
 
 // One 2D shape (2 x vertices, image pixels) per fit and offset, fits in order.

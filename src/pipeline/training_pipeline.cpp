@@ -197,7 +197,7 @@ void add_turned_views(std::vector<TrainingSample>& samples, const std::vector<ca
     {
         report_progress(progress, "turned views", i, frontal);
         Eigen::Matrix2Xf depth(2, mesh.refined.base_vertex_count);
-        depth.row(0) = candide_depth_px(fits[i]).transpose();
+        depth.row(0) = candide_depth_px(fits[i], poses.depth_scale).transpose();
         depth.row(1).setZero();
         const Eigen::VectorXf depth_px = mesh.refined.extend(depth).row(0).transpose();
         const CameraShape seen = camera_shape(samples[i].shape, depth_px, fits[i].pose);

@@ -51,10 +51,12 @@ CameraShape camera_shape(const Eigen::Matrix2Xf& shape, const Eigen::VectorXf& d
     return out;
 }
 
-Eigen::VectorXf candide_depth_px(const candide::FitResult& fit)
+Eigen::VectorXf candide_depth_px(const candide::FitResult& fit, double depth_scale)
 {
     const Eigen::Matrix3d r = candide::rotation_matrix(fit.pose.rotation_rad);
-    const Eigen::RowVectorXd z = r.row(2) * fit.shape_3d.cast<double>();
+    Eigen::Matrix3Xd p = fit.shape_3d.cast<double>();
+    p.row(2) *= depth_scale;
+    const Eigen::RowVectorXd z = r.row(2) * p;
     return (fit.pose.scale_px * z.transpose()).cast<float>();
 }
 

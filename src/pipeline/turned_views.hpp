@@ -33,8 +33,9 @@ struct CameraShape
 [[nodiscard]] CameraShape camera_shape(const Eigen::Matrix2Xf& shape, const Eigen::VectorXf& depth_px,
                                        const candide::Pose& fit);
 
-// The camera-frame depth (pixels) of each of the fit's 113 vertices: s (R p).z.
-[[nodiscard]] Eigen::VectorXf candide_depth_px(const candide::FitResult& fit);
+// The camera-frame depth (pixels) of each of the fit's 113 vertices, the face `depth_scale` times as deep
+// as Candide-3 (model Z scaled before the fit's rotation): s (R D p).z.
+[[nodiscard]] Eigen::VectorXf candide_depth_px(const candide::FitResult& fit, double depth_scale = 1.0);
 
 // `shape` turned by the MPEG-4 head rotation (pitch, yaw) in degrees about its origin.
 [[nodiscard]] CameraShape turn(const CameraShape& shape, const Eigen::Vector2d& pitch_yaw_deg);

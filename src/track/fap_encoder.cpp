@@ -1,6 +1,7 @@
 #include "track/fap_encoder.hpp"
 
 #include "candide/deformation.hpp"
+#include "candide/face_depth.hpp"
 #include "candide/fit.hpp"
 #include "core/error.hpp"
 #include "mpeg4/fapu.hpp"
@@ -174,20 +175,6 @@ std::vector<OpeningTerm> opening_terms(const candide::FdpMap& fdp_map)
     return terms;
 }
 
-// Candide-3 with its depth (Z of the base shape and of the shape units) scaled by `scale`. Under weak
-// perspective a common depth offset only moves the image translation, so the scale's origin does not matter.
-candide::Model deepened(const candide::Model& model, double scale)
-{
-    candide::Model out = model;
-    const auto s = static_cast<float>(scale);
-    out.vertices.row(2) *= s;
-    for (auto& unit : out.shape_units)
-    {
-        unit.displacements.row(2) *= s;
-    }
-    return out;
-}
-
 } // namespace
 
 struct FapEncoder::Impl
@@ -218,8 +205,8 @@ struct FapEncoder::Impl
 
     Impl(const candide::Model& m, const candide::FdpMap& map, const FapEncoderOptions& o)
         : model(&m), fdp_map(map), options(o), deformation(m), rigid(rigid_vertices(m)),
-          rigid_scheme(vertex_scheme(m.vertex_count(), rigid)), yaw_model(deepened(m, o.yaw_depth_scale)),
-          filter(o.filter_options)
+          rigid_scheme(vertex_scheme(m.vertex_count(), rigid)),
+          yaw_model(candide::deepened(m, o.yaw_depth_scale)), filter(o.filter_options)
     {
         if (!(o.yaw_depth_scale > 0) || !std::isfinite(o.yaw_depth_scale))
         {

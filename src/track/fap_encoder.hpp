@@ -7,6 +7,7 @@
 // frame, which is the image's right in a non-mirrored frame, so no mirroring is needed.
 #pragma once
 
+#include "candide/face_depth.hpp"
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "candide/pose.hpp"
@@ -32,13 +33,12 @@ struct FapEncoderOptions
     bool filter = false;
     OneEuroOptions filter_options{1.0, 0.02, 1.0}; // beta per FAP unit/s
     // Head yaw (FAP 49) is read from a second rigid pose fit to Candide-3 with its depth (model Z) scaled by
-    // this factor; pitch, roll, the lift and every other FAP keep Candide's own depth. Candide's nose tip
-    // stands 0.34 outer-eye-corner distances in front of the outer eye corners, the rendered heads'
-    // 0.52-0.54, and the tracked nose follows the person's sideways (a strong edge against the cheek), so at
-    // depth 1 the yaw reads about 1.75 times too large; the tracked shape's vertical nose motion follows
-    // Candide's depth (pitch reads right at 1). Measured in docs/pose-benchmark.md ("Session 7, second
-    // step"); 1 turns the second fit off.
-    double yaw_depth_scale = 1.75;
+    // this factor; pitch, roll, the lift and every other FAP keep Candide's own depth. The tracked nose
+    // follows the person's sideways (a strong edge against the cheek), and people's faces are deeper than
+    // Candide's, so at depth 1 the yaw reads too large. The default is the population figure of
+    // data/candide/face_depth.json (candide::load_face_depth_scale), which the synthesised turned training
+    // views use too; measured in docs/pose-benchmark.md. 1 turns the second fit off.
+    double yaw_depth_scale = candide::load_face_depth_scale();
 };
 
 // `--neutral auto`: the neutral estimated from a whole tracked sequence (set_neutral_from_sequence).

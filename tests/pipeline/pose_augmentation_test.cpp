@@ -1,3 +1,4 @@
+#include "candide/face_depth.hpp"
 #include "core/error.hpp"
 #include "pipeline/pose_augmentation.hpp"
 #include "track/temp_dir.hpp"
@@ -59,5 +60,28 @@ TEST(PoseAugmentation, BadEntriesAreErrorsNamingTheFile)
         {
             EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
         }
+    }
+}
+
+// The turns deepen the fitted face by the face-depth figure first (data/candide/face_depth.json): at yaw
+// 30 degrees a vertex standing d in front of the origin moves sideways by s d k sin 30 at depth k.
+TEST(PoseAugmentation, TurnsDeepenTheFaceByTheFaceDepthFigure)
+{
+    EXPECT_DOUBLE_EQ(pipeline::load_pose_augmentation_options().depth_scale,
+                     candide::load_face_depth_scale());
+    candide::FitResult fit;
+    fit.pose.scale_px = 100;
+    fit.pose.translation_px = Eigen::Vector2d(320, 240);
+    fit.shape_3d = Eigen::Matrix3Xf::Zero(3, 2);
+    fit.shape_3d(2, 1) = 0.4f; // a nose tip 0.4 model units in front of the origin
+    pipeline::PoseAugmentationOptions options;
+    options.pitch_yaw_deg = {Eigen::Vector2d(0, 30)};
+    for (const double depth : {1.0, 1.75})
+    {
+        options.depth_scale = depth;
+        const std::vector<Eigen::Matrix2Xf> shapes = pipeline::turned_shapes({fit}, options);
+        ASSERT_EQ(shapes.size(), 1u);
+        EXPECT_NEAR(shapes[0](0, 0), 320, 1e-4);
+        EXPECT_NEAR(shapes[0](0, 1), 320 + 100 * 0.4 * depth * 0.5, 1e-3) << "depth " << depth;
     }
 }

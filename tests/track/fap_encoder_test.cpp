@@ -499,6 +499,8 @@ TEST(FapEncoderIntegration, NonPositiveYawDepthScaleIsAnError)
 {
     const Scene s;
     FapEncoderOptions options;
+    // The default is the face-depth figure the turned training views are synthesised with.
+    EXPECT_DOUBLE_EQ(options.yaw_depth_scale, candide::load_face_depth_scale());
     options.yaw_depth_scale = 0;
     EXPECT_THROW(FapEncoder(s.model, s.fdp, options), Error);
 }
