@@ -9,6 +9,7 @@
 #include "aam/poic_fitter.hpp"
 #include "aam/shape_completion.hpp"
 #include "aam/shape_constraint_3d.hpp"
+#include "candide/face_depth.hpp"
 #include "candide/model.hpp"
 #include "candide/refined_mesh.hpp"
 #include "track/tracker.hpp"
@@ -57,8 +58,10 @@ public:
     {
         if (options_.constraint_3d)
         {
-            candide_ = std::make_unique<candide::Model>(
-                candide::extend_model(candide::load_default_model(), model.added_vertices));
+            // The 3D face is as deep as people's (data/candide/face_depth.json), as the turned views were.
+            candide_ = std::make_unique<candide::Model>(candide::extend_model(
+                candide::deepened(candide::load_default_model(), candide::load_face_depth_scale()),
+                model.added_vertices));
             constraint_ = std::make_unique<aam::Shape3dConstraint>(*candide_, model.vertex_count(),
                                                                    *options_.constraint_3d);
             fitter_.set_shape_constraint(constraint_.get());
