@@ -3,6 +3,7 @@
 // flipped triangles, skin outside the bone and lips in front of the teeth, the solver's residual is small,
 // and runs are deterministic.
 #include "anatomy/anatomy_config.hpp"
+#include "anatomy/edited_config.hpp"
 #include "anatomy/quasi_static_solver.hpp"
 #include "anatomy/synthesis.hpp"
 #include "anatomy/synthetic_head.hpp"
@@ -311,25 +312,12 @@ TEST(AnatomySynthesis, RunsAreIdenticalWhateverTheThreadCount)
 
 TEST(AnatomyConfig, RejectsAnUnknownMuscleInATarget)
 {
-    const auto dir = std::filesystem::temp_directory_path() / "facedrive_anatomy_config_test";
-    std::filesystem::create_directories(dir);
-    for (const auto& entry : std::filesystem::directory_iterator(default_anatomy_data_dir()))
-    {
-        std::filesystem::copy_file(entry.path(), dir / entry.path().filename(),
-                                   std::filesystem::copy_options::overwrite_existing);
-    }
-    std::ofstream(dir / "fap_targets.json") << R"({"targets": [{"fap": 12, "muscles": ["no_such_muscle"]}]})";
-    try
-    {
-        (void)load_anatomy_config(dir);
-        FAIL() << "expected an Error";
-    }
-    catch (const Error& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("no_such_muscle"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("fap_targets.json"), std::string::npos) << e.what();
-    }
-    std::filesystem::remove_all(dir);
+    const std::string error = config_error_after_editing_targets(
+        "facedrive_anatomy_config_test", [](nlohmann::json& targets)
+        { targets = nlohmann::json::parse(R"({"targets": [{"fap": 12, "muscles": ["no_such_muscle"]}]})"); });
+    ASSERT_FALSE(error.empty()) << "expected an Error";
+    EXPECT_NE(error.find("no_such_muscle"), std::string::npos) << error;
+    EXPECT_NE(error.find("fap_targets.json"), std::string::npos) << error;
 }
 } // namespace
 } // namespace facedrive::anatomy

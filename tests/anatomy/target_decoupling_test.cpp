@@ -3,6 +3,7 @@
 // jaw's target holds the lips: a stream's lip values move the lips once (MPEG-4 open_jaw does not open them),
 // and the lip and jaw targets fade out around the mouth corners, which their own FAPs move.
 #include "anatomy/anatomy_config.hpp"
+#include "anatomy/edited_config.hpp"
 #include "anatomy/target_decoupling.hpp"
 #include "core/error.hpp"
 
@@ -302,46 +303,22 @@ TEST(AnatomyJawHoldsCorners, NoHeldPointWithAFeaturePointChangesNothing)
 
 TEST(AnatomyJawHoldsLips, ARuleNamingARotationFapIsRefusedWithTheFile)
 {
-    const auto dir = std::filesystem::temp_directory_path() / "facedrive_held_points_test";
-    std::filesystem::remove_all(dir);
-    std::filesystem::copy(default_anatomy_data_dir(), dir);
-    nlohmann::json targets;
-    std::ifstream(dir / "fap_targets.json") >> targets;
-    targets["held_points"] = nlohmann::json::parse(R"([{"moved_by": [3], "hold": [5, 48]}])");
-    std::ofstream(dir / "fap_targets.json") << targets.dump();
-    try
-    {
-        (void)load_anatomy_config(dir);
-        ADD_FAILURE() << "FAP 48 accepted";
-    }
-    catch (const Error& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("fap_targets.json"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("48"), std::string::npos) << e.what();
-    }
-    std::filesystem::remove_all(dir);
+    const std::string error = config_error_after_editing_targets(
+        "facedrive_held_points_test", [](nlohmann::json& targets)
+        { targets["held_points"] = nlohmann::json::parse(R"([{"moved_by": [3], "hold": [5, 48]}])"); });
+    ASSERT_FALSE(error.empty()) << "FAP 48 accepted";
+    EXPECT_NE(error.find("fap_targets.json"), std::string::npos) << error;
+    EXPECT_NE(error.find("48"), std::string::npos) << error;
 }
 
 TEST(AnatomyJawHoldsLips, ASmoothHoldWithoutARadiusIsRefusedWithTheFile)
 {
-    const auto dir = std::filesystem::temp_directory_path() / "facedrive_held_points_radius_test";
-    std::filesystem::remove_all(dir);
-    std::filesystem::copy(default_anatomy_data_dir(), dir);
-    nlohmann::json targets;
-    std::ifstream(dir / "fap_targets.json") >> targets;
-    targets["held_points"] = nlohmann::json::parse(R"([{"moved_by": [3], "hold_smoothly": [12]}])");
-    std::ofstream(dir / "fap_targets.json") << targets.dump();
-    try
-    {
-        (void)load_anatomy_config(dir);
-        ADD_FAILURE() << "hold_smoothly without smooth_radius_mw0 accepted";
-    }
-    catch (const Error& e)
-    {
-        EXPECT_NE(std::string(e.what()).find("fap_targets.json"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("smooth_radius_mw0"), std::string::npos) << e.what();
-    }
-    std::filesystem::remove_all(dir);
+    const std::string error = config_error_after_editing_targets(
+        "facedrive_held_points_radius_test", [](nlohmann::json& targets)
+        { targets["held_points"] = nlohmann::json::parse(R"([{"moved_by": [3], "hold_smoothly": [12]}])"); });
+    ASSERT_FALSE(error.empty()) << "hold_smoothly without smooth_radius_mw0 accepted";
+    EXPECT_NE(error.find("fap_targets.json"), std::string::npos) << error;
+    EXPECT_NE(error.find("smooth_radius_mw0"), std::string::npos) << error;
 }
 
 } // namespace
