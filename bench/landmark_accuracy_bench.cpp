@@ -21,6 +21,7 @@
 //                           [--max-shape-modes N] [--appearance-variance V] [--levels N] [--animation-delta
 //                           D]
 //                           [--shape-delta D] [--no-unit-augmentation] [--in-sample] [--diagnose]
+#include "aam/landmark_regressor.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
 #include "candide/overlay.hpp"
@@ -40,6 +41,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <opencv2/face.hpp>
@@ -282,6 +284,47 @@ void draw_points(cv::Mat& image, const Eigen::Matrix2Xf& p, const cv::Scalar& co
     }
 }
 
+// The markup with NaN where the scheme maps no point: what the refinement trains on and moves.
+Eigen::Matrix2Xf mapped_only(const Eigen::Matrix2Xf& points, const candide::LandmarkScheme& scheme)
+{
+    Eigen::Matrix2Xf out = points;
+    for (Eigen::Index i = 0; i < out.cols(); ++i)
+    {
+        if (!scheme.points[static_cast<std::size_t>(i)])
+        {
+            out.col(i).setConstant(std::numeric_limits<float>::quiet_NaN());
+        }
+    }
+    return out;
+}
+
+// A held-out still's fit before and after the refinement, cropped and enlarged like write_before_after.
+void write_refinement(const fs::path& dir, const Still& s, const candide::Model& model,
+                      const candide::LandmarkScheme& scheme, const Eigen::Matrix2Xf& before,
+                      const Eigen::Matrix2Xf& after)
+{
+    const Eigen::Vector2f lo = s.points.rowwise().minCoeff(), hi = s.points.rowwise().maxCoeff();
+    const cv::Rect face = cv::Rect(cv::Point(static_cast<int>(lo.x()) - 20, static_cast<int>(lo.y()) - 40),
+                                   cv::Point(static_cast<int>(hi.x()) + 20, static_cast<int>(hi.y()) + 20)) &
+                          cv::Rect(0, 0, s.bgr.cols, s.bgr.rows);
+    std::vector<cv::Mat> panels;
+    for (const Eigen::Matrix2Xf* shape : {&before, &after})
+    {
+        cv::Mat big;
+        cv::resize(s.bgr(face), big, {}, 2.0, 2.0, cv::INTER_CUBIC);
+        const Eigen::Matrix2Xf moved = 2.0f * (shape->colwise() - Eigen::Vector2f(face.x, face.y));
+        const Eigen::Matrix2Xf marks = 2.0f * (s.points.colwise() - Eigen::Vector2f(face.x, face.y));
+        candide::draw_fit_overlay(big, model, moved, scheme, marks);
+        cv::putText(big, shape == &before ? "POIC fit (held out)" : "after refinement", {8, 24},
+                    cv::FONT_HERSHEY_SIMPLEX, 0.7, {255, 255, 255}, 2, cv::LINE_AA);
+        panels.push_back(big);
+    }
+    cv::Mat sheet;
+    cv::hconcat(panels, sheet);
+    fs::create_directories(dir);
+    cv::imwrite((dir / ("refinement_" + s.image.stem().string() + ".png")).string(), sheet);
+}
+
 } // namespace
 
 int main(int argc, char** argv)
@@ -292,6 +335,7 @@ int main(int argc, char** argv)
     bool diagnose = false;
     bool in_sample = false; // --in-sample: train on every still and fit the same stills (no held-out)
     pipeline::PipelineOptions training; // `train` defaults unless the flags below change them
+    aam::LandmarkRegressorOptions sdm_options;
     for (int i = 1; i < argc; ++i)
     {
         if (std::strcmp(argv[i], "--k") == 0 && i + 1 < argc)
@@ -333,6 +377,27 @@ int main(int argc, char** argv)
         else if (std::strcmp(argv[i], "--max-shape-modes") == 0 && i + 1 < argc)
         {
             training.training.shape.max_modes = std::atoi(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--sdm-stages") == 0 && i + 1 < argc)
+        {
+            sdm_options.stages = std::atoi(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--sdm-ridge") == 0 && i + 1 < argc)
+        {
+            sdm_options.ridge = static_cast<float>(std::atof(argv[++i]));
+        }
+        else if (std::strcmp(argv[i], "--sdm-starts") == 0 && i + 1 < argc)
+        {
+            sdm_options.starts_per_image = std::atoi(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--sdm-blend") == 0 && i + 1 < argc)
+        {
+            sdm_options.blend_max = static_cast<float>(std::atof(argv[++i]));
+        }
+        else if (std::strcmp(argv[i], "--sdm-window") == 0 && i + 2 < argc)
+        {
+            sdm_options.first_window = static_cast<float>(std::atof(argv[++i]));
+            sdm_options.last_window = static_cast<float>(std::atof(argv[++i]));
         }
         else if (std::strcmp(argv[i], "--diagnose") == 0)
         {
@@ -436,6 +501,8 @@ int main(int argc, char** argv)
     }
 
     std::map<std::string, MethodResult> results;
+    std::vector<double> refine_ms; // the refinement alone, per held-out still
+    int mesh_folds = 0;            // folded triangles left by the correction onto refined landmarks
     const detect::LandmarkDetector dlib_predictor;
     candide::LandmarkFitter ibug_fitter(candide_model, ibug);
     candide::LandmarkFitter diagnose_fitter(candide_model, cootes);
@@ -478,6 +545,20 @@ int main(int argc, char** argv)
             facemark = std::make_unique<FacemarkPeer>(train);
         }
         std::vector<Variant> variants = facedrive_variants(corrected, lsq);
+        // The landmark refinement after the fit (aam/landmark_regressor.hpp), trained on this fold's
+        // training stills only: their markup where the scheme maps it.
+        std::vector<cv::Mat> regressor_images;
+        std::vector<Eigen::Matrix2Xf> regressor_points;
+        for (const Still* s : train)
+        {
+            regressor_images.push_back(s->gray_f32);
+            regressor_points.push_back(mapped_only(s->points, refined.scheme));
+        }
+        const auto t_sdm = Clock::now();
+        aam::LandmarkRegressor regressor =
+            aam::train_landmark_regressor(regressor_images, regressor_points, sdm_options);
+        std::fprintf(stderr, "  refinement trained in %.1f s\n",
+                     std::chrono::duration<double>(Clock::now() - t_sdm).count());
 
         for (const Still* s : test)
         {
@@ -507,6 +588,48 @@ int main(int argc, char** argv)
                         return candide::landmarks_on(v.fitter->full_shape(), refined.scheme);
                     },
                     v.colour);
+            }
+            // The refinement after POIC and after SIC+Huber: the fitted mesh's landmarks moved by the
+            // regressor, then the mesh corrected onto them (the training shapes' solve), read back.
+            for (std::size_t vi : {std::size_t{0}, std::size_t{2}})
+            {
+                Variant& v = variants[vi];
+                Eigen::Matrix2Xf before_refinement;
+                run(v.name + " + refinement",
+                    [&]
+                    {
+                        (void)v.fitter->fit_from_box(s->gray_f32, s->box);
+                        Eigen::Matrix2Xf marks =
+                            candide::landmarks_on(v.fitter->full_shape(), refined.scheme);
+                        before_refinement = marks;
+                        const auto t0 = Clock::now();
+                        regressor.refine(s->gray_f32, marks);
+                        refine_ms.push_back(
+                            std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+                        const candide::LandmarkCorrection c =
+                            candide::correct_to_landmarks(v.fitter->full_shape(), refined.triangles,
+                                                          refined.checked, refined.scheme, marks);
+                        mesh_folds += c.folded_triangles;
+                        if (!overlay_dir.empty() && vi == 0)
+                        {
+                            write_refinement(overlay_dir, *s, refined_model, refined.scheme,
+                                             v.fitter->full_shape(), c.shape);
+                        }
+                        return candide::landmarks_on(c.shape, refined.scheme);
+                    },
+                    {0, 255, 128});
+                if (!s->box.empty())
+                {
+                    // Each stage's own contribution, POIC only.
+                    for (int stages = 1; vi == 0 && stages <= static_cast<int>(regressor.stages().size());
+                         ++stages)
+                    {
+                        Eigen::Matrix2Xf marks = before_refinement;
+                        regressor.refine(s->gray_f32, marks, stages);
+                        results["  refinement, first " + std::to_string(stages) + " stage(s), landmarks"]
+                            .errors.add(track::landmark_error(marks, s->points, cootes));
+                    }
+                }
             }
             if (diagnose)
             {
@@ -567,6 +690,9 @@ int main(int argc, char** argv)
     {
         print_row(name.c_str(), r.errors.averaged(), median(r.fit_ms), r.missed);
     }
+    std::printf("refinement alone: %.3f ms median per still (%zu stills); %d folded triangles after the "
+                "correction onto refined landmarks\n",
+                median(refine_ms), refine_ms.size(), mesh_folds);
     print_row("floor: Candide least-squares fit", floor_lsq.errors.averaged(), 0, 0);
     print_row("floor: corrected training shapes", floor_corrected.errors.averaged(), 0, 0);
 
