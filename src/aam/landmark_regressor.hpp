@@ -26,8 +26,8 @@ namespace facedrive::aam
 struct LandmarkRegressorOptions
 {
     int stages = 4;
-    float first_window = 0.40f;  // the first stage's window side, fraction of face_width_px
-    float last_window = 0.20f;   // the last stage's (geometric steps in between)
+    float first_window = 0.30f;  // the first stage's window side, fraction of face_width_px
+    float last_window = 0.12f;   // the last stage's (geometric steps in between)
     float face_width_px = 96.0f; // the mean shape's width in the normalised frame
     int starts_per_image = 60;
     float blend_max = 0.7f;           // toward another still's shape, uniform in [0, blend_max]
