@@ -5,6 +5,10 @@
 //     (track::AamShapeFitter::fit_from_box); the 58 points read off the fitted refined mesh through
 //     data/landmarks/cootes58_to_candide.json as refined (candide/refined_mesh.hpp);
 //   - facedrive with the least-squares Candide shapes as they were before the correction;
+//   - POIC and SIC+Huber followed by the landmark refinement (aam/landmark_regressor.hpp) trained on the
+//     fold's training stills only: the fitted mesh's landmarks refined, the mesh corrected onto them with
+//     the training shapes' solve (candide/landmark_correction.hpp), the 58 points read back off it; and
+//     the refined landmarks themselves after each stage;
 //   - OpenCV's cv::face::FacemarkAAM (Fast-SIC) trained on the same stills' 58 points, started from the
 //     same box through the same box-to-shape relation;
 //   - dlib's generic 68-point predictor on the same box, carried to the 58 points through a Candide fit
@@ -21,6 +25,9 @@
 //                           [--max-shape-modes N] [--appearance-variance V] [--levels N] [--animation-delta
 //                           D]
 //                           [--shape-delta D] [--no-unit-augmentation] [--in-sample] [--diagnose]
+//                           [--sdm-stages N] [--sdm-ridge R] [--sdm-starts N] [--sdm-blend B]
+//                           [--sdm-window FIRST LAST]
+// The --sdm-* flags change the refinement's training (aam::LandmarkRegressorOptions).
 #include "aam/landmark_regressor.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
@@ -417,7 +424,8 @@ int main(int argc, char** argv)
                          "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
                          "[--shape-variance V] [--max-shape-modes N] [--appearance-variance V] [--levels N] "
                          "[--animation-delta D] [--shape-delta D] [--no-unit-augmentation] [--in-sample] "
-                         "[--diagnose]\n");
+                         "[--diagnose] [--sdm-stages N] [--sdm-ridge R] [--sdm-starts N] [--sdm-blend B] "
+                         "[--sdm-window FIRST LAST]\n");
             return 2;
         }
     }
@@ -503,6 +511,7 @@ int main(int argc, char** argv)
     std::map<std::string, MethodResult> results;
     std::vector<double> refine_ms; // the refinement alone, per held-out still
     int mesh_folds = 0;            // folded triangles left by the correction onto refined landmarks
+    std::vector<double> track_ms_320, refine_ms_320; // a POIC tracking step and the refinement at 320x240
     const detect::LandmarkDetector dlib_predictor;
     candide::LandmarkFitter ibug_fitter(candide_model, ibug);
     candide::LandmarkFitter diagnose_fitter(candide_model, cootes);
@@ -618,6 +627,30 @@ int main(int argc, char** argv)
                         return candide::landmarks_on(c.shape, refined.scheme);
                     },
                     {0, 255, 128});
+                if (!s->box.empty() && vi == 0)
+                {
+                    // Per-frame cost at 320x240, side by side in this process: a POIC tracking step from
+                    // the fitted shape (halved) and the refinement of its landmarks, 5 runs each.
+                    cv::Mat half;
+                    cv::resize(s->gray_f32, half, {320, 240}, 0, 0, cv::INTER_AREA);
+                    const Eigen::Matrix2Xf start = 0.5f * v.fitter->full_shape();
+                    const Eigen::Matrix2Xf half_marks = 0.5f * before_refinement;
+                    track::FitOutcome outcome;
+                    Eigen::Matrix2Xf marks = half_marks;
+                    regressor.refine(half, marks);
+                    v.fitter->fit_from_shape(half, start, outcome);
+                    for (int rep = 0; rep < 5; ++rep)
+                    {
+                        const auto t0 = Clock::now();
+                        v.fitter->fit_from_shape(half, start, outcome);
+                        const auto t1 = Clock::now();
+                        marks = half_marks;
+                        regressor.refine(half, marks);
+                        const auto t2 = Clock::now();
+                        track_ms_320.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+                        refine_ms_320.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+                    }
+                }
                 if (!s->box.empty())
                 {
                     // Each stage's own contribution, POIC only.
@@ -693,6 +726,9 @@ int main(int argc, char** argv)
     std::printf("refinement alone: %.3f ms median per still (%zu stills); %d folded triangles after the "
                 "correction onto refined landmarks\n",
                 median(refine_ms), refine_ms.size(), mesh_folds);
+    std::printf("at 320x240, median of %zu: POIC tracking step %.3f ms, refinement %.3f ms (ratio %.2f)\n",
+                refine_ms_320.size(), median(track_ms_320), median(refine_ms_320),
+                median(refine_ms_320) / std::max(1e-9, median(track_ms_320)));
     print_row("floor: Candide least-squares fit", floor_lsq.errors.averaged(), 0, 0);
     print_row("floor: corrected training shapes", floor_corrected.errors.averaged(), 0, 0);
 
