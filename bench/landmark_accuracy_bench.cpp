@@ -43,6 +43,7 @@
 #include "track/landmark_accuracy.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -252,9 +253,12 @@ void print_row(const char* name, const track::LandmarkErrorSummary& e, double ms
 
 // The training shape before (least-squares Candide fit) and after the correction, side by side, cropped to
 // the face and enlarged: wireframe, markup (green) and the scheme's points on the mesh (red).
+// The same for a held-out still's fit before and after the refinement: other labels and file prefix.
 void write_before_after(const fs::path& dir, const Still& s, const candide::Model& model,
                         const candide::LandmarkScheme& scheme, const Eigen::Matrix2Xf& before,
-                        const Eigen::Matrix2Xf& after)
+                        const Eigen::Matrix2Xf& after,
+                        const std::array<const char*, 3>& labels = {"least-squares Candide fit", "corrected",
+                                                                    "training_"})
 {
     const Eigen::Vector2f lo = s.points.rowwise().minCoeff(), hi = s.points.rowwise().maxCoeff();
     const cv::Rect face = cv::Rect(cv::Point(static_cast<int>(lo.x()) - 20, static_cast<int>(lo.y()) - 40),
@@ -268,14 +272,14 @@ void write_before_after(const fs::path& dir, const Still& s, const candide::Mode
         const Eigen::Matrix2Xf moved = 2.0f * (shape->colwise() - Eigen::Vector2f(face.x, face.y));
         const Eigen::Matrix2Xf marks = 2.0f * (s.points.colwise() - Eigen::Vector2f(face.x, face.y));
         candide::draw_fit_overlay(big, model, moved, scheme, marks);
-        cv::putText(big, shape == &before ? "least-squares Candide fit" : "corrected", {8, 24},
-                    cv::FONT_HERSHEY_SIMPLEX, 0.7, {255, 255, 255}, 2, cv::LINE_AA);
+        cv::putText(big, shape == &before ? labels[0] : labels[1], {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
+                    {255, 255, 255}, 2, cv::LINE_AA);
         panels.push_back(big);
     }
     cv::Mat sheet;
     cv::hconcat(panels, sheet);
     fs::create_directories(dir);
-    cv::imwrite((dir / ("training_" + s.image.stem().string() + ".png")).string(), sheet);
+    cv::imwrite((dir / (labels[2] + s.image.stem().string() + ".png")).string(), sheet);
 }
 
 void draw_points(cv::Mat& image, const Eigen::Matrix2Xf& p, const cv::Scalar& colour)
@@ -303,33 +307,6 @@ Eigen::Matrix2Xf mapped_only(const Eigen::Matrix2Xf& points, const candide::Land
         }
     }
     return out;
-}
-
-// A held-out still's fit before and after the refinement, cropped and enlarged like write_before_after.
-void write_refinement(const fs::path& dir, const Still& s, const candide::Model& model,
-                      const candide::LandmarkScheme& scheme, const Eigen::Matrix2Xf& before,
-                      const Eigen::Matrix2Xf& after)
-{
-    const Eigen::Vector2f lo = s.points.rowwise().minCoeff(), hi = s.points.rowwise().maxCoeff();
-    const cv::Rect face = cv::Rect(cv::Point(static_cast<int>(lo.x()) - 20, static_cast<int>(lo.y()) - 40),
-                                   cv::Point(static_cast<int>(hi.x()) + 20, static_cast<int>(hi.y()) + 20)) &
-                          cv::Rect(0, 0, s.bgr.cols, s.bgr.rows);
-    std::vector<cv::Mat> panels;
-    for (const Eigen::Matrix2Xf* shape : {&before, &after})
-    {
-        cv::Mat big;
-        cv::resize(s.bgr(face), big, {}, 2.0, 2.0, cv::INTER_CUBIC);
-        const Eigen::Matrix2Xf moved = 2.0f * (shape->colwise() - Eigen::Vector2f(face.x, face.y));
-        const Eigen::Matrix2Xf marks = 2.0f * (s.points.colwise() - Eigen::Vector2f(face.x, face.y));
-        candide::draw_fit_overlay(big, model, moved, scheme, marks);
-        cv::putText(big, shape == &before ? "POIC fit (held out)" : "after refinement", {8, 24},
-                    cv::FONT_HERSHEY_SIMPLEX, 0.7, {255, 255, 255}, 2, cv::LINE_AA);
-        panels.push_back(big);
-    }
-    cv::Mat sheet;
-    cv::hconcat(panels, sheet);
-    fs::create_directories(dir);
-    cv::imwrite((dir / ("refinement_" + s.image.stem().string() + ".png")).string(), sheet);
 }
 
 } // namespace
@@ -621,8 +598,9 @@ int main(int argc, char** argv)
                         mesh_folds += c.folded_triangles;
                         if (!overlay_dir.empty() && vi == 0)
                         {
-                            write_refinement(overlay_dir, *s, refined_model, refined.scheme,
-                                             v.fitter->full_shape(), c.shape);
+                            write_before_after(overlay_dir, *s, refined_model, refined.scheme,
+                                               v.fitter->full_shape(), c.shape,
+                                               {"POIC fit (held out)", "after refinement", "refinement_"});
                         }
                         return candide::landmarks_on(c.shape, refined.scheme);
                     },
