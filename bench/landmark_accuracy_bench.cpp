@@ -580,7 +580,7 @@ int main(int argc, char** argv)
             for (std::size_t vi : {std::size_t{0}, std::size_t{2}})
             {
                 Variant& v = variants[vi];
-                Eigen::Matrix2Xf before_refinement;
+                Eigen::Matrix2Xf before_refinement, refined_mesh_shape;
                 run(v.name + " + refinement",
                     [&]
                     {
@@ -596,15 +596,16 @@ int main(int argc, char** argv)
                             candide::correct_to_landmarks(v.fitter->full_shape(), refined.triangles,
                                                           refined.checked, refined.scheme, marks);
                         mesh_folds += c.folded_triangles;
-                        if (!overlay_dir.empty() && vi == 0)
-                        {
-                            write_before_after(overlay_dir, *s, refined_model, refined.scheme,
-                                               v.fitter->full_shape(), c.shape,
-                                               {"POIC fit (held out)", "after refinement", "refinement_"});
-                        }
+                        refined_mesh_shape = c.shape;
                         return candide::landmarks_on(c.shape, refined.scheme);
                     },
                     {0, 255, 128});
+                if (!overlay_dir.empty() && !s->box.empty() && vi == 0)
+                {
+                    write_before_after(overlay_dir, *s, refined_model, refined.scheme, v.fitter->full_shape(),
+                                       refined_mesh_shape,
+                                       {"POIC fit (held out)", "after refinement", "refinement_"});
+                }
                 if (!s->box.empty() && vi == 0)
                 {
                     // Per-frame cost at 320x240, side by side in this process: a POIC tracking step from
