@@ -5,12 +5,14 @@
 #pragma once
 
 #include "aam/appearance_model.hpp"
+#include "aam/landmark_regressor.hpp"
 #include "aam/poic_precompute.hpp"
 #include "aam/shape_model.hpp"
 #include "aam/warp_table.hpp"
 #include "candide/refined_mesh.hpp"
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +54,19 @@ struct TrainingSettings
     int level_count = 0;
 };
 
+// The landmark refinement applied after a fit (`track --refine`, aam/landmark_regressor.hpp): the
+// regressor, trained on the annotated stills, moves the scheme's landmarks (regressor.columns() index the
+// scheme's landmark_count points); points[i] is column i's landmark on the model's vertices, and `mesh`
+// the triangles (all of the refined Candide mesh) whose smoothness spreads the landmarks' moves over it
+// (candide::correction_map).
+struct LandmarkRefinement
+{
+    LandmarkRegressor regressor;
+    int landmark_count = 0;
+    std::vector<candide::SurfacePoint> points;
+    std::vector<std::array<int, 3>> mesh;
+};
+
 struct AamModel
 {
     TrainingSettings settings;
@@ -62,6 +77,7 @@ struct AamModel
     // source_vertex_count + i at added_vertices[i].
     int source_vertex_count = 0;
     std::vector<candide::EdgeVertex> added_vertices;
+    std::optional<LandmarkRefinement> refinement; // none: trained without (or a version 2 file)
 
     [[nodiscard]] int vertex_count() const
     {

@@ -250,6 +250,116 @@ AamLevel read_level(Reader& r)
     return level;
 }
 
+void write_refinement(Writer& w, const std::optional<LandmarkRefinement>& refinement)
+{
+    w.put<std::int32_t>(refinement ? 1 : 0);
+    if (!refinement)
+    {
+        return;
+    }
+    const LandmarkRegressor& r = refinement->regressor;
+    w.put_count(refinement->landmark_count);
+    w.put_count(static_cast<Eigen::Index>(r.columns().size()));
+    w.put_array(r.columns().data(), r.columns().size());
+    w.put_array(r.mean().data(), static_cast<std::size_t>(r.mean().size()));
+    for (const candide::SurfacePoint& p : refinement->points)
+    {
+        w.put<std::int32_t>(p.count);
+        w.put_array(p.vertices.data(), p.vertices.size());
+        w.put_array(p.weights.data(), p.weights.size());
+    }
+    w.put_count(static_cast<Eigen::Index>(refinement->mesh.size()));
+    for (const auto& t : refinement->mesh)
+    {
+        w.put_array(t.data(), 3);
+    }
+    w.put_count(static_cast<Eigen::Index>(r.stages().size()));
+    for (const LandmarkRegressorStage& stage : r.stages())
+    {
+        w.put(stage.window_px);
+        w.put_array(stage.R.data(), static_cast<std::size_t>(stage.R.size()));
+        w.put_array(stage.b.data(), static_cast<std::size_t>(stage.b.size()));
+    }
+}
+
+// The refinement section (format version 3): every index checked against the model's vertices.
+std::optional<LandmarkRefinement> read_refinement(Reader& r, int vertex_count)
+{
+    const int present = r.get_count("refinement flag", 0, 1);
+    if (present == 0)
+    {
+        return std::nullopt;
+    }
+    LandmarkRefinement out;
+    out.landmark_count = r.get_count("refinement landmark count", 3, 4096);
+    const int used = r.get_count("refinement column count", 3, out.landmark_count);
+    r.expect(static_cast<std::size_t>(used), 3 * sizeof(std::int32_t), "the refinement's columns");
+    std::vector<int> columns(static_cast<std::size_t>(used));
+    r.get_array(columns.data(), columns.size(), "refinement columns");
+    for (std::size_t i = 0; i < columns.size(); ++i)
+    {
+        if (columns[i] < 0 || columns[i] >= out.landmark_count || (i > 0 && columns[i] <= columns[i - 1]))
+        {
+            r.fail("refinement column " + std::to_string(i) + " is not an increasing landmark index below " +
+                   std::to_string(out.landmark_count));
+        }
+    }
+    Eigen::Matrix2Xf mean(2, used);
+    r.get_array(mean.data(), 2 * static_cast<std::size_t>(used), "refinement mean shape");
+    for (int i = 0; i < used; ++i)
+    {
+        candide::SurfacePoint p;
+        p.count = r.get_count("refinement landmark vertex count", 1, candide::SurfacePoint::max_vertices);
+        r.get_array(p.vertices.data(), p.vertices.size(), "refinement landmark vertices");
+        r.get_array(p.weights.data(), p.weights.size(), "refinement landmark weights");
+        for (int k = 0; k < p.count; ++k)
+        {
+            if (p.vertices[static_cast<std::size_t>(k)] < 0 ||
+                p.vertices[static_cast<std::size_t>(k)] >= vertex_count)
+            {
+                r.fail("refinement landmark " + std::to_string(i) + " names a vertex outside 0.." +
+                       std::to_string(vertex_count - 1));
+            }
+        }
+        out.points.push_back(p);
+    }
+    const int triangles = r.get_count("refinement triangle count", 1, 65535);
+    r.expect(static_cast<std::size_t>(triangles), 3 * sizeof(std::int32_t), "the refinement's triangles");
+    out.mesh.resize(static_cast<std::size_t>(triangles));
+    for (auto& t : out.mesh)
+    {
+        r.get_array(t.data(), 3, "refinement triangles");
+        for (int v : t)
+        {
+            if (v < 0 || v >= vertex_count)
+            {
+                r.fail("refinement triangle vertex " + std::to_string(v) + " outside 0.." +
+                       std::to_string(vertex_count - 1));
+            }
+        }
+    }
+    const int stage_count = r.get_count("refinement stage count", 1, 64);
+    std::vector<LandmarkRegressorStage> stages(static_cast<std::size_t>(stage_count));
+    const LandmarkRegressor shape_only(columns, mean, {});
+    const Eigen::Index d = shape_only.descriptor_length();
+    for (LandmarkRegressorStage& stage : stages)
+    {
+        stage.window_px = r.get<float>("refinement window");
+        if (!(stage.window_px > 0 && stage.window_px < 1e5f))
+        {
+            r.fail("refinement window " + std::to_string(stage.window_px) + " is not a positive size");
+        }
+        r.expect(static_cast<std::size_t>(2 * used) * static_cast<std::size_t>(d + 1), sizeof(float),
+                 "a refinement stage");
+        stage.R.resize(2 * used, d);
+        r.get_array(stage.R.data(), static_cast<std::size_t>(stage.R.size()), "refinement regression matrix");
+        stage.b.resize(2 * used);
+        r.get_array(stage.b.data(), static_cast<std::size_t>(stage.b.size()), "refinement offsets");
+    }
+    out.regressor = LandmarkRegressor(std::move(columns), std::move(mean), std::move(stages));
+    return out;
+}
+
 } // namespace
 
 std::string serialise_model(const AamModel& model)
@@ -284,6 +394,7 @@ std::string serialise_model(const AamModel& model)
     {
         write_level(w, level);
     }
+    write_refinement(w, model.refinement);
     const std::string& payload = w.bytes();
     std::string out(magic, sizeof magic);
     auto append = [&out](auto value) { out.append(reinterpret_cast<const char*>(&value), sizeof value); };
@@ -310,11 +421,11 @@ AamModel deserialise_model(const std::string& bytes, const std::string& name)
     std::uint64_t payload_size = 0;
     std::memcpy(&version, bytes.data() + 8, 4);
     std::memcpy(&payload_size, bytes.data() + 16, 8);
-    if (version != aam_format_version)
+    if (version < aam_oldest_readable_version || version > aam_format_version)
     {
         throw Error(name + ": .aam format version " + std::to_string(version) +
-                    ", this build reads version " + std::to_string(aam_format_version) +
-                    " (retrain the model)");
+                    ", this build reads versions " + std::to_string(aam_oldest_readable_version) + ".." +
+                    std::to_string(aam_format_version) + " (retrain the model)");
     }
     if (payload_size != bytes.size() - header_bytes - trailer_bytes)
     {
@@ -377,9 +488,14 @@ AamModel deserialise_model(const std::string& bytes, const std::string& name)
         r.fail("the levels have " + std::to_string(model.vertex_count()) + " vertices, expected " +
                std::to_string(model.source_vertex_count) + " source + " + std::to_string(added) + " added");
     }
+    if (version >= 3)
+    {
+        model.refinement = read_refinement(r, model.vertex_count());
+    }
     if (!r.at_end())
     {
-        r.fail("unexpected bytes after the last level");
+        r.fail(version >= 3 ? "unexpected bytes after the refinement section"
+                            : "unexpected bytes after the last level");
     }
     return model;
 }

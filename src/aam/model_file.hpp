@@ -11,7 +11,9 @@
 namespace facedrive::aam
 {
 
-inline constexpr std::uint32_t aam_format_version = 2;
+// Version 3 adds the optional landmark refinement section; version 2 files still load (without it).
+inline constexpr std::uint32_t aam_format_version = 3;
+inline constexpr std::uint32_t aam_oldest_readable_version = 2;
 
 void save_model(const AamModel& model, const std::filesystem::path& file);
 [[nodiscard]] AamModel load_model(const std::filesystem::path& file);

@@ -62,6 +62,11 @@ int run_track_command(TrackArgs& args)
                 "(tracker %.2f ms/frame, %.1f iterations/frame)\n",
                 s.frames, s.tracked, s.redetected, s.lost, s.lost_episodes, s.frames_per_second(),
                 s.frames > 0 ? 1000.0 * s.tracker_seconds / s.frames : 0.0, s.mean_iterations);
+    if (args.run.refine)
+    {
+        std::printf("refinement: %zu frames refined, %zu kept as fitted (the refined mesh would fold)\n",
+                    s.refined, s.refine_rejected);
+    }
     if (s.missing_frames > 0)
     {
         std::fprintf(
@@ -123,6 +128,11 @@ const Registration registration{Subcommand{
                        "project-out form: slower, follows appearance change) or sic-huber (robust)")
             ->capture_default_str()
             ->check(CLI::IsMember({"poic", "sic", "sic-huber"}));
+        app.add_flag(
+            "--refine", run.refine,
+            "Move the fitted landmarks by the model's landmark refinement (trained by train --images "
+            "--scheme) and the mesh with them: closer to the face (docs/landmark-accuracy.md), "
+            "about 2 ms more per frame");
         return std::function<int()>([args] { return run_track_command(*args); });
     },
     400}};

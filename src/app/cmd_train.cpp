@@ -21,7 +21,7 @@ namespace
 struct TrainArgs
 {
     std::string images, video, scheme, out, views_sheet;
-    bool automatic = false, no_pose_augmentation = false, no_unit_augmentation = false;
+    bool automatic = false, no_pose_augmentation = false, no_unit_augmentation = false, no_refinement = false;
     pipeline::PipelineOptions options;
 };
 
@@ -121,6 +121,10 @@ int train(TrainArgs& args)
     {
         args.options.pose_augmentation.reset();
     }
+    if (args.no_refinement)
+    {
+        args.options.refinement.reset();
+    }
     if (args.no_unit_augmentation)
     {
         args.options.unit_augmentation.reset();
@@ -144,6 +148,11 @@ int train(TrainArgs& args)
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     print_summary(model);
+    if (model.refinement)
+    {
+        std::printf("  landmark refinement: %zu landmarks, %zu stages (track --refine)\n",
+                    model.refinement->points.size(), model.refinement->regressor.stages().size());
+    }
     std::printf("wrote %s in %.1f s\n", args.out.c_str(), seconds);
     return 0;
 }
@@ -182,6 +191,9 @@ const Registration registration{Subcommand{
         app.add_flag("--no-unit-augmentation", args->no_unit_augmentation,
                      "--images --scheme: shape modes from the training shapes only (no copies moved along "
                      "Candide-3's action units, data/pipeline/unit_augmentation.json)");
+        app.add_flag("--no-refinement", args->no_refinement,
+                     "--images --scheme: no landmark refinement in the model (default: trained on the same "
+                     "images, for track --refine)");
         app.add_option("--levels", o.training.levels, "Pyramid levels")
             ->capture_default_str()
             ->check(CLI::Range(1, 4));

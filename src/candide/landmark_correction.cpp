@@ -194,6 +194,35 @@ std::array<Edge, 3> triangle_edges(const std::array<int, 3>& t)
 namespace
 {
 
+// The field's system: the membrane term of the edges, and one landmark's penalty w |A_l d - r_l|^2 (its
+// quadratic part; the caller adds w A_l^T r_l to the right-hand side).
+void add_membrane(const std::vector<Edge>& edges, const std::vector<double>& edge_weight,
+                  Eigen::MatrixXd& system)
+{
+    for (std::size_t e = 0; e < edges.size(); ++e)
+    {
+        const auto [i, j] = edges[e];
+        system(i, i) += edge_weight[e];
+        system(j, j) += edge_weight[e];
+        system(i, j) -= edge_weight[e];
+        system(j, i) -= edge_weight[e];
+    }
+}
+
+void add_penalty(const SurfacePoint& point, double weight, Eigen::MatrixXd& system)
+{
+    for (int p = 0; p < point.count; ++p)
+    {
+        const double wp = weight * point.weights[static_cast<std::size_t>(p)];
+        for (int q = 0; q < point.count; ++q)
+        {
+            system(point.vertices[static_cast<std::size_t>(p)],
+                   point.vertices[static_cast<std::size_t>(q)]) +=
+                wp * point.weights[static_cast<std::size_t>(q)];
+        }
+    }
+}
+
 // The mesh-graph field described in the header.
 LandmarkCorrection mesh_field_correction(const Eigen::Matrix2Xf& shape,
                                          std::span<const std::array<int, 3>> mesh,
@@ -252,15 +281,8 @@ LandmarkCorrection mesh_field_correction(const Eigen::Matrix2Xf& shape,
     {
         // Bending + membrane + the penalties of the landmarks that fix no vertex.
         system = bending;
+        add_membrane(edges, edge_weight, system);
         rhs.setZero();
-        for (std::size_t e = 0; e < edges.size(); ++e)
-        {
-            const auto [i, j] = edges[e];
-            system(i, i) += edge_weight[e];
-            system(j, j) += edge_weight[e];
-            system(i, j) -= edge_weight[e];
-            system(j, i) -= edge_weight[e];
-        }
         for (int l : used)
         {
             const SurfacePoint& point = *scheme.points[static_cast<std::size_t>(l)];
@@ -270,16 +292,11 @@ LandmarkCorrection mesh_field_correction(const Eigen::Matrix2Xf& shape,
             }
             const Eigen::RowVector2d residual =
                 (landmarks.col(l) - point.on(shape)).cast<double>().transpose();
+            add_penalty(point, options.landmark_weight, system);
             for (int p = 0; p < point.count; ++p)
             {
-                const int vp = point.vertices[static_cast<std::size_t>(p)];
-                const double wp = options.landmark_weight * point.weights[static_cast<std::size_t>(p)];
-                rhs.row(vp) += wp * residual;
-                for (int q = 0; q < point.count; ++q)
-                {
-                    system(vp, point.vertices[static_cast<std::size_t>(q)]) +=
-                        wp * point.weights[static_cast<std::size_t>(q)];
-                }
+                rhs.row(point.vertices[static_cast<std::size_t>(p)]) +=
+                    options.landmark_weight * point.weights[static_cast<std::size_t>(p)] * residual;
             }
         }
         // Solve for the free vertices, the fixed ones' displacements moved to the right-hand side.
@@ -416,6 +433,100 @@ LandmarkCorrection plane_spline_correction(const Eigen::Matrix2Xf& shape,
 }
 
 } // namespace
+
+Eigen::MatrixXf correction_map(const Eigen::Matrix2Xf& reference, std::span<const std::array<int, 3>> mesh,
+                               std::span<const SurfacePoint> points, const LandmarkCorrectionOptions& options)
+{
+    const auto n = static_cast<int>(reference.cols());
+    const auto l_count = static_cast<Eigen::Index>(points.size());
+    if (points.size() < 3)
+    {
+        throw Error("landmark correction map: " + std::to_string(points.size()) +
+                    " landmarks given, at least 3 needed");
+    }
+    for (const auto& t : mesh)
+    {
+        for (int v : t)
+        {
+            if (v < 0 || v >= n)
+            {
+                throw Error("landmark correction map: a triangle uses vertex " + std::to_string(v) +
+                            ", the shape has " + std::to_string(n));
+            }
+        }
+    }
+    std::vector<int> on_vertex(static_cast<std::size_t>(n), 0);
+    for (const SurfacePoint& point : points)
+    {
+        for (int k = 0; k < point.count; ++k)
+        {
+            const int v = point.vertices[static_cast<std::size_t>(k)];
+            if (v < 0 || v >= n)
+            {
+                throw Error("landmark correction map: a landmark uses vertex " + std::to_string(v) +
+                            ", the shape has " + std::to_string(n));
+            }
+            ++on_vertex[static_cast<std::size_t>(v)];
+        }
+    }
+    // As mesh_field_correction's first round: a landmark alone on a vertex fixes it (fixed(v, l) = 1: d_v
+    // = r_l), the others are penalties (rhs = penalty * r); the free vertices solve reduced * d_free =
+    // (penalty - system * fixed)_free * r.
+    const std::vector<Edge> edges = connect_isolated(unique_edges(mesh), reference);
+    const Eigen::MatrixXd laplacian = random_walk_laplacian(edges, n);
+    Eigen::MatrixXd system = laplacian.transpose() * laplacian + 1e-9 * Eigen::MatrixXd::Identity(n, n);
+    add_membrane(edges, std::vector<double>(edges.size(), options.membrane_weight), system);
+    Eigen::MatrixXd fixed = Eigen::MatrixXd::Zero(n, l_count);
+    Eigen::MatrixXd penalty = Eigen::MatrixXd::Zero(n, l_count);
+    std::vector<bool> is_fixed(static_cast<std::size_t>(n), false);
+    for (Eigen::Index l = 0; l < l_count; ++l)
+    {
+        const SurfacePoint& point = points[static_cast<std::size_t>(l)];
+        if (point.count == 1 && on_vertex[static_cast<std::size_t>(point.vertices[0])] == 1)
+        {
+            is_fixed[static_cast<std::size_t>(point.vertices[0])] = true;
+            fixed(point.vertices[0], l) = 1;
+            continue;
+        }
+        add_penalty(point, options.landmark_weight, system);
+        for (int p = 0; p < point.count; ++p)
+        {
+            penalty(point.vertices[static_cast<std::size_t>(p)], l) +=
+                options.landmark_weight * point.weights[static_cast<std::size_t>(p)];
+        }
+    }
+    std::vector<int> free_vertices;
+    for (int v = 0; v < n; ++v)
+    {
+        if (!is_fixed[static_cast<std::size_t>(v)])
+        {
+            free_vertices.push_back(v);
+        }
+    }
+    const Eigen::MatrixXd moved = penalty - system * fixed;
+    const auto f = static_cast<Eigen::Index>(free_vertices.size());
+    Eigen::MatrixXd reduced(f, f);
+    Eigen::MatrixXd reduced_rhs(f, l_count);
+    for (Eigen::Index i = 0; i < f; ++i)
+    {
+        const int vi = free_vertices[static_cast<std::size_t>(i)];
+        reduced_rhs.row(i) = moved.row(vi);
+        for (Eigen::Index j = 0; j < f; ++j)
+        {
+            reduced(i, j) = system(vi, free_vertices[static_cast<std::size_t>(j)]);
+        }
+    }
+    Eigen::MatrixXd map = fixed;
+    if (f > 0)
+    {
+        const Eigen::MatrixXd solved = reduced.ldlt().solve(reduced_rhs);
+        for (Eigen::Index i = 0; i < f; ++i)
+        {
+            map.row(free_vertices[static_cast<std::size_t>(i)]) = solved.row(i);
+        }
+    }
+    return map.cast<float>();
+}
 
 LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,
                                         std::span<const std::array<int, 3>> mesh,

@@ -60,6 +60,17 @@ correct_to_landmarks(const Eigen::Matrix2Xf& shape, std::span<const std::array<i
                      std::span<const std::array<int, 3>> checked, const LandmarkScheme& scheme,
                      const Eigen::Matrix2Xf& landmarks, const LandmarkCorrectionOptions& options = {});
 
+// The mesh field's first solve (no fold handling) as a linear map, for landmarks that are always the same:
+// a shape's displacement d (N x 2) = map * r for the residuals r (L x 2, row l: landmark l's target minus
+// points[l] on the shape). The system depends only on the mesh and the constraint set, so per-frame use
+// (track's --refine) is one small product; the caller checks the result for folds. `reference` (2 x N)
+// places vertices that are in no triangle (tied to their nearest connected vertices). Throws Error when a
+// triangle or point names a vertex outside 0..N-1 or fewer than 3 points are given.
+[[nodiscard]] Eigen::MatrixXf correction_map(const Eigen::Matrix2Xf& reference,
+                                             std::span<const std::array<int, 3>> mesh,
+                                             std::span<const SurfacePoint> points,
+                                             const LandmarkCorrectionOptions& options = {});
+
 // Landmark RMS of `shape` against `landmarks` through the scheme (mapped, finite landmarks only).
 [[nodiscard]] double landmark_rms_px(const Eigen::Matrix2Xf& shape, const LandmarkScheme& scheme,
                                      const Eigen::Matrix2Xf& landmarks);

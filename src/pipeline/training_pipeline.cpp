@@ -16,6 +16,7 @@
 #include "track/frame_source.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -73,6 +74,41 @@ cv::Mat read_gray(const std::filesystem::path& file)
         throw Error("cannot read image " + file.string());
     }
     return gray;
+}
+
+// The landmark refinement trained on the annotated stills (their points where the scheme maps them), on
+// the AAM mesh's vertices.
+aam::LandmarkRefinement train_refinement(const std::vector<TrainingSample>& samples,
+                                         const std::vector<Eigen::Matrix2Xf>& points, const Mesh& mesh,
+                                         const aam::LandmarkRegressorOptions& options)
+{
+    const candide::LandmarkScheme& scheme = mesh.refined.scheme;
+    std::vector<cv::Mat> images;
+    std::vector<Eigen::Matrix2Xf> mapped;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+    {
+        cv::Mat gray_f32;
+        samples[i].image.convertTo(gray_f32, CV_32F);
+        images.push_back(gray_f32);
+        Eigen::Matrix2Xf m = points[i];
+        for (Eigen::Index l = 0; l < m.cols(); ++l)
+        {
+            if (l >= scheme.landmark_count || !scheme.points[static_cast<std::size_t>(l)])
+            {
+                m.col(l).setConstant(std::numeric_limits<float>::quiet_NaN());
+            }
+        }
+        mapped.push_back(std::move(m));
+    }
+    aam::LandmarkRefinement out;
+    out.regressor = aam::train_landmark_regressor(images, mapped, options);
+    out.landmark_count = scheme.landmark_count;
+    for (int column : out.regressor.columns())
+    {
+        out.points.push_back(*scheme.points[static_cast<std::size_t>(column)]);
+    }
+    out.mesh = mesh.refined.triangles;
+    return out;
 }
 
 // The largest detected face containing the landmarks' centre, if any.
@@ -346,10 +382,12 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
     const detect::FaceDetector detector = make_detector(options);
     std::vector<TrainingSample> samples;
     std::vector<candide::FitResult> fits;
+    std::vector<Eigen::Matrix2Xf> annotations;
     for (std::size_t i = 0; i < images.size(); ++i)
     {
         report_progress(options.training.progress, "annotated images", i, images.size());
-        const Eigen::Matrix2Xf points = facedrive::read_pts(landmark_file_for(images[i], scheme_name));
+        const Eigen::Matrix2Xf& points =
+            annotations.emplace_back(facedrive::read_pts(landmark_file_for(images[i], scheme_name)));
         TrainingSample sample;
         sample.image = read_gray(images[i]);
         fits.push_back(fitter.fit(points));
@@ -363,6 +401,12 @@ AamModel train_from_annotated_images(const std::filesystem::path& dir, const std
     AamModel model = train_on_mesh(samples, mesh, training);
     model.settings.source = dir.string();
     model.settings.scheme = scheme_name;
+    if (options.refinement)
+    {
+        report_progress(options.training.progress, "landmark refinement", 0, 1);
+        model.refinement = train_refinement(samples, annotations, mesh, *options.refinement);
+        report_progress(options.training.progress, "landmark refinement", 1, 1);
+    }
     return model;
 }
 

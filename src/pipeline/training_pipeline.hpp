@@ -45,6 +45,9 @@ struct PipelineOptions
     // shape model (unit_augmentation.hpp, data/pipeline/unit_augmentation.json); nullopt: only the shapes
     // seen. Automatic annotation does not use it.
     std::optional<UnitAugmentationOptions> unit_augmentation = load_unit_augmentation_options();
+    // Annotated images: the landmark refinement (aam/landmark_regressor.hpp) trained on the same stills and
+    // stored in the model for `track --refine`; nullopt: none. Automatic annotation does not train it.
+    std::optional<aam::LandmarkRegressorOptions> refinement = aam::LandmarkRegressorOptions{};
     std::filesystem::path cascade;   // empty: detect::default_cascade_path()
     std::filesystem::path predictor; // empty: detect::default_predictor_path()
 };

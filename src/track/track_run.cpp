@@ -9,6 +9,7 @@
 #include "track/aam_fitter.hpp"
 #include "track/fap_stream.hpp"
 #include "track/frame_source.hpp"
+#include "track/landmark_refinement.hpp"
 #include "track/track_outputs.hpp"
 
 namespace facedrive::track
@@ -43,6 +44,11 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     const candide::Model& candide_model = models.candide;
     const candide::FdpMap& fdp_map = models.fdp_map;
     const detect::FaceDetector detector;
+    std::optional<LandmarkRefiner> refiner;
+    if (options.refine)
+    {
+        refiner.emplace(model, options.model.string());
+    }
     AamShapeFitter fitter(model, options.fitter);
     Tracker tracker(fitter, detector, options.tracker);
 
@@ -77,9 +83,25 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     }
     TrackOutputs outputs(output_options, candide_model, &fdp_map, fap_sink);
     const bool independent = source.independent_frames();
+    TrackedFrame refined; // the tracker's frame with the refined shape; the tracker keeps its own fit
     const TrackStep step = [&](const Frame& frame) -> const TrackedFrame&
-    { return tracker.process(frame.gray_u8, frame.gray_f32, independent); };
-    return track_frames(source, step, outputs, options.max_frames, options.progress);
+    {
+        const TrackedFrame& fitted = tracker.process(frame.gray_u8, frame.gray_f32, independent);
+        if (!refiner || fitted.shape.size() == 0)
+        {
+            return fitted;
+        }
+        refined = fitted;
+        refiner->refine(frame.gray_f32, refined.shape);
+        return refined;
+    };
+    TrackRunSummary summary = track_frames(source, step, outputs, options.max_frames, options.progress);
+    if (refiner)
+    {
+        summary.refined = refiner->refined_frames();
+        summary.refine_rejected = refiner->rejected_frames();
+    }
+    return summary;
 }
 
 } // namespace facedrive::track

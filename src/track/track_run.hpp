@@ -34,6 +34,9 @@ struct TrackRunOptions
     bool smooth = false;          // One Euro filter on the tracked vertices
     bool irises = true; // the eye stage: irises in the points and overlay, gaze FAPs 23-26 in the .fap
     std::size_t max_frames = 0; // stop after this many frames (0: all)
+    // The model's landmark refinement after each fit (landmark_refinement.hpp); an Error when the model has
+    // none.
+    bool refine = false;
     TrackerOptions tracker;
     AamFitterOptions fitter; // iteration caps and algorithm (--fitter)
     ProgressCallback progress;
@@ -53,6 +56,10 @@ struct TrackRunSummary
     std::size_t missing_frames = 0;
     bool ended_early = false;
     std::size_t announced_frames = 0; // the container's frame count (0: unknown)
+    // With --refine: frames the refinement moved, and those where it would have folded the mesh (kept as
+    // fitted).
+    std::size_t refined = 0;
+    std::size_t refine_rejected = 0;
 
     [[nodiscard]] double frames_per_second() const { return seconds > 0 ? frames / seconds : 0; }
 };

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <iterator>
@@ -262,6 +263,116 @@ TEST(ModelFile, SaveLoadRoundTripIsExact)
     EXPECT_EQ(back.levels[0].warp.pixel, model.levels[0].warp.pixel);
     EXPECT_EQ(back.levels[0].appearance.modes, model.levels[0].appearance.modes);
     EXPECT_EQ(back.box_to_shape.offset_y, model.box_to_shape.offset_y);
+}
+
+std::string load_error(const std::string& bytes);
+
+// The fixture's model with a small landmark refinement: the grid's vertices as landmarks, trained on the
+// synthetic images.
+const AamModel& trained_with_refinement()
+{
+    static const AamModel model = []
+    {
+        AamModel out = trained();
+        std::vector<cv::Mat> images;
+        std::vector<Eigen::Matrix2Xf> points;
+        for (const TrainingSample& s : fixture().samples)
+        {
+            cv::Mat f;
+            s.image.convertTo(f, CV_32F);
+            images.push_back(f);
+            points.push_back(s.shape);
+        }
+        LandmarkRegressorOptions options;
+        options.stages = 2;
+        options.starts_per_image = 4;
+        LandmarkRefinement refinement;
+        refinement.regressor = train_landmark_regressor(images, points, options);
+        refinement.landmark_count = static_cast<int>(fixture().samples.front().shape.cols());
+        for (int column : refinement.regressor.columns())
+        {
+            refinement.points.push_back(candide::SurfacePoint::vertex(column));
+        }
+        refinement.mesh = fixture().mesh.triangles;
+        out.refinement = std::move(refinement);
+        return out;
+    }();
+    return model;
+}
+
+// `payload` framed as a whole .aam file of format `version` (valid size and checksum).
+std::string framed(const std::string& payload, std::uint32_t version)
+{
+    std::string out = serialise_model(trained()).substr(0, 16);
+    std::memcpy(out.data() + 8, &version, 4);
+    const auto size = static_cast<std::uint64_t>(payload.size());
+    out.append(reinterpret_cast<const char*>(&size), 8);
+    out += payload;
+    std::uint64_t hash = 1469598103934665603ull;
+    for (const char c : payload)
+    {
+        hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    }
+    out.append(reinterpret_cast<const char*>(&hash), 8);
+    return out;
+}
+
+std::string payload_of(const std::string& file)
+{
+    return file.substr(24, file.size() - 32);
+}
+
+TEST(ModelFile, RefinementRoundTripKeepsTheRefinementsOutput)
+{
+    const AamModel& model = trained_with_refinement();
+    ASSERT_TRUE(model.refinement);
+    const std::string bytes = serialise_model(model);
+    AamModel back = deserialise_model(bytes, "model.aam");
+    EXPECT_EQ(serialise_model(back), bytes);
+    ASSERT_TRUE(back.refinement);
+    EXPECT_EQ(back.refinement->regressor.columns(), model.refinement->regressor.columns());
+    EXPECT_EQ(back.refinement->mesh, model.refinement->mesh);
+    // The same moves on a still from a perturbed start.
+    cv::Mat image;
+    fixture().samples[3].image.convertTo(image, CV_32F);
+    const Eigen::Matrix2Xf start = fixture().samples[3].shape.array() + 1.5f;
+    Eigen::Matrix2Xf a = start, b = start;
+    LandmarkRegressor original = model.refinement->regressor;
+    original.refine(image, a);
+    back.refinement->regressor.refine(image, b);
+    EXPECT_GT((a - start).norm(), 0.1f) << "the refinement must move the points";
+    EXPECT_EQ(a, b);
+}
+
+TEST(ModelFile, Version2FilesLoadWithoutRefinement)
+{
+    // A version 2 file is a version 3 payload without the refinement flag (its last 4 bytes, 0).
+    const std::string v3 = serialise_model(trained());
+    const std::string payload = payload_of(v3);
+    ASSERT_EQ(payload.substr(payload.size() - 4), std::string(4, '\0'));
+    const AamModel old = deserialise_model(framed(payload.substr(0, payload.size() - 4), 2), "old.aam");
+    EXPECT_FALSE(old.refinement);
+    EXPECT_EQ(old.levels.size(), trained().levels.size());
+    EXPECT_EQ(old.levels[0].update, trained().levels[0].update);
+    // A version 2 file with a refinement section has bytes after its last level.
+    EXPECT_NE(load_error(framed(payload, 2)).find("after the last level"), std::string::npos);
+}
+
+TEST(ModelFile, TruncatedOrDamagedRefinementSectionIsNamed)
+{
+    const std::string payload = payload_of(serialise_model(trained_with_refinement()));
+    const std::size_t levels_end = payload_of(serialise_model(trained())).size() - 4;
+    // Cut inside the refinement's regression matrices, checksum and size made valid again.
+    const std::string cut = load_error(framed(payload.substr(0, payload.size() - 100), 3));
+    EXPECT_NE(cut.find("model.aam"), std::string::npos) << cut;
+    EXPECT_NE(cut.find("truncated"), std::string::npos) << cut;
+    EXPECT_NE(cut.find("refinement"), std::string::npos) << cut;
+    // A landmark naming a vertex the model does not have.
+    std::string damaged = payload;
+    const std::int32_t landmark_count = 0;
+    std::memcpy(&damaged[levels_end + 4], &landmark_count, 4);
+    const std::string bad = load_error(framed(damaged, 3));
+    EXPECT_NE(bad.find("refinement landmark count"), std::string::npos) << bad;
 }
 
 std::string load_error(const std::string& bytes)

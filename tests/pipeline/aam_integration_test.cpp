@@ -26,8 +26,9 @@ namespace
 TEST(AamIntegration, CootesTrainAndFitFromDetection)
 {
     const auto dir = asset_path("faces/cootes");
-    const AamModel model =
-        pipeline::train_from_annotated_images(dir, "cootes58", pipeline::PipelineOptions{});
+    pipeline::PipelineOptions options;
+    options.refinement.reset(); // tested in tracking_accuracy_test
+    const AamModel model = pipeline::train_from_annotated_images(dir, "cootes58", options);
     ASSERT_EQ(model.levels.size(), 2u);
     EXPECT_EQ(model.source_vertex_count, 113);
     EXPECT_EQ(model.vertex_count(), 113 + static_cast<int>(model.added_vertices.size()));

@@ -3,15 +3,18 @@
 // markup also marks (eye corners, brow ends, mouth corners, lip middles, chin; data/track/cootes58_fdp.json)
 // is normalised by the outer-eye-corner distance. A contact sheet of the fits is written to
 // $TMPDIR/facedrive_track_accuracy.png for people to look at.
+#include "aam/model_file.hpp"
 #include "candide/fdp_map.hpp"
 #include "candide/landmark_scheme.hpp"
 #include "candide/model.hpp"
 #include "core/assets.hpp"
 #include "detect/face_detector.hpp"
 #include "pipeline/training_pipeline.hpp"
+#include "support/allocation_counter.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/fdp_accuracy.hpp"
 #include "track/landmark_accuracy.hpp"
+#include "track/landmark_refinement.hpp"
 #include "track/overlay_video.hpp"
 #include "track/temp_dir.hpp"
 
@@ -63,7 +66,15 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     AamShapeFitter fitter(model);
 
     const candide::LandmarkScheme scheme58 = candide::load_scheme("cootes58");
-    LandmarkErrorSummary all_points;
+    // track --refine's refinement, from the model as trained and as saved and loaded again.
+    ASSERT_TRUE(model.refinement) << "train --images --scheme trains the landmark refinement";
+    const fs::path saved = train_dir / "model.aam";
+    aam::save_model(model, saved);
+    const aam::AamModel loaded = aam::load_model(saved);
+    LandmarkRefiner refiner(model, "trained");
+    LandmarkRefiner refiner_loaded(loaded, saved.string());
+    LandmarkErrorSummary all_points, refined_points;
+    std::size_t refine_allocations = 0;
     double fit_sum = 0, start_sum = 0;
     std::vector<cv::Mat> tiles;
     for (const auto& image_path : held_out)
@@ -86,6 +97,18 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
                     image_path.filename().c_str(), e_start, e.mean, e.max, fit.quality, fit.iterations);
         EXPECT_LT(e.mean, 0.08) << image_path;
         all_points.add(landmark_error(candide::landmarks_on(fit.shape, scheme58), landmarks, scheme58));
+        Eigen::Matrix2Xf refined = fit.shape, refined_again = fit.shape;
+        EXPECT_TRUE(refiner.refine(frame.gray_f32, refined)) << image_path << ": the refined mesh folds";
+        (void)refiner_loaded.refine(frame.gray_f32, refined_again);
+        EXPECT_EQ(refined, refined_again) << "the saved and loaded refinement must give the same shape";
+        refined_points.add(landmark_error(candide::landmarks_on(refined, scheme58), landmarks, scheme58));
+        if (facedrive::testing::allocation_counting_available())
+        {
+            refined_again = fit.shape;
+            facedrive::testing::AllocationCounter counter;
+            (void)refiner_loaded.refine(frame.gray_f32, refined_again);
+            refine_allocations += counter.count();
+        }
         fit_sum += e.mean;
         start_sum += e_start;
 
@@ -118,6 +141,12 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     const LandmarkErrorSummary points = all_points.averaged();
     std::printf("mean error of all 58 points (outer-eye distance): %.4f\n", points.mean);
     EXPECT_LT(points.mean, 0.035);
+    // track --refine on the same fits (the refined Candide-3 mesh read through the same map): measured
+    // 0.0XX; it must lower the error.
+    const LandmarkErrorSummary refined_mean = refined_points.averaged();
+    std::printf("with the landmark refinement: %.4f\n", refined_mean.mean);
+    EXPECT_LT(refined_mean.mean, 0.97 * points.mean);
+    EXPECT_EQ(refine_allocations, 0u) << "track --refine must not allocate per frame";
 
     cv::Mat top, bottom, sheet;
     cv::hconcat(std::vector<cv::Mat>(tiles.begin(), tiles.begin() + 3), top);

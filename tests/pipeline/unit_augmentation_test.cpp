@@ -224,6 +224,7 @@ TEST(UnitAugmentation, AnnotatedTrainingGivesTheShapeModelTheUnitModes)
     ASSERT_EQ(linked, 3);
     pipeline::PipelineOptions options;
     options.training.levels = 1;
+    options.refinement.reset(); // not what this test is about
     ASSERT_TRUE(options.unit_augmentation.has_value());
     const int varied =
         pipeline::train_from_annotated_images(dir, "cootes58", options).levels[0].shape.mode_count();
