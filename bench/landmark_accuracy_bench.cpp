@@ -41,6 +41,7 @@
 #include "pipeline/training_pipeline.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/landmark_accuracy.hpp"
+#include "track/landmark_refinement.hpp"
 
 #include <algorithm>
 #include <array>
@@ -295,20 +296,6 @@ void draw_points(cv::Mat& image, const Eigen::Matrix2Xf& p, const cv::Scalar& co
     }
 }
 
-// The markup with NaN where the scheme maps no point: what the refinement trains on and moves.
-Eigen::Matrix2Xf mapped_only(const Eigen::Matrix2Xf& points, const candide::LandmarkScheme& scheme)
-{
-    Eigen::Matrix2Xf out = points;
-    for (Eigen::Index i = 0; i < out.cols(); ++i)
-    {
-        if (!scheme.points[static_cast<std::size_t>(i)])
-        {
-            out.col(i).setConstant(std::numeric_limits<float>::quiet_NaN());
-        }
-    }
-    return out;
-}
-
 } // namespace
 
 int main(int argc, char** argv)
@@ -489,6 +476,8 @@ int main(int argc, char** argv)
     std::vector<double> refine_ms; // the refinement alone, per held-out still
     int mesh_folds = 0;            // folded triangles left by the correction onto refined landmarks
     std::vector<double> track_ms_320, refine_ms_320; // a POIC tracking step and the refinement at 320x240
+    std::vector<double> track_refine_ms_320;         // track --refine's step (refinement + mapping)
+    std::size_t track_refiner_partial = 0, track_refiner_rejected = 0, track_refiner_total = 0;
     const detect::LandmarkDetector dlib_predictor;
     candide::LandmarkFitter ibug_fitter(candide_model, ibug);
     candide::LandmarkFitter diagnose_fitter(candide_model, cootes);
@@ -522,8 +511,15 @@ int main(int argc, char** argv)
         pipeline::PipelineOptions corrected_options = training;
         pipeline::PipelineOptions lsq_options = training;
         lsq_options.correct_shapes = false;
+        lsq_options.refinement.reset();
+        // The landmark refinement after the fit (aam/landmark_regressor.hpp), trained by `train` on this
+        // fold's training stills only: their markup where the scheme maps it.
+        corrected_options.refinement = sdm_options;
+        const auto t_train = Clock::now();
         const aam::AamModel corrected =
             pipeline::train_from_annotated_images(work, "cootes58", corrected_options);
+        std::fprintf(stderr, "  model with refinement trained in %.1f s\n",
+                     std::chrono::duration<double>(Clock::now() - t_train).count());
         const aam::AamModel lsq = pipeline::train_from_annotated_images(work, "cootes58", lsq_options);
         std::unique_ptr<FacemarkPeer> facemark;
         if (peers)
@@ -531,20 +527,10 @@ int main(int argc, char** argv)
             facemark = std::make_unique<FacemarkPeer>(train);
         }
         std::vector<Variant> variants = facedrive_variants(corrected, lsq);
-        // The landmark refinement after the fit (aam/landmark_regressor.hpp), trained on this fold's
-        // training stills only: their markup where the scheme maps it.
-        std::vector<cv::Mat> regressor_images;
-        std::vector<Eigen::Matrix2Xf> regressor_points;
-        for (const Still* s : train)
-        {
-            regressor_images.push_back(s->gray_f32);
-            regressor_points.push_back(mapped_only(s->points, refined.scheme));
-        }
-        const auto t_sdm = Clock::now();
-        aam::LandmarkRegressor regressor =
-            aam::train_landmark_regressor(regressor_images, regressor_points, sdm_options);
-        std::fprintf(stderr, "  refinement trained in %.1f s\n",
-                     std::chrono::duration<double>(Clock::now() - t_sdm).count());
+        aam::LandmarkRegressor regressor = corrected.refinement->regressor;
+        // `track --refine`'s path: the refinement mapped onto the 113 Candide-3 vertices the tracker hands
+        // on.
+        track::LandmarkRefiner track_refiner(corrected, "fold model");
 
         for (const Still* s : test)
         {
@@ -575,6 +561,21 @@ int main(int argc, char** argv)
                     },
                     v.colour);
             }
+            run("POIC + track --refine (Candide-3 vertices)",
+                [&]
+                {
+                    (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
+                    Eigen::Matrix2Xf shape =
+                        variants[0].fitter->full_shape().leftCols(corrected.source_vertex_count);
+                    const std::size_t partial = track_refiner.partial_frames();
+                    const std::size_t rejected = track_refiner.rejected_frames();
+                    (void)track_refiner.refine(s->gray_f32, shape);
+                    track_refiner_partial += track_refiner.partial_frames() - partial;
+                    track_refiner_rejected += track_refiner.rejected_frames() - rejected;
+                    ++track_refiner_total;
+                    return candide::landmarks_on(refined.extend(shape), refined.scheme);
+                },
+                {255, 128, 0});
             // The refinement after POIC and after SIC+Huber: the fitted mesh's landmarks moved by the
             // regressor, then the mesh corrected onto them (the training shapes' solve), read back.
             for (std::size_t vi : {std::size_t{0}, std::size_t{2}})
@@ -615,7 +616,7 @@ int main(int argc, char** argv)
                     const Eigen::Matrix2Xf start = 0.5f * v.fitter->full_shape();
                     const Eigen::Matrix2Xf half_marks = 0.5f * before_refinement;
                     track::FitOutcome outcome;
-                    Eigen::Matrix2Xf marks = half_marks;
+                    Eigen::Matrix2Xf marks = half_marks, candide_shape;
                     regressor.refine(half, marks);
                     v.fitter->fit_from_shape(half, start, outcome);
                     for (int rep = 0; rep < 5; ++rep)
@@ -626,8 +627,13 @@ int main(int argc, char** argv)
                         marks = half_marks;
                         regressor.refine(half, marks);
                         const auto t2 = Clock::now();
+                        candide_shape = outcome.shape;
+                        (void)track_refiner.refine(half, candide_shape);
+                        const auto t3 = Clock::now();
                         track_ms_320.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
                         refine_ms_320.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+                        track_refine_ms_320.push_back(
+                            std::chrono::duration<double, std::milli>(t3 - t2).count());
                     }
                 }
                 if (!s->box.empty())
@@ -708,6 +714,11 @@ int main(int argc, char** argv)
     std::printf("at 320x240, median of %zu: POIC tracking step %.3f ms, refinement %.3f ms (ratio %.2f)\n",
                 refine_ms_320.size(), median(track_ms_320), median(refine_ms_320),
                 median(refine_ms_320) / std::max(1e-9, median(track_ms_320)));
+    std::printf("at 320x240, median of %zu: track --refine's refinement + mapping %.3f ms (ratio %.2f to the "
+                "POIC step); %zu of %zu held-out stills took a partial move, %zu none\n",
+                track_refine_ms_320.size(), median(track_refine_ms_320),
+                median(track_refine_ms_320) / std::max(1e-9, median(track_ms_320)), track_refiner_partial,
+                track_refiner_total, track_refiner_rejected);
     print_row("floor: Candide least-squares fit", floor_lsq.errors.averaged(), 0, 0);
     print_row("floor: corrected training shapes", floor_corrected.errors.averaged(), 0, 0);
 

@@ -64,8 +64,10 @@ int run_track_command(TrackArgs& args)
                 s.frames > 0 ? 1000.0 * s.tracker_seconds / s.frames : 0.0, s.mean_iterations);
     if (args.run.refine)
     {
-        std::printf("refinement: %zu frames refined, %zu kept as fitted (the refined mesh would fold)\n",
-                    s.refined, s.refine_rejected);
+        std::printf(
+            "refinement: %zu frames refined (%zu by half or a quarter of the move: the whole folds the "
+            "mesh), %zu kept as fitted\n",
+            s.refined, s.refine_partial, s.refine_rejected);
     }
     if (s.missing_frames > 0)
     {

@@ -56,15 +56,22 @@ bool LandmarkRefiner::refine(const cv::Mat& gray_f32, Eigen::Matrix2Xf& shape)
             (marks_.col(columns[i]) - r.points[i].on(extended_)).transpose();
     }
     displacement_.noalias() = map_ * residuals_;
-    corrected_ = extended_ + displacement_.transpose();
-    if (candide::count_flipped_triangles(extended_, corrected_, model_.levels.front().shape.triangles) > 0)
+    // Where the whole move would fold a warped triangle, half of it, then a quarter; else none.
+    float step = 1.0f;
+    for (int attempt = 0; attempt < 3; ++attempt, step *= 0.5f)
     {
-        ++rejected_;
-        return false;
+        corrected_ = extended_ + step * displacement_.transpose();
+        if (candide::count_flipped_triangles(extended_, corrected_, model_.levels.front().shape.triangles) ==
+            0)
+        {
+            shape = corrected_.leftCols(given);
+            ++refined_;
+            partial_ += attempt > 0 ? 1 : 0;
+            return true;
+        }
     }
-    shape = corrected_.leftCols(given);
-    ++refined_;
-    return true;
+    ++rejected_;
+    return false;
 }
 
 } // namespace facedrive::track

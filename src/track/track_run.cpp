@@ -99,6 +99,7 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     if (refiner)
     {
         summary.refined = refiner->refined_frames();
+        summary.refine_partial = refiner->partial_frames();
         summary.refine_rejected = refiner->rejected_frames();
     }
     return summary;

@@ -56,9 +56,10 @@ struct TrackRunSummary
     std::size_t missing_frames = 0;
     bool ended_early = false;
     std::size_t announced_frames = 0; // the container's frame count (0: unknown)
-    // With --refine: frames the refinement moved, and those where it would have folded the mesh (kept as
-    // fitted).
+    // With --refine: frames the refinement moved (of which `refine_partial` by half or a quarter of its
+    // move, the whole folding the mesh), and those where even a quarter would fold it (kept as fitted).
     std::size_t refined = 0;
+    std::size_t refine_partial = 0;
     std::size_t refine_rejected = 0;
 
     [[nodiscard]] double frames_per_second() const { return seconds > 0 ? frames / seconds : 0; }

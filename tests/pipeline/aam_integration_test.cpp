@@ -26,9 +26,9 @@ namespace
 TEST(AamIntegration, CootesTrainAndFitFromDetection)
 {
     const auto dir = asset_path("faces/cootes");
-    pipeline::PipelineOptions options;
-    options.refinement.reset(); // tested in tracking_accuracy_test
-    const AamModel model = pipeline::train_from_annotated_images(dir, "cootes58", options);
+    pipeline::PipelineOptions training;
+    training.refinement.reset(); // tested in tracking_accuracy_test
+    const AamModel model = pipeline::train_from_annotated_images(dir, "cootes58", training);
     ASSERT_EQ(model.levels.size(), 2u);
     EXPECT_EQ(model.source_vertex_count, 113);
     EXPECT_EQ(model.vertex_count(), 113 + static_cast<int>(model.added_vertices.size()));

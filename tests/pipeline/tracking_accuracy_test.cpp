@@ -142,10 +142,11 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     std::printf("mean error of all 58 points (outer-eye distance): %.4f\n", points.mean);
     EXPECT_LT(points.mean, 0.035);
     // track --refine on the same fits (the refined Candide-3 mesh read through the same map): measured
-    // 0.0XX; it must lower the error.
+    // 0.0306 -> 0.0271 (x0.886; one still, 107_0784, takes half of the move, the whole folding a
+    // triangle). It must lower the error by at least 7%.
     const LandmarkErrorSummary refined_mean = refined_points.averaged();
     std::printf("with the landmark refinement: %.4f\n", refined_mean.mean);
-    EXPECT_LT(refined_mean.mean, 0.97 * points.mean);
+    EXPECT_LT(refined_mean.mean, 0.93 * points.mean);
     EXPECT_EQ(refine_allocations, 0u) << "track --refine must not allocate per frame";
 
     cv::Mat top, bottom, sheet;
