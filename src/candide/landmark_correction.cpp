@@ -223,6 +223,44 @@ void add_penalty(const SurfacePoint& point, double weight, Eigen::MatrixXd& syst
     }
 }
 
+// The field for the free vertices: system * d = rhs with the rows of the fixed vertices (`fixed`) held at
+// `fixed_value` (their columns moved to the right-hand side). rhs and fixed_value are N x c.
+Eigen::MatrixXd solve_free(const Eigen::MatrixXd& system, const Eigen::MatrixXd& rhs,
+                           const std::vector<bool>& fixed, const Eigen::MatrixXd& fixed_value)
+{
+    std::vector<int> free_vertices;
+    for (Eigen::Index v = 0; v < system.rows(); ++v)
+    {
+        if (!fixed[static_cast<std::size_t>(v)])
+        {
+            free_vertices.push_back(static_cast<int>(v));
+        }
+    }
+    const Eigen::MatrixXd moved = rhs - system * fixed_value;
+    const auto f = static_cast<Eigen::Index>(free_vertices.size());
+    Eigen::MatrixXd reduced(f, f);
+    Eigen::MatrixXd reduced_rhs(f, rhs.cols());
+    for (Eigen::Index i = 0; i < f; ++i)
+    {
+        const int vi = free_vertices[static_cast<std::size_t>(i)];
+        reduced_rhs.row(i) = moved.row(vi);
+        for (Eigen::Index j = 0; j < f; ++j)
+        {
+            reduced(i, j) = system(vi, free_vertices[static_cast<std::size_t>(j)]);
+        }
+    }
+    Eigen::MatrixXd d = fixed_value;
+    if (f > 0)
+    {
+        const Eigen::MatrixXd d_free = reduced.ldlt().solve(reduced_rhs);
+        for (Eigen::Index i = 0; i < f; ++i)
+        {
+            d.row(free_vertices[static_cast<std::size_t>(i)]) = d_free.row(i);
+        }
+    }
+    return d;
+}
+
 // The mesh-graph field described in the header.
 LandmarkCorrection mesh_field_correction(const Eigen::Matrix2Xf& shape,
                                          std::span<const std::array<int, 3>> mesh,
@@ -299,37 +337,7 @@ LandmarkCorrection mesh_field_correction(const Eigen::Matrix2Xf& shape,
                     options.landmark_weight * point.weights[static_cast<std::size_t>(p)] * residual;
             }
         }
-        // Solve for the free vertices, the fixed ones' displacements moved to the right-hand side.
-        std::vector<int> free_vertices;
-        for (int v = 0; v < n; ++v)
-        {
-            if (!fixed[static_cast<std::size_t>(v)])
-            {
-                free_vertices.push_back(v);
-            }
-        }
-        const Eigen::MatrixXd moved = rhs - system * fixed_displacement;
-        const auto f = static_cast<Eigen::Index>(free_vertices.size());
-        Eigen::MatrixXd reduced(f, f);
-        Eigen::MatrixXd reduced_rhs(f, 2);
-        for (Eigen::Index i = 0; i < f; ++i)
-        {
-            const int vi = free_vertices[static_cast<std::size_t>(i)];
-            reduced_rhs.row(i) = moved.row(vi);
-            for (Eigen::Index j = 0; j < f; ++j)
-            {
-                reduced(i, j) = system(vi, free_vertices[static_cast<std::size_t>(j)]);
-            }
-        }
-        Eigen::MatrixXd d = fixed_displacement;
-        if (f > 0)
-        {
-            const Eigen::MatrixXd d_free = reduced.ldlt().solve(reduced_rhs);
-            for (Eigen::Index i = 0; i < f; ++i)
-            {
-                d.row(free_vertices[static_cast<std::size_t>(i)]) = d_free.row(i);
-            }
-        }
+        const Eigen::MatrixXd d = solve_free(system, rhs, fixed, fixed_displacement);
         out.shape = shape + d.transpose().cast<float>();
         out.fold_rounds = round;
         out.folded_triangles = count_flipped_triangles(shape, out.shape, checked);
@@ -495,37 +503,7 @@ Eigen::MatrixXf correction_map(const Eigen::Matrix2Xf& reference, std::span<cons
                 options.landmark_weight * point.weights[static_cast<std::size_t>(p)];
         }
     }
-    std::vector<int> free_vertices;
-    for (int v = 0; v < n; ++v)
-    {
-        if (!is_fixed[static_cast<std::size_t>(v)])
-        {
-            free_vertices.push_back(v);
-        }
-    }
-    const Eigen::MatrixXd moved = penalty - system * fixed;
-    const auto f = static_cast<Eigen::Index>(free_vertices.size());
-    Eigen::MatrixXd reduced(f, f);
-    Eigen::MatrixXd reduced_rhs(f, l_count);
-    for (Eigen::Index i = 0; i < f; ++i)
-    {
-        const int vi = free_vertices[static_cast<std::size_t>(i)];
-        reduced_rhs.row(i) = moved.row(vi);
-        for (Eigen::Index j = 0; j < f; ++j)
-        {
-            reduced(i, j) = system(vi, free_vertices[static_cast<std::size_t>(j)]);
-        }
-    }
-    Eigen::MatrixXd map = fixed;
-    if (f > 0)
-    {
-        const Eigen::MatrixXd solved = reduced.ldlt().solve(reduced_rhs);
-        for (Eigen::Index i = 0; i < f; ++i)
-        {
-            map.row(free_vertices[static_cast<std::size_t>(i)]) = solved.row(i);
-        }
-    }
-    return map.cast<float>();
+    return solve_free(system, penalty, is_fixed, fixed).cast<float>();
 }
 
 LandmarkCorrection correct_to_landmarks(const Eigen::Matrix2Xf& shape,

@@ -416,18 +416,7 @@ TEST(ModelFile, CorruptedTruncatedAndWrongVersionFilesAreRejected)
 // A payload framed as a whole .aam file (valid header and checksum), as the aam fuzz target does.
 std::string framed_payload(const std::string& payload)
 {
-    const std::string good = serialise_model(trained());
-    std::string out = good.substr(0, 16);
-    const auto size = static_cast<std::uint64_t>(payload.size());
-    out.append(reinterpret_cast<const char*>(&size), 8);
-    out += payload;
-    std::uint64_t hash = 1469598103934665603ull;
-    for (const char c : payload)
-    {
-        hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-    }
-    out.append(reinterpret_cast<const char*>(&hash), 8);
-    return out;
+    return framed(payload, aam_format_version);
 }
 
 TEST(ModelFile, ClaimedSizesAreCheckedAgainstTheFileBeforeAllocating)

@@ -83,6 +83,45 @@ TEST(LandmarkCorrection, SmoothResidualFieldIsAbsorbedWithoutFolds)
     EXPECT_EQ(count_flipped_triangles(s.shape, c.shape, s.frontal), 0);
 }
 
+TEST(LandmarkCorrection, CorrectionMapGivesTheFieldsFirstSolve)
+{
+    // On the refined mesh every landmark has its own vertex; a smooth residual field folds nothing, so the
+    // correction is its first solve, which the map must reproduce (track --refine's per-frame path).
+    const NeutralMesh s;
+    const RefinedMesh mesh =
+        refine_for_scheme(s.model.vertex_count(), s.model.triangles, s.frontal, s.scheme);
+    const Eigen::Matrix2Xf shape = mesh.extend(s.shape);
+    Eigen::Matrix2Xf landmarks = landmarks_on(shape, mesh.scheme);
+    std::vector<SurfacePoint> points;
+    std::vector<Eigen::Index> used;
+    for (Eigen::Index l = 0; l < landmarks.cols(); ++l)
+    {
+        const float x = (landmarks(0, l) - 320) / 100, y = (landmarks(1, l) - 240) / 100;
+        landmarks.col(l) += Eigen::Vector2f(3 * std::sin(2 * y), -4 * x * x + 2 * y);
+        if (mesh.scheme.points[static_cast<std::size_t>(l)])
+        {
+            points.push_back(*mesh.scheme.points[static_cast<std::size_t>(l)]);
+            used.push_back(l);
+        }
+    }
+    const LandmarkCorrection c =
+        correct_to_landmarks(shape, mesh.triangles, mesh.checked, mesh.scheme, landmarks);
+    ASSERT_EQ(c.folded_triangles, 0);
+    ASSERT_EQ(c.fold_rounds, 0);
+    const Eigen::MatrixXf map = correction_map(shape, mesh.triangles, points);
+    ASSERT_EQ(map.rows(), shape.cols());
+    ASSERT_EQ(map.cols(), static_cast<Eigen::Index>(points.size()));
+    Eigen::MatrixX2f residuals(points.size(), 2);
+    for (std::size_t i = 0; i < points.size(); ++i)
+    {
+        residuals.row(static_cast<Eigen::Index>(i)) =
+            (landmarks.col(used[i]) - points[i].on(shape)).transpose();
+    }
+    const Eigen::Matrix2Xf mapped = shape + (map * residuals).transpose();
+    EXPECT_LT((mapped - c.shape).cwiseAbs().maxCoeff(), 1e-3f);
+    EXPECT_LT(landmark_rms_px(mapped, mesh.scheme, landmarks), 0.01);
+}
+
 TEST(LandmarkCorrection, MissingLandmarksAreSkipped)
 {
     const NeutralMesh s;

@@ -142,7 +142,7 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     std::printf("mean error of all 58 points (outer-eye distance): %.4f\n", points.mean);
     EXPECT_LT(points.mean, 0.035);
     // track --refine on the same fits (the refined Candide-3 mesh read through the same map): measured
-    // 0.0306 -> 0.0271 (x0.886; one still, 107_0784, takes half of the move, the whole folding a
+    // 0.0306 -> 0.0271 (x0.886; one still, 107_0784, takes half or a quarter of the move, the whole folding a
     // triangle). It must lower the error by at least 7%.
     const LandmarkErrorSummary refined_mean = refined_points.averaged();
     std::printf("with the landmark refinement: %.4f\n", refined_mean.mean);
