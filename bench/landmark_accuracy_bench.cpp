@@ -530,7 +530,7 @@ int main(int argc, char** argv)
         aam::LandmarkRegressor regressor = corrected.refinement->regressor;
         // `track --refine`'s path: the refinement mapped onto the 113 Candide-3 vertices the tracker hands
         // on.
-        track::LandmarkRefiner track_refiner(corrected, "fold model");
+        track::LandmarkRefiner track_refiner(corrected, candide_model.triangles, "fold model");
 
         for (const Still* s : test)
         {
@@ -561,6 +561,15 @@ int main(int argc, char** argv)
                     },
                     v.colour);
             }
+            run("POIC (Candide-3 vertices, as track hands on)",
+                [&]
+                {
+                    (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
+                    return candide::landmarks_on(refined.extend(variants[0].fitter->full_shape().leftCols(
+                                                     corrected.source_vertex_count)),
+                                                 refined.scheme);
+                },
+                {255, 128, 0});
             run("POIC + track --refine (Candide-3 vertices)",
                 [&]
                 {

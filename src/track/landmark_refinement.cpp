@@ -7,8 +7,61 @@
 
 namespace facedrive::track
 {
+namespace
+{
 
-LandmarkRefiner::LandmarkRefiner(const aam::AamModel& model, const std::string& model_name) : model_(model)
+// A landmark on the model's mesh as a point of the source mesh: an added vertex is a point on its edge.
+candide::SurfacePoint on_source_mesh(const candide::SurfacePoint& point, const aam::AamModel& model)
+{
+    candide::SurfacePoint out;
+    out.count = 0;
+    out.weights.fill(0.0f);
+    const auto add = [&out](int vertex, float weight)
+    {
+        for (int k = 0; k < out.count; ++k)
+        {
+            if (out.vertices[static_cast<std::size_t>(k)] == vertex)
+            {
+                out.weights[static_cast<std::size_t>(k)] += weight;
+                return;
+            }
+        }
+        if (out.count == candide::SurfacePoint::max_vertices)
+        {
+            throw Error("landmark refinement: a landmark spans more than " +
+                        std::to_string(candide::SurfacePoint::max_vertices) + " source vertices");
+        }
+        out.vertices[static_cast<std::size_t>(out.count)] = vertex;
+        out.weights[static_cast<std::size_t>(out.count)] = weight;
+        ++out.count;
+    };
+    for (int k = 0; k < point.count; ++k)
+    {
+        const int v = point.vertices[static_cast<std::size_t>(k)];
+        const float w = point.weights[static_cast<std::size_t>(k)];
+        if (v < model.source_vertex_count)
+        {
+            add(v, w);
+            continue;
+        }
+        const candide::EdgeVertex& e =
+            model.added_vertices[static_cast<std::size_t>(v - model.source_vertex_count)];
+        add(e.a, w * (1 - e.t));
+        add(e.b, w * e.t);
+    }
+    for (int k = out.count; k < candide::SurfacePoint::max_vertices; ++k)
+    {
+        out.vertices[static_cast<std::size_t>(k)] = out.vertices[0];
+    }
+    return out;
+}
+
+} // namespace
+
+LandmarkRefiner::LandmarkRefiner(const aam::AamModel& model,
+                                 std::span<const std::array<int, 3>> source_triangles,
+                                 const std::string& model_name)
+    : model_(model)
 {
     if (!model.refinement || model.refinement->regressor.empty())
     {
@@ -18,53 +71,64 @@ LandmarkRefiner::LandmarkRefiner(const aam::AamModel& model, const std::string& 
     }
     const aam::LandmarkRefinement& r = *model.refinement;
     regressor_ = r.regressor;
-    map_ = candide::correction_map(model.levels.front().shape.mean, r.mesh, r.points);
+    const int base = model.source_vertex_count > 0 ? model.source_vertex_count : model.vertex_count();
+    for (const candide::SurfacePoint& p : r.points)
+    {
+        points_.push_back(on_source_mesh(p, model));
+    }
+    map_ = candide::correction_map(model.levels.front().shape.mean.leftCols(base), source_triangles, points_);
     const auto n = static_cast<Eigen::Index>(model.vertex_count());
     const auto l = static_cast<Eigen::Index>(r.points.size());
     extended_.resize(2, n);
-    corrected_.resize(2, n);
+    extended_corrected_.resize(2, n);
+    corrected_.resize(2, base);
     marks_.setConstant(2, r.landmark_count, std::numeric_limits<float>::quiet_NaN());
     residuals_.resize(l, 2);
-    displacement_.resize(n, 2);
+    displacement_.resize(base, 2);
+}
+
+void LandmarkRefiner::extend(const Eigen::Matrix2Xf& source, Eigen::Matrix2Xf& out) const
+{
+    const Eigen::Index base = source.cols();
+    out.leftCols(base) = source;
+    for (std::size_t i = 0; i < model_.added_vertices.size(); ++i)
+    {
+        const candide::EdgeVertex& e = model_.added_vertices[i];
+        out.col(base + static_cast<Eigen::Index>(i)) = (1 - e.t) * source.col(e.a) + e.t * source.col(e.b);
+    }
 }
 
 bool LandmarkRefiner::refine(const cv::Mat& gray_f32, Eigen::Matrix2Xf& shape)
 {
-    const int base = model_.source_vertex_count > 0 ? model_.source_vertex_count : model_.vertex_count();
-    const Eigen::Index given = shape.cols();
-    const aam::LandmarkRefinement& r = *model_.refinement;
-    // The added vertices on their edges (as candide::extend_shape, without allocating).
-    extended_.leftCols(given) = shape;
-    if (given < model_.vertex_count())
+    if (shape.cols() != corrected_.cols())
     {
-        for (std::size_t i = 0; i < model_.added_vertices.size(); ++i)
-        {
-            const candide::EdgeVertex& e = model_.added_vertices[i];
-            extended_.col(base + static_cast<Eigen::Index>(i)) =
-                (1 - e.t) * extended_.col(e.a) + e.t * extended_.col(e.b);
-        }
+        throw Error("landmark refinement: a shape of " + std::to_string(shape.cols()) +
+                    " vertices, expected " + std::to_string(corrected_.cols()));
     }
     const std::vector<int>& columns = regressor_.columns();
     for (std::size_t i = 0; i < columns.size(); ++i)
     {
-        marks_.col(columns[i]) = r.points[i].on(extended_);
+        marks_.col(columns[i]) = points_[i].on(shape);
     }
     regressor_.refine(gray_f32, marks_);
     for (std::size_t i = 0; i < columns.size(); ++i)
     {
         residuals_.row(static_cast<Eigen::Index>(i)) =
-            (marks_.col(columns[i]) - r.points[i].on(extended_)).transpose();
+            (marks_.col(columns[i]) - points_[i].on(shape)).transpose();
     }
     displacement_.noalias() = map_ * residuals_;
-    // Where the whole move would fold a warped triangle, half of it, then a quarter; else none.
+    // The warped triangles of the model's mesh (added vertices on their edges) must keep their orientation:
+    // where the whole move would fold one, half of it, then a quarter; else none.
+    extend(shape, extended_);
     float step = 1.0f;
     for (int attempt = 0; attempt < 3; ++attempt, step *= 0.5f)
     {
-        corrected_ = extended_ + step * displacement_.transpose();
-        if (candide::count_flipped_triangles(extended_, corrected_, model_.levels.front().shape.triangles) ==
-            0)
+        corrected_ = shape + step * displacement_.transpose();
+        extend(corrected_, extended_corrected_);
+        if (candide::count_flipped_triangles(extended_, extended_corrected_,
+                                             model_.levels.front().shape.triangles) == 0)
         {
-            shape = corrected_.leftCols(given);
+            shape = corrected_;
             ++refined_;
             partial_ += attempt > 0 ? 1 : 0;
             return true;

@@ -47,7 +47,7 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     std::optional<LandmarkRefiner> refiner;
     if (options.refine)
     {
-        refiner.emplace(model, options.model.string());
+        refiner.emplace(model, candide_model.triangles, options.model.string());
     }
     AamShapeFitter fitter(model, options.fitter);
     Tracker tracker(fitter, detector, options.tracker);

@@ -71,8 +71,8 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     const fs::path saved = train_dir / "model.aam";
     aam::save_model(model, saved);
     const aam::AamModel loaded = aam::load_model(saved);
-    LandmarkRefiner refiner(model, "trained");
-    LandmarkRefiner refiner_loaded(loaded, saved.string());
+    LandmarkRefiner refiner(model, candide_model.triangles, "trained");
+    LandmarkRefiner refiner_loaded(loaded, candide_model.triangles, saved.string());
     LandmarkErrorSummary all_points, refined_points;
     std::size_t refine_allocations = 0;
     double fit_sum = 0, start_sum = 0;
@@ -141,9 +141,9 @@ TEST(TrackingAccuracy, IntegrationUnseenCootesImagesFromViolaJones)
     const LandmarkErrorSummary points = all_points.averaged();
     std::printf("mean error of all 58 points (outer-eye distance): %.4f\n", points.mean);
     EXPECT_LT(points.mean, 0.035);
-    // track --refine on the same fits (the refined Candide-3 mesh read through the same map): measured
-    // 0.0306 -> 0.0271 (x0.886; one still, 107_0784, takes half or a quarter of the move, the whole folding a
-    // triangle). It must lower the error by at least 7%.
+    // track --refine on the same fits (the refined Candide-3 vertices read through the same map): measured
+    // 0.0306 -> 0.0269 (x0.879; a still whose whole move would fold a triangle takes half or a quarter of
+    // it). It must lower the error by at least 7%.
     const LandmarkErrorSummary refined_mean = refined_points.averaged();
     std::printf("with the landmark refinement: %.4f\n", refined_mean.mean);
     EXPECT_LT(refined_mean.mean, 0.93 * points.mean);

@@ -16,7 +16,7 @@ TEST(LandmarkRefiner, AModelWithoutRefinementIsRefusedByName)
     const aam::AamModel model; // as a version 2 file or train --auto / --no-refinement loads
     try
     {
-        LandmarkRefiner refiner(model, "me.aam");
+        LandmarkRefiner refiner(model, {}, "me.aam");
         FAIL() << "a model without a refinement must be refused";
     }
     catch (const Error& e)
