@@ -477,6 +477,7 @@ int main(int argc, char** argv)
     int mesh_folds = 0;            // folded triangles left by the correction onto refined landmarks
     std::vector<double> track_ms_320, refine_ms_320; // a POIC tracking step and the refinement at 320x240
     std::vector<double> track_refine_ms_320;         // track --refine's step (refinement + mapping)
+    std::vector<double> track_refine_2_ms_320;       // the same with --refine-stages 2
     std::size_t track_refiner_partial = 0, track_refiner_rejected = 0, track_refiner_total = 0;
     const detect::LandmarkDetector dlib_predictor;
     candide::LandmarkFitter ibug_fitter(candide_model, ibug);
@@ -531,6 +532,8 @@ int main(int argc, char** argv)
         // `track --refine`'s path: the refinement mapped onto the 113 Candide-3 vertices the tracker hands
         // on.
         track::LandmarkRefiner track_refiner(corrected, candide_model.triangles, "fold model");
+        track::LandmarkRefiner track_refiner_2(corrected, candide_model.triangles, "fold model");
+        track_refiner_2.set_stage_count(2); // track --refine --refine-stages 2
 
         for (const Still* s : test)
         {
@@ -582,6 +585,16 @@ int main(int argc, char** argv)
                     track_refiner_partial += track_refiner.partial_frames() - partial;
                     track_refiner_rejected += track_refiner.rejected_frames() - rejected;
                     ++track_refiner_total;
+                    return candide::landmarks_on(refined.extend(shape), refined.scheme);
+                },
+                {255, 128, 0});
+            run("POIC + track --refine --refine-stages 2 (Candide-3 vertices)",
+                [&]
+                {
+                    (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
+                    Eigen::Matrix2Xf shape =
+                        variants[0].fitter->full_shape().leftCols(corrected.source_vertex_count);
+                    (void)track_refiner_2.refine(s->gray_f32, shape);
                     return candide::landmarks_on(refined.extend(shape), refined.scheme);
                 },
                 {255, 128, 0});
@@ -639,6 +652,10 @@ int main(int argc, char** argv)
                         candide_shape = outcome.shape;
                         (void)track_refiner.refine(half, candide_shape);
                         const auto t3 = Clock::now();
+                        candide_shape = outcome.shape;
+                        (void)track_refiner_2.refine(half, candide_shape);
+                        track_refine_2_ms_320.push_back(
+                            std::chrono::duration<double, std::milli>(Clock::now() - t3).count());
                         track_ms_320.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
                         refine_ms_320.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
                         track_refine_ms_320.push_back(
@@ -728,6 +745,10 @@ int main(int argc, char** argv)
                 track_refine_ms_320.size(), median(track_refine_ms_320),
                 median(track_refine_ms_320) / std::max(1e-9, median(track_ms_320)), track_refiner_partial,
                 track_refiner_total, track_refiner_rejected);
+    std::printf(
+        "at 320x240, median of %zu: track --refine --refine-stages 2 %.3f ms (ratio %.2f to the POIC step)\n",
+        track_refine_2_ms_320.size(), median(track_refine_2_ms_320),
+        median(track_refine_2_ms_320) / std::max(1e-9, median(track_ms_320)));
     print_row("floor: Candide least-squares fit", floor_lsq.errors.averaged(), 0, 0);
     print_row("floor: corrected training shapes", floor_corrected.errors.averaged(), 0, 0);
 

@@ -135,6 +135,12 @@ const Registration registration{Subcommand{
             "Move the fitted landmarks by the model's landmark refinement (trained by train --images "
             "--scheme) and the mesh with them: closer to the face (docs/landmark-accuracy.md), "
             "about 2 ms more per frame");
+        app.add_option(
+               "--refine-stages", run.refine_stages,
+               "With --refine: run only the first N stages of the refinement (0: all; 2 of 4 cost half "
+               "and keep most of the gain)")
+            ->capture_default_str()
+            ->check(CLI::Range(0, 64));
         return std::function<int()>([args] { return run_track_command(*args); });
     },
     400}};

@@ -110,7 +110,7 @@ bool LandmarkRefiner::refine(const cv::Mat& gray_f32, Eigen::Matrix2Xf& shape)
     {
         marks_.col(columns[i]) = points_[i].on(shape);
     }
-    regressor_.refine(gray_f32, marks_);
+    regressor_.refine(gray_f32, marks_, stage_count_);
     for (std::size_t i = 0; i < columns.size(); ++i)
     {
         residuals_.row(static_cast<Eigen::Index>(i)) =

@@ -35,6 +35,10 @@ public:
     // Allocates nothing once it has run once for a shape of this size.
     bool refine(const cv::Mat& gray_f32, Eigen::Matrix2Xf& shape);
 
+    // Runs only the first `count` stages of the cascade (all when count <= 0 or more than it has): each
+    // costs about the same, the first ones gain the most (docs/landmark-accuracy.md).
+    void set_stage_count(int count) noexcept { stage_count_ = count > 0 ? count : -1; }
+
     [[nodiscard]] std::size_t refined_frames() const noexcept { return refined_; }
     [[nodiscard]] std::size_t rejected_frames() const noexcept { return rejected_; }
     // Refined frames that took half or a quarter of the move (the whole would have folded).
@@ -50,6 +54,7 @@ private:
     Eigen::Matrix2Xf extended_, extended_corrected_, corrected_, marks_;
     Eigen::MatrixX2f residuals_, displacement_;
     std::size_t refined_ = 0, rejected_ = 0, partial_ = 0;
+    int stage_count_ = -1;
 };
 
 } // namespace facedrive::track

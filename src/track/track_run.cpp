@@ -48,6 +48,7 @@ TrackRunSummary run_track(const TrackRunOptions& options)
     if (options.refine)
     {
         refiner.emplace(model, candide_model.triangles, options.model.string());
+        refiner->set_stage_count(options.refine_stages);
     }
     AamShapeFitter fitter(model, options.fitter);
     Tracker tracker(fitter, detector, options.tracker);

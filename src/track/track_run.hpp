@@ -37,6 +37,7 @@ struct TrackRunOptions
     // The model's landmark refinement after each fit (landmark_refinement.hpp); an Error when the model has
     // none.
     bool refine = false;
+    int refine_stages = 0; // the refinement's first N stages only (0: all)
     TrackerOptions tracker;
     AamFitterOptions fitter; // iteration caps and algorithm (--fitter)
     ProgressCallback progress;
