@@ -564,40 +564,35 @@ int main(int argc, char** argv)
                     },
                     v.colour);
             }
-            run("POIC (Candide-3 vertices, as track hands on)",
-                [&]
+            // What `track` hands on: POIC's Candide-3 vertices (the added ones back on their edges), as
+            // fitted or after track --refine (refiner null: as fitted).
+            const auto candide_vertices = [&](track::LandmarkRefiner* refiner)
+            {
+                (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
+                Eigen::Matrix2Xf shape =
+                    variants[0].fitter->full_shape().leftCols(corrected.source_vertex_count);
+                if (refiner)
                 {
-                    (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
-                    return candide::landmarks_on(refined.extend(variants[0].fitter->full_shape().leftCols(
-                                                     corrected.source_vertex_count)),
-                                                 refined.scheme);
-                },
+                    (void)refiner->refine(s->gray_f32, shape);
+                }
+                return candide::landmarks_on(refined.extend(shape), refined.scheme);
+            };
+            run("POIC (Candide-3 vertices, as track hands on)", [&] { return candide_vertices(nullptr); },
                 {255, 128, 0});
             run("POIC + track --refine (Candide-3 vertices)",
                 [&]
                 {
-                    (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
-                    Eigen::Matrix2Xf shape =
-                        variants[0].fitter->full_shape().leftCols(corrected.source_vertex_count);
                     const std::size_t partial = track_refiner.partial_frames();
                     const std::size_t rejected = track_refiner.rejected_frames();
-                    (void)track_refiner.refine(s->gray_f32, shape);
+                    const Eigen::Matrix2Xf marks = candide_vertices(&track_refiner);
                     track_refiner_partial += track_refiner.partial_frames() - partial;
                     track_refiner_rejected += track_refiner.rejected_frames() - rejected;
                     ++track_refiner_total;
-                    return candide::landmarks_on(refined.extend(shape), refined.scheme);
+                    return marks;
                 },
                 {255, 128, 0});
             run("POIC + track --refine --refine-stages 2 (Candide-3 vertices)",
-                [&]
-                {
-                    (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
-                    Eigen::Matrix2Xf shape =
-                        variants[0].fitter->full_shape().leftCols(corrected.source_vertex_count);
-                    (void)track_refiner_2.refine(s->gray_f32, shape);
-                    return candide::landmarks_on(refined.extend(shape), refined.scheme);
-                },
-                {255, 128, 0});
+                [&] { return candide_vertices(&track_refiner_2); }, {255, 128, 0});
             // The refinement after POIC and after SIC+Huber: the fitted mesh's landmarks moved by the
             // regressor, then the mesh corrected onto them (the training shapes' solve), read back.
             for (std::size_t vi : {std::size_t{0}, std::size_t{2}})
