@@ -5,6 +5,10 @@
 //     (track::AamShapeFitter::fit_from_box); the 58 points read off the fitted refined mesh through
 //     data/landmarks/cootes58_to_candide.json as refined (candide/refined_mesh.hpp);
 //   - facedrive with the least-squares Candide shapes as they were before the correction;
+//   - POIC and SIC+Huber followed by the landmark refinement (aam/landmark_regressor.hpp) trained on the
+//     fold's training stills only: the fitted mesh's landmarks refined, the mesh corrected onto them with
+//     the training shapes' solve (candide/landmark_correction.hpp), the 58 points read back off it; and
+//     the refined landmarks themselves after each stage;
 //   - OpenCV's cv::face::FacemarkAAM (Fast-SIC) trained on the same stills' 58 points, started from the
 //     same box through the same box-to-shape relation;
 //   - dlib's generic 68-point predictor on the same box, carried to the 58 points through a Candide fit
@@ -21,6 +25,10 @@
 //                           [--max-shape-modes N] [--appearance-variance V] [--levels N] [--animation-delta
 //                           D]
 //                           [--shape-delta D] [--no-unit-augmentation] [--in-sample] [--diagnose]
+//                           [--sdm-stages N] [--sdm-ridge R] [--sdm-starts N] [--sdm-blend B]
+//                           [--sdm-window FIRST LAST]
+// The --sdm-* flags change the refinement's training (aam::LandmarkRegressorOptions).
+#include "aam/landmark_regressor.hpp"
 #include "candide/fit.hpp"
 #include "candide/landmark_correction.hpp"
 #include "candide/overlay.hpp"
@@ -33,13 +41,16 @@
 #include "pipeline/training_pipeline.hpp"
 #include "track/aam_fitter.hpp"
 #include "track/landmark_accuracy.hpp"
+#include "track/landmark_refinement.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <opencv2/face.hpp>
@@ -243,9 +254,12 @@ void print_row(const char* name, const track::LandmarkErrorSummary& e, double ms
 
 // The training shape before (least-squares Candide fit) and after the correction, side by side, cropped to
 // the face and enlarged: wireframe, markup (green) and the scheme's points on the mesh (red).
+// The same for a held-out still's fit before and after the refinement: other labels and file prefix.
 void write_before_after(const fs::path& dir, const Still& s, const candide::Model& model,
                         const candide::LandmarkScheme& scheme, const Eigen::Matrix2Xf& before,
-                        const Eigen::Matrix2Xf& after)
+                        const Eigen::Matrix2Xf& after,
+                        const std::array<const char*, 3>& labels = {"least-squares Candide fit", "corrected",
+                                                                    "training_"})
 {
     const Eigen::Vector2f lo = s.points.rowwise().minCoeff(), hi = s.points.rowwise().maxCoeff();
     const cv::Rect face = cv::Rect(cv::Point(static_cast<int>(lo.x()) - 20, static_cast<int>(lo.y()) - 40),
@@ -259,14 +273,14 @@ void write_before_after(const fs::path& dir, const Still& s, const candide::Mode
         const Eigen::Matrix2Xf moved = 2.0f * (shape->colwise() - Eigen::Vector2f(face.x, face.y));
         const Eigen::Matrix2Xf marks = 2.0f * (s.points.colwise() - Eigen::Vector2f(face.x, face.y));
         candide::draw_fit_overlay(big, model, moved, scheme, marks);
-        cv::putText(big, shape == &before ? "least-squares Candide fit" : "corrected", {8, 24},
-                    cv::FONT_HERSHEY_SIMPLEX, 0.7, {255, 255, 255}, 2, cv::LINE_AA);
+        cv::putText(big, shape == &before ? labels[0] : labels[1], {8, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.7,
+                    {255, 255, 255}, 2, cv::LINE_AA);
         panels.push_back(big);
     }
     cv::Mat sheet;
     cv::hconcat(panels, sheet);
     fs::create_directories(dir);
-    cv::imwrite((dir / ("training_" + s.image.stem().string() + ".png")).string(), sheet);
+    cv::imwrite((dir / (labels[2] + s.image.stem().string() + ".png")).string(), sheet);
 }
 
 void draw_points(cv::Mat& image, const Eigen::Matrix2Xf& p, const cv::Scalar& colour)
@@ -292,6 +306,7 @@ int main(int argc, char** argv)
     bool diagnose = false;
     bool in_sample = false; // --in-sample: train on every still and fit the same stills (no held-out)
     pipeline::PipelineOptions training; // `train` defaults unless the flags below change them
+    aam::LandmarkRegressorOptions sdm_options;
     for (int i = 1; i < argc; ++i)
     {
         if (std::strcmp(argv[i], "--k") == 0 && i + 1 < argc)
@@ -334,6 +349,27 @@ int main(int argc, char** argv)
         {
             training.training.shape.max_modes = std::atoi(argv[++i]);
         }
+        else if (std::strcmp(argv[i], "--sdm-stages") == 0 && i + 1 < argc)
+        {
+            sdm_options.stages = std::atoi(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--sdm-ridge") == 0 && i + 1 < argc)
+        {
+            sdm_options.ridge = static_cast<float>(std::atof(argv[++i]));
+        }
+        else if (std::strcmp(argv[i], "--sdm-starts") == 0 && i + 1 < argc)
+        {
+            sdm_options.starts_per_image = std::atoi(argv[++i]);
+        }
+        else if (std::strcmp(argv[i], "--sdm-blend") == 0 && i + 1 < argc)
+        {
+            sdm_options.blend_max = static_cast<float>(std::atof(argv[++i]));
+        }
+        else if (std::strcmp(argv[i], "--sdm-window") == 0 && i + 2 < argc)
+        {
+            sdm_options.first_window = static_cast<float>(std::atof(argv[++i]));
+            sdm_options.last_window = static_cast<float>(std::atof(argv[++i]));
+        }
         else if (std::strcmp(argv[i], "--diagnose") == 0)
         {
             diagnose = true;
@@ -352,7 +388,8 @@ int main(int argc, char** argv)
                          "usage: bench_landmark_accuracy [--k K] [--overlay DIR] [--no-peers] [--width PX] "
                          "[--shape-variance V] [--max-shape-modes N] [--appearance-variance V] [--levels N] "
                          "[--animation-delta D] [--shape-delta D] [--no-unit-augmentation] [--in-sample] "
-                         "[--diagnose]\n");
+                         "[--diagnose] [--sdm-stages N] [--sdm-ridge R] [--sdm-starts N] [--sdm-blend B] "
+                         "[--sdm-window FIRST LAST]\n");
             return 2;
         }
     }
@@ -436,6 +473,12 @@ int main(int argc, char** argv)
     }
 
     std::map<std::string, MethodResult> results;
+    std::vector<double> refine_ms; // the refinement alone, per held-out still
+    int mesh_folds = 0;            // folded triangles left by the correction onto refined landmarks
+    std::vector<double> track_ms_320, refine_ms_320; // a POIC tracking step and the refinement at 320x240
+    std::vector<double> track_refine_ms_320;         // track --refine's step (refinement + mapping)
+    std::vector<double> track_refine_2_ms_320;       // the same with --refine-stages 2
+    std::size_t track_refiner_partial = 0, track_refiner_rejected = 0, track_refiner_total = 0;
     const detect::LandmarkDetector dlib_predictor;
     candide::LandmarkFitter ibug_fitter(candide_model, ibug);
     candide::LandmarkFitter diagnose_fitter(candide_model, cootes);
@@ -469,8 +512,15 @@ int main(int argc, char** argv)
         pipeline::PipelineOptions corrected_options = training;
         pipeline::PipelineOptions lsq_options = training;
         lsq_options.correct_shapes = false;
+        lsq_options.refinement.reset();
+        // The landmark refinement after the fit (aam/landmark_regressor.hpp), trained by `train` on this
+        // fold's training stills only: their markup where the scheme maps it.
+        corrected_options.refinement = sdm_options;
+        const auto t_train = Clock::now();
         const aam::AamModel corrected =
             pipeline::train_from_annotated_images(work, "cootes58", corrected_options);
+        std::fprintf(stderr, "  model with refinement trained in %.1f s\n",
+                     std::chrono::duration<double>(Clock::now() - t_train).count());
         const aam::AamModel lsq = pipeline::train_from_annotated_images(work, "cootes58", lsq_options);
         std::unique_ptr<FacemarkPeer> facemark;
         if (peers)
@@ -478,6 +528,12 @@ int main(int argc, char** argv)
             facemark = std::make_unique<FacemarkPeer>(train);
         }
         std::vector<Variant> variants = facedrive_variants(corrected, lsq);
+        aam::LandmarkRegressor regressor = corrected.refinement->regressor;
+        // `track --refine`'s path: the refinement mapped onto the 113 Candide-3 vertices the tracker hands
+        // on.
+        track::LandmarkRefiner track_refiner(corrected, candide_model.triangles, "fold model");
+        track::LandmarkRefiner track_refiner_2(corrected, candide_model.triangles, "fold model");
+        track_refiner_2.set_stage_count(2); // track --refine --refine-stages 2
 
         for (const Still* s : test)
         {
@@ -507,6 +563,112 @@ int main(int argc, char** argv)
                         return candide::landmarks_on(v.fitter->full_shape(), refined.scheme);
                     },
                     v.colour);
+            }
+            // What `track` hands on: POIC's Candide-3 vertices (the added ones back on their edges), as
+            // fitted or after track --refine (refiner null: as fitted).
+            const auto candide_vertices = [&](track::LandmarkRefiner* refiner)
+            {
+                (void)variants[0].fitter->fit_from_box(s->gray_f32, s->box);
+                Eigen::Matrix2Xf shape =
+                    variants[0].fitter->full_shape().leftCols(corrected.source_vertex_count);
+                if (refiner)
+                {
+                    (void)refiner->refine(s->gray_f32, shape);
+                }
+                return candide::landmarks_on(refined.extend(shape), refined.scheme);
+            };
+            run("POIC (Candide-3 vertices, as track hands on)", [&] { return candide_vertices(nullptr); },
+                {255, 128, 0});
+            run("POIC + track --refine (Candide-3 vertices)",
+                [&]
+                {
+                    const std::size_t partial = track_refiner.partial_frames();
+                    const std::size_t rejected = track_refiner.rejected_frames();
+                    const Eigen::Matrix2Xf marks = candide_vertices(&track_refiner);
+                    track_refiner_partial += track_refiner.partial_frames() - partial;
+                    track_refiner_rejected += track_refiner.rejected_frames() - rejected;
+                    ++track_refiner_total;
+                    return marks;
+                },
+                {255, 128, 0});
+            run("POIC + track --refine --refine-stages 2 (Candide-3 vertices)",
+                [&] { return candide_vertices(&track_refiner_2); }, {255, 128, 0});
+            // The refinement after POIC and after SIC+Huber: the fitted mesh's landmarks moved by the
+            // regressor, then the mesh corrected onto them (the training shapes' solve), read back.
+            for (std::size_t vi : {std::size_t{0}, std::size_t{2}})
+            {
+                Variant& v = variants[vi];
+                Eigen::Matrix2Xf before_refinement, refined_mesh_shape;
+                run(v.name + " + refinement",
+                    [&]
+                    {
+                        (void)v.fitter->fit_from_box(s->gray_f32, s->box);
+                        Eigen::Matrix2Xf marks =
+                            candide::landmarks_on(v.fitter->full_shape(), refined.scheme);
+                        before_refinement = marks;
+                        const auto t0 = Clock::now();
+                        regressor.refine(s->gray_f32, marks);
+                        refine_ms.push_back(
+                            std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+                        const candide::LandmarkCorrection c =
+                            candide::correct_to_landmarks(v.fitter->full_shape(), refined.triangles,
+                                                          refined.checked, refined.scheme, marks);
+                        mesh_folds += c.folded_triangles;
+                        refined_mesh_shape = c.shape;
+                        return candide::landmarks_on(c.shape, refined.scheme);
+                    },
+                    {0, 255, 128});
+                if (!overlay_dir.empty() && !s->box.empty() && vi == 0)
+                {
+                    write_before_after(overlay_dir, *s, refined_model, refined.scheme, v.fitter->full_shape(),
+                                       refined_mesh_shape,
+                                       {"POIC fit (held out)", "after refinement", "refinement_"});
+                }
+                if (!s->box.empty() && vi == 0)
+                {
+                    // Per-frame cost at 320x240, side by side in this process: a POIC tracking step from
+                    // the fitted shape (halved) and the refinement of its landmarks, 5 runs each.
+                    cv::Mat half;
+                    cv::resize(s->gray_f32, half, {320, 240}, 0, 0, cv::INTER_AREA);
+                    const Eigen::Matrix2Xf start = 0.5f * v.fitter->full_shape();
+                    const Eigen::Matrix2Xf half_marks = 0.5f * before_refinement;
+                    track::FitOutcome outcome;
+                    Eigen::Matrix2Xf marks = half_marks, candide_shape;
+                    regressor.refine(half, marks);
+                    v.fitter->fit_from_shape(half, start, outcome);
+                    for (int rep = 0; rep < 5; ++rep)
+                    {
+                        const auto t0 = Clock::now();
+                        v.fitter->fit_from_shape(half, start, outcome);
+                        const auto t1 = Clock::now();
+                        marks = half_marks;
+                        regressor.refine(half, marks);
+                        const auto t2 = Clock::now();
+                        candide_shape = outcome.shape;
+                        (void)track_refiner.refine(half, candide_shape);
+                        const auto t3 = Clock::now();
+                        candide_shape = outcome.shape;
+                        (void)track_refiner_2.refine(half, candide_shape);
+                        track_refine_2_ms_320.push_back(
+                            std::chrono::duration<double, std::milli>(Clock::now() - t3).count());
+                        track_ms_320.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+                        refine_ms_320.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+                        track_refine_ms_320.push_back(
+                            std::chrono::duration<double, std::milli>(t3 - t2).count());
+                    }
+                }
+                if (!s->box.empty())
+                {
+                    // Each stage's own contribution, POIC only.
+                    for (int stages = 1; vi == 0 && stages <= static_cast<int>(regressor.stages().size());
+                         ++stages)
+                    {
+                        Eigen::Matrix2Xf marks = before_refinement;
+                        regressor.refine(s->gray_f32, marks, stages);
+                        results["  refinement, first " + std::to_string(stages) + " stage(s), landmarks"]
+                            .errors.add(track::landmark_error(marks, s->points, cootes));
+                    }
+                }
             }
             if (diagnose)
             {
@@ -567,6 +729,21 @@ int main(int argc, char** argv)
     {
         print_row(name.c_str(), r.errors.averaged(), median(r.fit_ms), r.missed);
     }
+    std::printf("refinement alone: %.3f ms median per still (%zu stills); %d folded triangles after the "
+                "correction onto refined landmarks\n",
+                median(refine_ms), refine_ms.size(), mesh_folds);
+    std::printf("at 320x240, median of %zu: POIC tracking step %.3f ms, refinement %.3f ms (ratio %.2f)\n",
+                refine_ms_320.size(), median(track_ms_320), median(refine_ms_320),
+                median(refine_ms_320) / std::max(1e-9, median(track_ms_320)));
+    std::printf("at 320x240, median of %zu: track --refine's refinement + mapping %.3f ms (ratio %.2f to the "
+                "POIC step); %zu of %zu held-out stills took a partial move, %zu none\n",
+                track_refine_ms_320.size(), median(track_refine_ms_320),
+                median(track_refine_ms_320) / std::max(1e-9, median(track_ms_320)), track_refiner_partial,
+                track_refiner_total, track_refiner_rejected);
+    std::printf(
+        "at 320x240, median of %zu: track --refine --refine-stages 2 %.3f ms (ratio %.2f to the POIC step)\n",
+        track_refine_2_ms_320.size(), median(track_refine_2_ms_320),
+        median(track_refine_2_ms_320) / std::max(1e-9, median(track_ms_320)));
     print_row("floor: Candide least-squares fit", floor_lsq.errors.averaged(), 0, 0);
     print_row("floor: corrected training shapes", floor_corrected.errors.averaged(), 0, 0);
 
