@@ -13,6 +13,7 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 namespace facedrive::app
 {
@@ -22,8 +23,16 @@ struct TrainArgs
 {
     std::string images, video, scheme, out, views_sheet;
     bool automatic = false, no_pose_augmentation = false, no_unit_augmentation = false;
+    std::optional<double> shape_variance; // --shape-variance; unset: the defaults below
     pipeline::PipelineOptions options;
 };
+
+std::string number_text(double value)
+{
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", value);
+    return text;
+}
 
 void print_summary(const aam::AamModel& model)
 {
@@ -121,6 +130,14 @@ int train(TrainArgs& args)
     {
         args.options.pose_augmentation.reset();
     }
+    if (args.shape_variance)
+    {
+        args.options.training.shape.retained_variance = *args.shape_variance;
+        if (args.options.pose_augmentation)
+        {
+            args.options.pose_augmentation->shape_variance = *args.shape_variance;
+        }
+    }
     if (args.no_unit_augmentation)
     {
         args.options.unit_augmentation.reset();
@@ -189,8 +206,14 @@ const Registration registration{Subcommand{
                        "Width of the mean shape at level 0 (pixels)")
             ->capture_default_str()
             ->check(CLI::Range(24.0f, 400.0f));
-        app.add_option("--shape-variance", o.training.shape.retained_variance, "Retained shape variance")
-            ->capture_default_str()
+        const double augmented_variance = o.pose_augmentation && o.pose_augmentation->shape_variance
+                                              ? *o.pose_augmentation->shape_variance
+                                              : o.training.shape.retained_variance;
+        app.add_option("--shape-variance", args->shape_variance,
+                       "Retained shape variance (default " + number_text(o.training.shape.retained_variance) +
+                           "; --auto, whose turned poses add pose variance that would crowd out expression "
+                           "modes: " +
+                           number_text(augmented_variance) + ", data/pipeline/pose_augmentation.json)")
             ->check(CLI::Range(0.5, 1.0));
         app.add_option("--appearance-variance", o.training.appearance.retained_variance,
                        "Retained appearance variance")

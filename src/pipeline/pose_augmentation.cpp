@@ -36,6 +36,14 @@ PoseAugmentationOptions load_pose_augmentation_options(const std::filesystem::pa
         }
         options.pitch_yaw_deg.emplace_back(pair[0].get<double>(), pair[1].get<double>());
     }
+    if (const auto variance = doc.find("shape_variance"); variance != doc.end())
+    {
+        if (!variance->is_number() || variance->get<double>() < 0.5 || variance->get<double>() > 1.0)
+        {
+            throw Error(file.string() + ": \"shape_variance\" must be a number within [0.5, 1]");
+        }
+        options.shape_variance = variance->get<double>();
+    }
     options.depth_scale = candide::load_face_depth_scale();
     return options;
 }

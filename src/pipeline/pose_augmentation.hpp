@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 namespace facedrive::pipeline
@@ -24,10 +25,15 @@ struct PoseAugmentationOptions
     // The face's depth against Candide-3's (data/candide/face_depth.json): a fit is deepened by it before it
     // is turned, so a view labelled with an angle shows what a real head shows at that angle.
     double depth_scale = 1.0;
+    // The share of the training shapes' variance the shape modes keep when these turns join them (the
+    // file's "shape_variance"; absent: aam::ShapeModelOptions' own). The turns add pose variance, so at the
+    // annotated-image threshold (0.95) fewer expression modes pass the cut (docs/pose-benchmark.md).
+    std::optional<double> shape_variance;
 };
 
 // Reads the offsets from data/pipeline/pose_augmentation.json (or `path`) and the depth from
-// data/candide/face_depth.json; throws Error naming the file for a bad entry.
+// data/candide/face_depth.json; throws Error naming the file for a bad entry (a shape_variance outside
+// [0.5, 1] included).
 [[nodiscard]] PoseAugmentationOptions load_pose_augmentation_options(const std::filesystem::path& path = {});
 
 // One 2D shape (2 x vertices, image pixels) per fit and offset, fits in order.

@@ -266,6 +266,10 @@ AamModel train_from_candidates(std::vector<Candidate> candidates, const Mesh& me
         fits.push_back(c.fit);
     }
     aam::TrainingOptions training = options.training;
+    if (options.pose_augmentation && options.pose_augmentation->shape_variance)
+    {
+        training.shape.retained_variance = *options.pose_augmentation->shape_variance;
+    }
     if (options.pose_augmentation && options.turned_views)
     {
         add_turned_views(samples, fits, mesh, *options.pose_augmentation, options);

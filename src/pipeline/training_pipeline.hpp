@@ -32,7 +32,8 @@ struct PipelineOptions
     bool correct_shapes = true;
     // Automatic annotation: the chosen frames' Candide-3 fits turned through these poses join the shape
     // model (pose_augmentation.hpp, data/pipeline/pose_augmentation.json); nullopt: the shape model learns
-    // only the poses seen.
+    // only the poses seen. Its shape_variance, when set, replaces training.shape.retained_variance for
+    // automatic training.
     std::optional<PoseAugmentationOptions> pose_augmentation = load_pose_augmentation_options();
     // With pose augmentation: each chosen frame is also rendered at those poses (turned_views.hpp) and
     // the views train shape AND appearance; false: the turned shapes join the shape model only.

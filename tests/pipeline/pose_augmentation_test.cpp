@@ -1,3 +1,4 @@
+#include "aam/shape_model.hpp"
 #include "candide/face_depth.hpp"
 #include "core/error.hpp"
 #include "pipeline/pose_augmentation.hpp"
@@ -43,12 +44,28 @@ TEST(PoseAugmentation, ReadsAGivenFile)
     ASSERT_EQ(options.pitch_yaw_deg.size(), 2u);
     EXPECT_EQ(options.pitch_yaw_deg[0], Eigen::Vector2d(5, -10));
     EXPECT_EQ(options.pitch_yaw_deg[1], Eigen::Vector2d(0, 30));
+    EXPECT_FALSE(options.shape_variance.has_value()); // absent: the shape model's own threshold
+    const auto with_variance =
+        write_file("variance.json", R"({"pitch_yaw_deg": [[0, 30]], "shape_variance": 0.9})");
+    EXPECT_EQ(pipeline::load_pose_augmentation_options(with_variance).shape_variance, 0.9);
+}
+
+// The turns add pose variance, so the shape model keeps more of it than for annotated images (or the
+// expression modes fall below the cut: docs/pose-benchmark.md).
+TEST(PoseAugmentation, DefaultKeepsMoreShapeVarianceThanTheShapeModelsOwnThreshold)
+{
+    const pipeline::PoseAugmentationOptions options = pipeline::load_pose_augmentation_options();
+    ASSERT_TRUE(options.shape_variance.has_value());
+    EXPECT_GT(*options.shape_variance, aam::ShapeModelOptions{}.retained_variance);
+    EXPECT_LE(*options.shape_variance, 1.0);
 }
 
 TEST(PoseAugmentation, BadEntriesAreErrorsNamingTheFile)
 {
     for (const char* text : {R"({})", R"({"pitch_yaw_deg": []})", R"({"pitch_yaw_deg": [[1, 2, 3]]})",
-                             R"({"pitch_yaw_deg": [[0, "yaw"]]})", R"({"pitch_yaw_deg": [[0, 120]]})"})
+                             R"({"pitch_yaw_deg": [[0, "yaw"]]})", R"({"pitch_yaw_deg": [[0, 120]]})",
+                             R"({"pitch_yaw_deg": [[0, 30]], "shape_variance": 1.5})",
+                             R"({"pitch_yaw_deg": [[0, 30]], "shape_variance": "all"})"})
     {
         const auto file = write_file("bad.json", text);
         try
