@@ -28,8 +28,8 @@ struct RoundtripArgs
     std::vector<std::string> streams;
     std::string out = "out/roundtrip";
     int train_frames = 40;
-    // Forwarded to train. Not train's 0.95: a played stream varies in little but the mouth and the pose, and
-    // 4 modes carry the jaw but the lips at a tenth of their motion (docs/afm-format.md).
+    // Forwarded to train. Not train --auto's 0.98: a played stream varies in little but the mouth and the
+    // pose; at 0.95 3-4 modes carry the jaw but the lips at a tenth of their motion (docs/afm-format.md).
     std::string shape_variance = "0.99";
     int max_lag = 5;
     double moving_std = 20;
@@ -135,9 +135,9 @@ const Registration registration{Subcommand{
             ->capture_default_str();
         app.add_option(
                "--shape-variance", args->shape_variance,
-               "train's --shape-variance for the automatic AAM (train's own default 0.95 keeps 4 shape "
-               "modes on a played stream, which carry the jaw but the lips at a tenth of their motion: "
-               "docs/afm-format.md)")
+               "train's --shape-variance for the automatic AAM (train --auto's own default is 0.98; 0.95 "
+               "keeps 3-4 shape modes on a played stream, which carry the jaw but the lips at a tenth of "
+               "their motion: docs/afm-format.md)")
             ->capture_default_str();
         app.add_option("--max-lag", args->max_lag, "lags tried, in frames either way")->capture_default_str();
         app.add_option("--moving-std", args->moving_std,
