@@ -1,13 +1,15 @@
 // facedrive_fuzz_seeds OUT_DIR: writes small valid inputs for the fuzz targets whose seeds cannot be
 // taken from the repository or the shared assets as they are (binary formats, and inputs a target frames
 // in its own way), so no seed is ever stored in the repository:
-//   aam/      a tiny trained AAM, as a payload for the framing the aam target applies and as a whole file
+//   aam/      a tiny trained AAM, as a payload for the framing the aam target applies and as a whole file,
+//             and as a payload with a small landmark refinement
 //   afm/      a small synthetic animatable face model (.afm.glb), also a gltf seed
 //   obj/      an OBJ with a material library after its "#MTL" line
 //   anatomy/  each data/anatomy/*.json behind the selector byte the anatomy target reads
 //   wfm/      the Candide-3 model cut down to a few vertices
 //   live_link_csv/  the shared Live Link Face take cut down to its header and a few rows
 //   fap_message/    stream messages of a few frames (one with every FAP, one with a few)
+#include "aam/landmark_regressor.hpp"
 #include "aam/model_file.hpp"
 #include "aam/synthetic_face.hpp"
 #include "aam/train.hpp"
@@ -22,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 
 using namespace facedrive;
@@ -39,6 +42,37 @@ std::string read(const fs::path& file)
 {
     std::ifstream in(file, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+aam::AamModel with_refinement(aam::AamModel model, const std::vector<aam::TrainingSample>& samples,
+                              const std::vector<std::array<int, 3>>& triangles)
+{
+    const int landmarks = static_cast<int>(samples.front().shape.cols());
+    std::vector<cv::Mat> images;
+    std::vector<Eigen::Matrix2Xf> points;
+    for (const aam::TrainingSample& sample : samples)
+    {
+        cv::Mat gray;
+        sample.image.convertTo(gray, CV_32F);
+        images.push_back(gray);
+        // Only annotated columns are regressed: three of them keep the stage's matrix small.
+        Eigen::Matrix2Xf annotated =
+            Eigen::Matrix2Xf::Constant(2, landmarks, std::numeric_limits<float>::quiet_NaN());
+        for (const int column : {0, 5, 10})
+            annotated.col(column) = sample.shape.col(column);
+        points.push_back(annotated);
+    }
+    aam::LandmarkRegressorOptions options;
+    options.stages = 1;
+    options.starts_per_image = 4;
+    aam::LandmarkRefinement refinement;
+    refinement.regressor = aam::train_landmark_regressor(images, points, options);
+    refinement.landmark_count = landmarks;
+    for (const int column : refinement.regressor.columns()) // one mesh point per regressed landmark
+        refinement.points.push_back(candide::SurfacePoint::vertex(column));
+    refinement.mesh = triangles;
+    model.refinement = std::move(refinement);
+    return model;
 }
 
 void write_aam(const fs::path& out)
@@ -59,11 +93,18 @@ void write_aam(const fs::path& out)
     aam::TrainingOptions options;
     options.shape.mean_width_px = 16;
     options.levels = 1;
-    const std::string file = aam::serialise_model(aam::train_model(samples, mesh.triangles, options));
+    const aam::AamModel model = aam::train_model(samples, mesh.triangles, options);
+    const std::string file = aam::serialise_model(model);
     constexpr std::size_t header = 24, trailer = 8;
     write(out / "aam/payload.bin",
           std::string(1, '\0') + file.substr(header, file.size() - header - trailer));
     write(out / "aam/whole.aam", std::string(1, '\1') + file);
+    // The same model with a landmark refinement (format version 3), kept small (three landmarks, one
+    // stage) so the target also reaches the refinement section's parser.
+    const std::string refined = aam::serialise_model(with_refinement(model, samples, mesh.triangles));
+    static_cast<void>(aam::deserialise_model(refined, "refined seed")); // a seed must be valid
+    write(out / "aam/refined_payload.bin",
+          std::string(1, '\0') + refined.substr(header, refined.size() - header - trailer));
 }
 
 void write_afm(const fs::path& out)

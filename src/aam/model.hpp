@@ -63,7 +63,7 @@ struct LandmarkRefinement
 {
     LandmarkRegressor regressor;
     int landmark_count = 0;
-    std::vector<candide::SurfacePoint> points;
+    std::vector<candide::SurfacePoint> points; // one per regressor.columns() entry, in that order
     std::vector<std::array<int, 3>> mesh;
 };
 

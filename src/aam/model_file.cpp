@@ -258,6 +258,12 @@ void write_refinement(Writer& w, const std::optional<LandmarkRefinement>& refine
         return;
     }
     const LandmarkRegressor& r = refinement->regressor;
+    if (refinement->points.size() != r.columns().size())
+    {
+        // The reader takes one mesh point per regressed column; anything else would write a file it refuses.
+        throw Error("aam: the landmark refinement has " + std::to_string(refinement->points.size()) +
+                    " mesh points for " + std::to_string(r.columns().size()) + " regressed landmarks");
+    }
     w.put_count(refinement->landmark_count);
     w.put_count(static_cast<Eigen::Index>(r.columns().size()));
     w.put_array(r.columns().data(), r.columns().size());
