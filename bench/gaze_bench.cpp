@@ -493,7 +493,7 @@ void diagnose_anchor(const std::vector<Truth>& truth, const mpeg4::FapSequence& 
                      const std::vector<track::RecordedFrame>& frames, const track::TrackingModels& models,
                      const track::EyeLandmarks& landmarks)
 {
-    track::FapEncoder encoder(models.candide, models.fdp_map);
+    track::FapEncoder encoder(models.candide, models.fdp_map, track::load_fap_encoder_options());
     std::vector<Eigen::Matrix2Xf> shapes;
     for (const auto& f : frames)
     {
@@ -502,7 +502,7 @@ void diagnose_anchor(const std::vector<Truth>& truth, const mpeg4::FapSequence& 
             shapes.push_back(f.shape);
         }
     }
-    (void)encoder.set_neutral_from_sequence(shapes);
+    (void)encoder.set_neutral_from_sequence(shapes, track::load_sequence_neutral_options());
     const char* const corners[2][2] = {{"3.7", "3.11"}, {"3.12", "3.8"}};
     {
         const Eigen::Matrix3Xf& neutral = encoder.neutral_shape();
@@ -576,7 +576,8 @@ std::vector<Estimate> gaze_with_true_rotation(const mpeg4::FapSequence& truth_se
                                               const std::vector<track::RecordedFrame>& frames,
                                               const track::TrackingModels& models)
 {
-    track::FapEncoder encoder(models.candide, models.fdp_map); // unfiltered: 48-50 are this frame's
+    track::FapEncoder encoder(models.candide, models.fdp_map,
+                              track::load_fap_encoder_options()); // unfiltered: 48-50 are this frame's
     std::vector<Eigen::Matrix2Xf> shapes;
     for (const auto& f : frames)
     {
@@ -585,7 +586,7 @@ std::vector<Estimate> gaze_with_true_rotation(const mpeg4::FapSequence& truth_se
             shapes.push_back(f.shape);
         }
     }
-    (void)encoder.set_neutral_from_sequence(shapes);
+    (void)encoder.set_neutral_from_sequence(shapes, track::load_sequence_neutral_options());
     const track::GazeOptions options = track::load_gaze_options();
     const auto angles = [](const mpeg4::FapFrame& f) -> Eigen::Vector3d
     {

@@ -133,7 +133,7 @@ private:
     static track::FapEncoderOptions encoder_options(const LiveOptions& options,
                                                     const track::FrameSource& source)
     {
-        track::FapEncoderOptions o;
+        track::FapEncoderOptions o = track::load_fap_encoder_options();
         o.frame_rate = source.frame_rate() > 0 ? source.frame_rate() : 25.0;
         o.filter = options.filter;
         return o;

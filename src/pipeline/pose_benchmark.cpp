@@ -115,7 +115,7 @@ PoseBenchmarkResult run_pose_benchmark(const std::filesystem::path& clip_dir, co
     const detect::FaceDetector detector;
     track::AamShapeFitter fitter(model, options.fitter);
     track::Tracker tracker(fitter, detector, options.tracker);
-    track::FapEncoder encoder(candide_model, fdp_map);
+    track::FapEncoder encoder(candide_model, fdp_map, track::load_fap_encoder_options());
     bool neutral_set = false;
     track::Frame frame;
     const mpeg4::FapId pose_faps[3] = {mpeg4::FapId{48}, mpeg4::FapId{49}, mpeg4::FapId{50}};

@@ -3,7 +3,9 @@
 #include "candide/deformation.hpp"
 #include "candide/face_depth.hpp"
 #include "candide/fit.hpp"
+#include "core/assets.hpp"
 #include "core/error.hpp"
+#include "core/json_file.hpp"
 #include "mpeg4/fapu.hpp"
 #include "mpeg4/rotation_faps.hpp"
 
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 namespace facedrive::track
@@ -176,7 +179,60 @@ std::vector<OpeningTerm> opening_terms(const candide::FdpMap& fdp_map)
     return terms;
 }
 
+// The tuning file's value at `key` (a number in [lo, hi]); Error naming the file when it is missing.
+double required_number(const nlohmann::json& doc, const char* key, double lo, double hi,
+                       const std::filesystem::path& file)
+{
+    const nlohmann::json* value = number_in_range(doc, key, lo, hi, file);
+    if (value == nullptr)
+    {
+        throw Error(file.string() + ": \"" + key + "\" is missing (a number in [" + std::to_string(lo) +
+                    ", " + std::to_string(hi) + "])");
+    }
+    return value->get<double>();
+}
+
+nlohmann::json read_encoder_tuning(const std::filesystem::path& path, std::filesystem::path& file)
+{
+    file = path.empty() ? data_path("track/fap_encoder.json") : path;
+    return read_json_file(file, "FAP encoder tuning");
+}
+
 } // namespace
+
+FapEncoderOptions load_fap_encoder_options(const std::filesystem::path& path)
+{
+    std::filesystem::path file;
+    const nlohmann::json doc = read_encoder_tuning(path, file);
+    if (!doc.contains("filter") || !doc["filter"].is_object())
+    {
+        throw Error(file.string() +
+                    ": \"filter\" must be an object (min_cutoff_hz, beta, derivative_cutoff_hz)");
+    }
+    const nlohmann::json& filter = doc["filter"];
+    FapEncoderOptions options;
+    options.filter_options.min_cutoff_hz = required_number(filter, "min_cutoff_hz", 1e-3, 100.0, file);
+    options.filter_options.beta = required_number(filter, "beta", 0.0, 100.0, file);
+    options.filter_options.derivative_cutoff_hz =
+        required_number(filter, "derivative_cutoff_hz", 1e-3, 100.0, file);
+    options.yaw_depth_scale = candide::load_face_depth_scale();
+    return options;
+}
+
+SequenceNeutralOptions load_sequence_neutral_options(const std::filesystem::path& path)
+{
+    std::filesystem::path file;
+    const nlohmann::json doc = read_encoder_tuning(path, file);
+    SequenceNeutralOptions options;
+    options.closed_mouth_percentile = required_number(doc, "closed_mouth_percentile", 0.0, 100.0, file);
+    const double fits = required_number(doc, "sequence_shape_fits", 1.0, 100000.0, file);
+    if (fits != std::floor(fits))
+    {
+        throw Error(file.string() + ": \"sequence_shape_fits\" must be a whole number of frames");
+    }
+    options.max_shape_fits = static_cast<std::size_t>(fits);
+    return options;
+}
 
 struct FapEncoder::Impl
 {

@@ -7,7 +7,6 @@
 // frame, which is the image's right in a non-mirrored frame, so no mirroring is needed.
 #pragma once
 
-#include "candide/face_depth.hpp"
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "candide/pose.hpp"
@@ -16,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <bitset>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <span>
@@ -31,14 +31,15 @@ struct FapEncoderOptions
     bool round_to_integers = true; // FAP values are integers in the standard and in .fap files
     // One Euro filter over the FAP values (off by default: files meant for analysis keep raw values).
     bool filter = false;
-    OneEuroOptions filter_options{1.0, 0.02, 1.0}; // beta per FAP unit/s
+    OneEuroOptions filter_options{1.0, 0.02, 1.0}; // beta per FAP unit/s; data/track/fap_encoder.json
     // Head yaw (FAP 49) is read from a second rigid pose fit to Candide-3 with its depth (model Z) scaled by
     // this factor; pitch, roll, the lift and every other FAP keep Candide's own depth. The tracked nose
     // follows the person's sideways (a strong edge against the cheek), and people's faces are deeper than
     // Candide's, so at depth 1 the yaw reads too large. The default is the population figure of
     // data/candide/face_depth.json (candide::load_face_depth_scale), which the synthesised turned training
-    // views use too; measured in docs/pose-benchmark.md. 1 turns the second fit off.
-    double yaw_depth_scale = candide::load_face_depth_scale();
+    // views use too; measured in docs/pose-benchmark.md. 1 (the bare struct's value) turns the second fit
+    // off; load_fap_encoder_options() gives the data's figure.
+    double yaw_depth_scale = 1.0;
 };
 
 // `--neutral auto`: the neutral estimated from a whole tracked sequence (set_neutral_from_sequence).
@@ -49,6 +50,13 @@ struct SequenceNeutralOptions
     double closed_mouth_percentile = 10;
     std::size_t max_shape_fits = 60; // frames (evenly spread) whose shape-unit fits give the person's shape
 };
+
+// The encoder's tuning from the data: the FAP filter's from data/track/fap_encoder.json (or `path`), the
+// yaw read-out's face depth from data/candide/face_depth.json; the rest as FapEncoderOptions{}. Throws Error
+// naming the file when a value is missing, not a number or out of range.
+[[nodiscard]] FapEncoderOptions load_fap_encoder_options(const std::filesystem::path& path = {});
+// `--neutral auto`'s tuning from the same file.
+[[nodiscard]] SequenceNeutralOptions load_sequence_neutral_options(const std::filesystem::path& path = {});
 
 struct SequenceNeutralSummary
 {

@@ -122,7 +122,7 @@ std::string frame_ranges(const std::vector<int>& frames)
 mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, const candide::Model& model,
                                      const candide::FdpMap& fdp_map, const FapStreamOptions& options)
 {
-    FapEncoderOptions encoder_options;
+    FapEncoderOptions encoder_options = load_fap_encoder_options();
     encoder_options.frame_rate = options.frame_rate;
     FapEncoder encoder(model, fdp_map, encoder_options);
     mpeg4::FapSequence sequence;
@@ -148,7 +148,8 @@ mpeg4::FapSequence encode_fap_stream(const std::vector<RecordedFrame>& frames, c
         {
             throw Error("--neutral auto: no frame was tracked, so there is no neutral face to estimate");
         }
-        const SequenceNeutralSummary summary = encoder.set_neutral_from_sequence(shapes);
+        const SequenceNeutralSummary summary =
+            encoder.set_neutral_from_sequence(shapes, load_sequence_neutral_options());
         sequence.comments.push_back(
             "neutral: auto, the median pose-free face of " + std::to_string(summary.frames) +
             " tracked frames; mouth and jaw from the " + std::to_string(summary.closed_mouth_frames) +

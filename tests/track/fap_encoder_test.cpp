@@ -11,6 +11,7 @@
 // down, while MPEG-4's positive depress_chin moves it up. The encoder measures geometry, so it reports
 // -v for that unit driven with +v; the test expects exactly that and checks that 18 is the only such unit.
 #include "candide/deformation.hpp"
+#include "candide/face_depth.hpp"
 #include "candide/fdp_map.hpp"
 #include "candide/model.hpp"
 #include "core/error.hpp"
@@ -19,6 +20,8 @@
 #include "support/allocation_counter.hpp"
 #include "track/fap_encoder.hpp"
 
+#include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
 #include <map>
 #include <random>
@@ -500,11 +503,52 @@ TEST(FapEncoderIntegration, HeadPoseCarriesTheReportedRotation)
 TEST(FapEncoderIntegration, NonPositiveYawDepthScaleIsAnError)
 {
     const Scene s;
-    FapEncoderOptions options;
-    // The default is the face-depth figure the turned training views are synthesised with.
+    FapEncoderOptions options = load_fap_encoder_options();
+    // The data's figure is the face depth the turned training views are synthesised with.
     EXPECT_DOUBLE_EQ(options.yaw_depth_scale, candide::load_face_depth_scale());
     options.yaw_depth_scale = 0;
     EXPECT_THROW(FapEncoder(s.model, s.fdp, options), Error);
+}
+
+TEST(FapEncoderTuning, LoadsFromDataAndBadEntriesNameTheFile)
+{
+    const FapEncoderOptions options = load_fap_encoder_options();
+    EXPECT_GT(options.filter_options.min_cutoff_hz, 0.0);
+    EXPECT_GT(options.yaw_depth_scale, 1.0);
+    const SequenceNeutralOptions neutral = load_sequence_neutral_options();
+    EXPECT_GT(neutral.closed_mouth_percentile, 0.0);
+    EXPECT_GT(neutral.max_shape_fits, 0u);
+    const auto path = std::filesystem::temp_directory_path() / "facedrive_fap_encoder_bad.json";
+    const auto error_of = [&](const char* json, bool sequence)
+    {
+        std::ofstream(path) << json;
+        std::string message;
+        try
+        {
+            if (sequence)
+                (void)load_sequence_neutral_options(path);
+            else
+                (void)load_fap_encoder_options(path);
+        }
+        catch (const Error& e)
+        {
+            message = e.what();
+        }
+        return message;
+    };
+    const std::string no_filter =
+        error_of(R"({"closed_mouth_percentile": 10, "sequence_shape_fits": 60})", false);
+    EXPECT_NE(no_filter.find(path.string()), std::string::npos) << no_filter;
+    EXPECT_NE(no_filter.find("filter"), std::string::npos) << no_filter;
+    const std::string bad_beta =
+        error_of(R"({"filter": {"min_cutoff_hz": 1, "beta": -1, "derivative_cutoff_hz": 1}})", false);
+    EXPECT_NE(bad_beta.find("beta"), std::string::npos) << bad_beta;
+    const std::string fractional =
+        error_of(R"({"closed_mouth_percentile": 10, "sequence_shape_fits": 2.5})", true);
+    EXPECT_NE(fractional.find("sequence_shape_fits"), std::string::npos) << fractional;
+    const std::string missing = error_of(R"({"sequence_shape_fits": 60})", true);
+    EXPECT_NE(missing.find("closed_mouth_percentile"), std::string::npos) << missing;
+    std::filesystem::remove(path);
 }
 
 TEST(FapEncoderIntegration, EncodeAllocatesNothingPerFrame)
@@ -513,7 +557,7 @@ TEST(FapEncoderIntegration, EncodeAllocatesNothingPerFrame)
     // the head rotation and the One Euro filter run in the encoder's own storage.
     FACEDRIVE_REQUIRE_ALLOCATION_COUNTING();
     const Scene s;
-    FapEncoderOptions options;
+    FapEncoderOptions options = load_fap_encoder_options(); // with the deepened fit for yaw
     options.filter = true;
     FapEncoder encoder(s.model, s.fdp, options);
     std::mt19937 rng(7);
