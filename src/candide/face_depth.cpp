@@ -13,12 +13,7 @@ double load_face_depth_scale(const std::filesystem::path& path)
 {
     const std::filesystem::path file = path.empty() ? data_path("candide/face_depth.json") : path;
     const nlohmann::json doc = read_json_file(file, "face depth");
-    const nlohmann::json* scale = number_in_range(doc, "depth_scale", 0.5, 3.0, file);
-    if (scale == nullptr)
-    {
-        throw Error(file.string() + ": \"depth_scale\" is missing (a number in [0.5, 3])");
-    }
-    return scale->get<double>();
+    return required_number_in_range(doc, "depth_scale", 0.5, 3.0, file);
 }
 
 Model deepened(const Model& model, double scale)

@@ -58,12 +58,24 @@ struct EdgeLandmark
 Eigen::Matrix2Xf extend_shape(const Eigen::Matrix2Xf& base_shape, int base_vertex_count,
                               std::span<const EdgeVertex> added)
 {
+    Eigen::Matrix2Xf out;
+    extend_shape_into(base_shape, base_vertex_count, added, out);
+    return out;
+}
+
+void extend_shape_into(const Eigen::Matrix2Xf& base_shape, int base_vertex_count,
+                       std::span<const EdgeVertex> added, Eigen::Matrix2Xf& out)
+{
     if (base_shape.cols() < base_vertex_count)
     {
         throw Error("refined mesh: a shape of " + std::to_string(base_shape.cols()) +
                     " points, the mesh has " + std::to_string(base_vertex_count) + " base vertices");
     }
-    Eigen::Matrix2Xf out(2, base_vertex_count + static_cast<Eigen::Index>(added.size()));
+    const Eigen::Index n = base_vertex_count + static_cast<Eigen::Index>(added.size());
+    if (out.cols() != n)
+    {
+        out.resize(2, n);
+    }
     out.leftCols(base_vertex_count) = base_shape.leftCols(base_vertex_count);
     for (std::size_t i = 0; i < added.size(); ++i)
     {
@@ -71,7 +83,6 @@ Eigen::Matrix2Xf extend_shape(const Eigen::Matrix2Xf& base_shape, int base_verte
         out.col(base_vertex_count + static_cast<Eigen::Index>(i)) =
             (1.0f - e.t) * base_shape.col(e.a) + e.t * base_shape.col(e.b);
     }
-    return out;
 }
 
 Eigen::Matrix2Xf RefinedMesh::extend(const Eigen::Matrix2Xf& base_shape) const

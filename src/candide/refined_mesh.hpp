@@ -70,6 +70,9 @@ struct RefinedMesh
 // The added vertices appended to a base shape (2 x base or more columns; extra columns are ignored).
 [[nodiscard]] Eigen::Matrix2Xf extend_shape(const Eigen::Matrix2Xf& base_shape, int base_vertex_count,
                                             std::span<const EdgeVertex> added);
+// The same into `out` (resized only when its size differs, so per-frame use allocates nothing).
+void extend_shape_into(const Eigen::Matrix2Xf& base_shape, int base_vertex_count,
+                       std::span<const EdgeVertex> added, Eigen::Matrix2Xf& out);
 
 // Candide-3 with the added vertices appended: their neutral position and their rows in every shape and
 // animation unit interpolated along their edge (so a fit of the refined model moves them with the surface).

@@ -149,4 +149,16 @@ const nlohmann::json* number_in_range(const nlohmann::json& doc, const char* key
     return &*it;
 }
 
+double required_number_in_range(const nlohmann::json& doc, const char* key, double lo, double hi,
+                                const std::filesystem::path& file)
+{
+    const nlohmann::json* value = number_in_range(doc, key, lo, hi, file);
+    if (value == nullptr)
+    {
+        throw Error(file.string() + ": \"" + key + "\" is missing (a number in [" + std::to_string(lo) +
+                    ", " + std::to_string(hi) + "])");
+    }
+    return value->get<double>();
+}
+
 } // namespace facedrive

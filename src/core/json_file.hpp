@@ -33,5 +33,9 @@ struct JsonLimits
 // key is absent (the option keeps its default). Throws Error "FILE: "KEY" must be a number in [LO, HI]".
 [[nodiscard]] const nlohmann::json* number_in_range(const nlohmann::json& doc, const char* key, double lo,
                                                     double hi, const std::filesystem::path& file);
+// The same for a key that must be present: its value; throws Error "FILE: "KEY" is missing (a number in
+// [LO, HI])" when it is absent.
+[[nodiscard]] double required_number_in_range(const nlohmann::json& doc, const char* key, double lo,
+                                              double hi, const std::filesystem::path& file);
 
 } // namespace facedrive

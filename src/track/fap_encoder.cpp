@@ -179,19 +179,6 @@ std::vector<OpeningTerm> opening_terms(const candide::FdpMap& fdp_map)
     return terms;
 }
 
-// The tuning file's value at `key` (a number in [lo, hi]); Error naming the file when it is missing.
-double required_number(const nlohmann::json& doc, const char* key, double lo, double hi,
-                       const std::filesystem::path& file)
-{
-    const nlohmann::json* value = number_in_range(doc, key, lo, hi, file);
-    if (value == nullptr)
-    {
-        throw Error(file.string() + ": \"" + key + "\" is missing (a number in [" + std::to_string(lo) +
-                    ", " + std::to_string(hi) + "])");
-    }
-    return value->get<double>();
-}
-
 nlohmann::json read_encoder_tuning(const std::filesystem::path& path, std::filesystem::path& file)
 {
     file = path.empty() ? data_path("track/fap_encoder.json") : path;
@@ -211,10 +198,11 @@ FapEncoderOptions load_fap_encoder_options(const std::filesystem::path& path)
     }
     const nlohmann::json& filter = doc["filter"];
     FapEncoderOptions options;
-    options.filter_options.min_cutoff_hz = required_number(filter, "min_cutoff_hz", 1e-3, 100.0, file);
-    options.filter_options.beta = required_number(filter, "beta", 0.0, 100.0, file);
+    options.filter_options.min_cutoff_hz =
+        required_number_in_range(filter, "min_cutoff_hz", 1e-3, 100.0, file);
+    options.filter_options.beta = required_number_in_range(filter, "beta", 0.0, 100.0, file);
     options.filter_options.derivative_cutoff_hz =
-        required_number(filter, "derivative_cutoff_hz", 1e-3, 100.0, file);
+        required_number_in_range(filter, "derivative_cutoff_hz", 1e-3, 100.0, file);
     options.yaw_depth_scale = candide::load_face_depth_scale();
     return options;
 }
@@ -224,8 +212,9 @@ SequenceNeutralOptions load_sequence_neutral_options(const std::filesystem::path
     std::filesystem::path file;
     const nlohmann::json doc = read_encoder_tuning(path, file);
     SequenceNeutralOptions options;
-    options.closed_mouth_percentile = required_number(doc, "closed_mouth_percentile", 0.0, 100.0, file);
-    const double fits = required_number(doc, "sequence_shape_fits", 1.0, 100000.0, file);
+    options.closed_mouth_percentile =
+        required_number_in_range(doc, "closed_mouth_percentile", 0.0, 100.0, file);
+    const double fits = required_number_in_range(doc, "sequence_shape_fits", 1.0, 100000.0, file);
     if (fits != std::floor(fits))
     {
         throw Error(file.string() + ": \"sequence_shape_fits\" must be a whole number of frames");

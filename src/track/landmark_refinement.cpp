@@ -1,6 +1,7 @@
 #include "track/landmark_refinement.hpp"
 
 #include "candide/landmark_correction.hpp"
+#include "candide/refined_mesh.hpp"
 #include "core/error.hpp"
 
 #include <limits>
@@ -87,17 +88,6 @@ LandmarkRefiner::LandmarkRefiner(const aam::AamModel& model,
     displacement_.resize(base, 2);
 }
 
-void LandmarkRefiner::extend(const Eigen::Matrix2Xf& source, Eigen::Matrix2Xf& out) const
-{
-    const Eigen::Index base = source.cols();
-    out.leftCols(base) = source;
-    for (std::size_t i = 0; i < model_.added_vertices.size(); ++i)
-    {
-        const candide::EdgeVertex& e = model_.added_vertices[i];
-        out.col(base + static_cast<Eigen::Index>(i)) = (1 - e.t) * source.col(e.a) + e.t * source.col(e.b);
-    }
-}
-
 bool LandmarkRefiner::refine(const cv::Mat& gray_f32, Eigen::Matrix2Xf& shape)
 {
     if (shape.cols() != corrected_.cols())
@@ -119,12 +109,13 @@ bool LandmarkRefiner::refine(const cv::Mat& gray_f32, Eigen::Matrix2Xf& shape)
     displacement_.noalias() = map_ * residuals_;
     // The warped triangles of the model's mesh (added vertices on their edges) must keep their orientation:
     // where the whole move would fold one, half of it, then a quarter; else none.
-    extend(shape, extended_);
+    const int base = static_cast<int>(shape.cols());
+    candide::extend_shape_into(shape, base, model_.added_vertices, extended_);
     float step = 1.0f;
     for (int attempt = 0; attempt < 3; ++attempt, step *= 0.5f)
     {
         corrected_ = shape + step * displacement_.transpose();
-        extend(corrected_, extended_corrected_);
+        candide::extend_shape_into(corrected_, base, model_.added_vertices, extended_corrected_);
         if (candide::count_flipped_triangles(extended_, extended_corrected_,
                                              model_.levels.front().shape.triangles) == 0)
         {

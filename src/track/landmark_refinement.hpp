@@ -45,8 +45,6 @@ public:
     [[nodiscard]] std::size_t partial_frames() const noexcept { return partial_; }
 
 private:
-    void extend(const Eigen::Matrix2Xf& source, Eigen::Matrix2Xf& out) const;
-
     const aam::AamModel& model_;
     std::vector<candide::SurfacePoint> points_; // the refinement's landmarks on the source mesh
     aam::LandmarkRegressor regressor_;          // a copy: refine() keeps its workspace
